@@ -1,0 +1,55 @@
+"""``laminate check``: validate a design and report on it, writing nothing."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.table import Table
+
+from laminate.cli import app
+from laminate.cli.common import console, design_errors
+from laminate.geometry import Laminate, build_laminate
+from laminate.spec import load_design
+
+
+def summary(laminate: Laminate) -> dict[str, Any]:
+    """What the design is: its links, joints and layers."""
+    design = laminate.design
+    return {
+        "design": design.name,
+        "file": design.source_file,
+        "content_sha256": design.content_hash,
+        "links": [link.name for link in laminate.linkage.links],
+        "topology": [
+            {"joint": j.name, "parent": j.parent, "child": j.child, "chord_mm": round(j.chord_length_mm, 4)}
+            for j in laminate.linkage.joints
+        ],
+        "layers": [layer.name for layer in design.layers],
+    }
+
+
+@app.command()
+def check(
+    design_file: Path = typer.Argument(..., metavar="DESIGN", help="design YAML file"),
+    as_json: bool = typer.Option(False, "--json", help="print the report as JSON on stdout"),
+) -> None:
+    """Validate a design and report on it; writes nothing. Exit 2 when the design is bad."""
+    with design_errors():
+        design = load_design(design_file)
+        laminate = build_laminate(design)
+    report: dict[str, Any] = {"ok": True, **summary(laminate)}
+    if as_json:
+        typer.echo(json.dumps(report, indent=2, sort_keys=True))
+    else:
+        table = Table(title=f"{design.name}: linkage")
+        for column in ("joint", "parent", "child", "chord (mm)"):
+            table.add_column(column)
+        for joint in report["topology"]:
+            table.add_row(joint["joint"], joint["parent"], joint["child"], f"{joint['chord_mm']:.2f}")
+        console.print(table)
+        console.print(f"[green]ok[/]: {design_file} is a valid design")
+    if not report["ok"]:
+        raise typer.Exit(2)

@@ -1,0 +1,258 @@
+"""The layered laminate: every laser path of every layer, tagged with its layer and process.
+
+``build_laminate(design)`` is the one entry point: a pure function from the validated design to an
+immutable :class:`Laminate`. It knows nothing of files; :mod:`export` and :mod:`kinematics` read it.
+
+Per layer role (see ``model.md`` section 1):
+
+- rigid (FR4): the sheet outline and alignment holes are cut; the links are freed from the frame
+  by a moat cut all round the part, interrupted by bridges, and from each other by the gaps;
+  sensor placement is marked.
+- adhesive: everything the rigid layer keeps, less every pouch's inflating region, so the pouch
+  ends and the sensor pads are bonded to the links and no pouch is glued shut.
+- pouch (two TPU plies): the sheet outline, alignment holes and a window over each sensor pad are
+  cut and bonded; each pouch's interior with its channel and port pad is bounded by a bond line.
+- release: the part outline, cut through the bonded stack once it is assembled, severing the
+  bridges.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import shapely
+from shapely.geometry import LinearRing, LineString, MultiPolygon, Point, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from laminate.channels import Channel, route_channels
+from laminate.joint_layout import JointLayout, layout_joints
+from laminate.linkage import FlatLinkage, Vec, build_linkage
+from laminate.spec import Design
+from laminate.stack import Layer, Process
+
+RELEASE_LAYER = "release"
+# Clearance round each sensor package in the pouch-layer window it drops into, mm: the package
+# is cut to 1 cm x 1 cm by hand (thesis 1.2.1), so allow for its tolerance.
+WINDOW_CLEARANCE_MM = 0.5
+# Fraction of the top edge at which the fourth alignment hole sits: anything but 0, 0.5 and 1
+# breaks every symmetry of the sheet, so a flipped or turned layer cannot be pinned.
+ASYMMETRIC_HOLE_FRACTION = 0.35
+# Overlap of a bridge into the link and the frame, mm, so the tab is solid material.
+BRIDGE_OVERLAP_MM = 0.05
+
+
+@dataclass(frozen=True)
+class Circle:
+    centre: Vec
+    radius_mm: float
+
+
+@dataclass(frozen=True)
+class Path:
+    """One closed laser path: a ring (polyline) or a circle, on one layer with one process."""
+
+    layer: str
+    process: Process
+    shape: LinearRing | Circle
+    kind: str
+    """what the path makes: sheet, hole, moat, gap, pouch, window, sensor, release"""
+    owner: str = ""
+    """the joint or link the path belongs to, if any"""
+
+
+@dataclass(frozen=True)
+class Laminate:
+    design: Design
+    linkage: FlatLinkage
+    layouts: dict[str, JointLayout]
+    channels: tuple[Channel, ...]
+    sheet: Polygon
+    holes: tuple[Circle, ...]
+    bridges: tuple[Polygon, ...]
+    paths: tuple[Path, ...]
+    """every layer's paths in stacking order, then the release cut"""
+    material: dict[str, BaseGeometry]
+    """per stack layer, the material left in the released part, mm^2 (holes, windows and the
+    inflating regions already removed)"""
+    removed: dict[str, BaseGeometry]
+    """per stack layer, the regions the laser cuts out of the sheet"""
+
+    @property
+    def layers(self) -> tuple[Layer, ...]:
+        return self.design.layers
+
+    def paths_of(self, layer: str, process: Process | None = None) -> tuple[Path, ...]:
+        return tuple(p for p in self.paths if p.layer == layer and (process is None or p.process == process))
+
+    @property
+    def sensor_pads(self) -> dict[tuple[str, str], Polygon]:
+        """(joint, face) -> sensor pad polygon."""
+        return {(name, face): pad for name, layout in self.layouts.items() for face, pad in layout.sensor_pads.items()}
+
+
+def polygons(geometry: BaseGeometry) -> list[Polygon]:
+    """The polygons of a (multi)polygon or collection, largest first then by position."""
+    if geometry.is_empty:
+        return []
+    if isinstance(geometry, Polygon):
+        return [geometry]
+    out = [g for part in getattr(geometry, "geoms", []) for g in polygons(part)]
+    return sorted(out, key=lambda p: (-round(p.area, 6), round(p.bounds[0], 6), round(p.bounds[1], 6)))
+
+
+def rings(geometry: BaseGeometry) -> list[LinearRing]:
+    """Every boundary ring of a (multi)polygon, normalised: exteriors CCW, holes CW."""
+    out = []
+    for polygon in polygons(geometry):
+        polygon = shapely.geometry.polygon.orient(polygon, 1.0)
+        out.append(LinearRing(polygon.exterior.coords))
+        out.extend(LinearRing(interior.coords) for interior in polygon.interiors)
+    return out
+
+
+def _sheet(design: Design, linkage: FlatLinkage) -> Polygon:
+    minx, miny, maxx, maxy = linkage.outline.bounds
+    border = design.fixtures.moat_mm + design.fixtures.frame_margin_mm
+    return shapely.box(minx - border, miny - border, maxx + border, maxy + border)
+
+
+def alignment_holes(design: Design, sheet: Polygon) -> tuple[Circle, ...]:
+    """Four holes in the frame, in a pattern that no flip or turn of the sheet maps onto itself."""
+    minx, miny, maxx, maxy = sheet.bounds
+    inset = design.fixtures.frame_margin_mm / 2.0
+    x0, y0, x1, y1 = minx + inset, miny + inset, maxx - inset, maxy - inset
+    r = design.fixtures.alignment_hole_diameter_mm / 2.0
+    centres = [(x0, y0), (x1, y0), (x0, y1), (x0 + ASYMMETRIC_HOLE_FRACTION * (x1 - x0), y1)]
+    return tuple(Circle((float(x), float(y)), r) for x, y in centres)
+
+
+def _bridges(design: Design, linkage: FlatLinkage) -> tuple[Polygon, ...]:
+    """Tabs across the moat at the middle of each link's longest stretches of outline."""
+    fixtures = design.fixtures
+    boundary = linkage.outline.exterior
+    bridges = []
+    for link in linkage.links:
+        on_outline = link.polygon.exterior.intersection(boundary.buffer(1e-6))
+        pieces = [g for g in getattr(on_outline, "geoms", [on_outline]) if isinstance(g, LineString)]
+        pieces = sorted(pieces, key=lambda g: (-round(g.length, 6), round(g.bounds[0], 6), round(g.bounds[1], 6)))
+        for piece in pieces[: fixtures.bridges_per_link]:
+            if piece.length < 2 * fixtures.bridge_width_mm:
+                continue
+            mid = piece.interpolate(0.5, normalized=True)
+            before = piece.interpolate(max(piece.project(mid) - 0.1, 0))
+            after = piece.interpolate(min(piece.project(mid) + 0.1, piece.length))
+            dx, dy = after.x - before.x, after.y - before.y
+            length = (dx * dx + dy * dy) ** 0.5
+            dx, dy = dx / length, dy / length
+            nx, ny = -dy, dx
+            if linkage.outline.contains(Point(mid.x + nx * 0.01, mid.y + ny * 0.01)):
+                nx, ny = -nx, -ny  # point outward
+            half = fixtures.bridge_width_mm / 2.0
+            inner, outer = -BRIDGE_OVERLAP_MM, fixtures.moat_mm + BRIDGE_OVERLAP_MM
+            bridges.append(Polygon([
+                (mid.x - dx * half + nx * inner, mid.y - dy * half + ny * inner),
+                (mid.x + dx * half + nx * inner, mid.y + dy * half + ny * inner),
+                (mid.x + dx * half + nx * outer, mid.y + dy * half + ny * outer),
+                (mid.x - dx * half + nx * outer, mid.y - dy * half + ny * outer),
+            ]))
+    return tuple(bridges)
+
+
+def build_laminate(design: Design) -> Laminate:
+    """Every layer's geometry for ``design``. Raises :class:`~laminate.errors.DesignError`."""
+    linkage = build_linkage(design)
+    layouts = layout_joints(design, linkage)
+    channels = route_channels(design, linkage, layouts)
+    sheet = _sheet(design, linkage)
+    holes = alignment_holes(design, sheet)
+    bridges = _bridges(design, linkage)
+    outline = linkage.outline
+    moat_outer = outline.buffer(design.fixtures.moat_mm, join_style="mitre")
+    gaps = shapely.union_all([joint.gap for joint in linkage.joints]).intersection(moat_outer)
+    links = shapely.union_all([link.polygon for link in linkage.links])
+    interiors = shapely.union_all([layout.pouch_interior for layout in layouts.values()])
+
+    rigid_removed = shapely.union_all([moat_outer.difference(outline).difference(shapely.union_all(bridges)), gaps])
+    paths: list[Path] = []
+    material: dict[str, BaseGeometry] = {}
+    removed: dict[str, BaseGeometry] = {}
+    for layer in design.layers:
+        name = layer.name
+        if layer.role == "pouch":
+            face = _face(design, layer)
+            paths.append(Path(name, "cut_bond", _ring(sheet), "sheet"))
+            paths += [Path(name, "cut_bond", h, "hole") for h in holes]
+            face_windows = {
+                joint: pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre")
+                for (joint, pad_face), pad in sorted(_pads(layouts).items()) if pad_face == face
+            }
+            for joint, window in face_windows.items():
+                paths += [Path(name, "cut_bond", r, "window", joint) for r in rings(window)]
+            for channel in channels:
+                region = shapely.union_all([layouts[channel.joint].pouch_interior, channel.polygon, channel.port])
+                paths += [Path(name, "bond", r, "pouch", channel.joint) for r in rings(region)]
+            removed[name] = shapely.union_all(list(face_windows.values()))
+            material[name] = outline.difference(removed[name])
+        elif layer.role == "adhesive":
+            cut = shapely.union_all([rigid_removed, interiors])
+            paths.append(Path(name, "cut", _ring(sheet), "sheet"))
+            paths += [Path(name, "cut", h, "hole") for h in holes]
+            paths += [Path(name, "cut", r, "adhesive") for r in rings(cut)]
+            removed[name] = cut
+            material[name] = links.difference(interiors)
+        else:
+            paths.append(Path(name, "cut", _ring(sheet), "sheet"))
+            paths += [Path(name, "cut", h, "hole") for h in holes]
+            paths += [Path(name, "cut", r, "moat") for r in rings(rigid_removed)]
+            # both faces' pads share one plan; the duplicate mark is dropped by _unique
+            for (joint, _), pad in sorted(_pads(layouts).items()):
+                paths.append(Path(name, "mark", _ring(pad), "sensor", joint))
+            removed[name] = rigid_removed
+            material[name] = links
+    paths.append(Path(RELEASE_LAYER, "cut", _ring(outline), "release"))
+    return Laminate(
+        design=design,
+        linkage=linkage,
+        layouts=layouts,
+        channels=channels,
+        sheet=sheet,
+        holes=holes,
+        bridges=bridges,
+        paths=tuple(_unique(paths)),
+        material=material,
+        removed=removed,
+    )
+
+
+def _face(design: Design, layer: Layer) -> str:
+    names = [l.name for l in design.layers]
+    rigid = [l.role for l in design.layers].index("rigid")
+    return "top" if names.index(layer.name) < rigid else "bottom"
+
+
+def face_of_layer(design: Design, layer_name: str) -> str:
+    """``top`` for layers above the rigid layer, ``bottom`` below, ``middle`` for the rigid layer."""
+    layer = next(l for l in design.layers if l.name == layer_name)
+    return "middle" if layer.role == "rigid" else _face(design, layer)
+
+
+def _pads(layouts: dict[str, JointLayout]) -> dict[tuple[str, str], Polygon]:
+    return {(name, face): pad for name, layout in layouts.items() for face, pad in layout.sensor_pads.items()}
+
+
+def _ring(polygon: Polygon) -> LinearRing:
+    return rings(polygon)[0]
+
+
+def _unique(paths: list[Path]) -> list[Path]:
+    """Drop paths drawn twice on the same layer with the same process (same shape)."""
+    seen: set = set()
+    out = []
+    for path in paths:
+        shape = path.shape
+        key_shape = (shape.centre, shape.radius_mm) if isinstance(shape, Circle) else shapely.normalize(shape).wkb
+        key = (path.layer, path.process, key_shape)
+        if key not in seen:
+            seen.add(key)
+            out.append(path)
+    return out
