@@ -48,6 +48,10 @@ def fabrication_text(laminate: Laminate) -> str:
     n_joints = len(laminate.linkage.joints)
     lines += [
         "",
+        "Kerf compensation: every cut path is offset by half the kerf above (cut-outs and holes drawn smaller, "
+        "the sheet and the release outline larger) so parts come out at nominal size; bond and mark paths are not offset. "
+        "The release cut uses the rigid layer's kerf. Measure the kerf with a test square and set `kerf_mm` per material.",
+        "",
         "## Steps",
         "",
         f"1. **Pouch sheets.** For each pouch layer, heat-press two TPU plies together at {HEAT_PRESS}. "
@@ -69,13 +73,15 @@ def fabrication_text(laminate: Laminate) -> str:
         "",
         "## Ports",
         "",
-        "| joint | face | port centre (mm) |",
-        "|---|---|---|",
+        "Each port pad is marked beside it with its number and face (`t` top, `b` bottom) on its pouch layer.",
+        "",
+        "| label | joint | face | port centre (mm) |",
+        "|---|---|---|---|",
     ]
     for channel in laminate.channels:
         for face in ("top", "bottom"):
             x, y = channel.port_centre
-            lines.append(f"| {channel.joint} | {face} | ({x:.2f}, {y:.2f}) |")
+            lines.append(f"| {channel.label_text(face)} | {channel.joint} | {face} | ({x:.2f}, {y:.2f}) |")
     return "\n".join(lines) + "\n"
 
 

@@ -15,6 +15,8 @@ from laminate.geometry import RELEASE_LAYER, Circle, Laminate, Path as LaserPath
 PROCESS_STYLES = {"cut": "-", "cut_bond": "--", "bond": "-", "mark": ":"}
 PROCESS_WIDTHS = {"cut": 0.8, "cut_bond": 0.8, "bond": 0.6, "mark": 0.6}
 RELEASE_COLOUR = "#d62728"
+DRC_LAYER = "DRC"
+DRC_COLOUR = "#ff00ff"
 
 
 def draw_paths(ax: Axes, paths: Iterable[LaserPath], colour: str, style: str, width: float) -> None:
@@ -25,6 +27,28 @@ def draw_paths(ax: Axes, paths: Iterable[LaserPath], colour: str, style: str, wi
         else:
             x, y = shape.xy
             ax.plot(x, y, color=colour, ls=style, lw=width)
+
+
+def draw_drc(ax: Axes, laminate: Laminate) -> list[Line2D]:
+    """Mark each design-rule violation with a disc and its rule's name, as one SVG group with id
+    ``DRC``; nothing is drawn when every rule passes (a build only gets here with failures when
+    ``--allow-drc-errors`` was given)."""
+    from matplotlib.collections import PatchCollection
+
+    from laminate.rules import run_rules
+
+    failed = [r for r in run_rules(laminate) if r.status == "fail"]
+    if not failed:
+        return []
+    patches = []
+    for result in failed:
+        for marker in result.markers:
+            patches.append(mpatches.Polygon(list(marker.exterior.coords), closed=True))
+        if result.markers:
+            c = result.markers[0].centroid
+            ax.annotate(result.rule, (c.x, c.y), xytext=(4, 4), textcoords="offset points", fontsize=6, color=DRC_COLOUR, gid=f"{DRC_LAYER}_{result.rule}")
+    ax.add_collection(PatchCollection(patches, facecolor=DRC_COLOUR, edgecolor=DRC_COLOUR, alpha=0.45, lw=0.8, gid=DRC_LAYER, zorder=10))
+    return [Line2D([], [], color=DRC_COLOUR, marker="o", ls="", label=f"{DRC_LAYER}: {len(failed)} failed rule(s)")]
 
 
 def layer_colours(laminate: Laminate) -> dict[str, str]:
@@ -48,6 +72,7 @@ def write_previews(laminate: Laminate, out: Path) -> None:
         style, lw = PROCESS_STYLES[process], PROCESS_WIDTHS[process]
         draw_paths(ax, paths, colours[layer], style, lw)
         handles.append(Line2D([], [], color=colours[layer], ls=style, lw=1.2, label=f"{layer} / {process}"))
+    handles += draw_drc(ax, laminate)
     ax.set_aspect("equal")
     ax.set_xlim(minx - 2, maxx + 2)
     ax.set_ylim(miny - 2, maxy + 2)

@@ -53,9 +53,9 @@ def setting_rows(laminate: Laminate) -> list[SettingRow]:
                     f"{layer.material!r} has none",
                     ("materials", layer.material, "laser"),
                 )
-            rows.append(_row(cut_file_name(index, layer.name), layer.name, layer.material, process, setting, material.kerf_mm))
+            rows.append(_row(cut_file_name(index, layer.name), layer.name, layer.material, process, setting, laminate.kerf_mm.get(layer.name, material.kerf_mm)))
     rigid = next(layer for layer in design.layers if layer.role == "rigid")
-    rows.append(_row("release.dxf", RELEASE_LAYER, "bonded stack", "cut", RELEASE_SETTING, design.material_of(rigid).kerf_mm))
+    rows.append(_row("release.dxf", RELEASE_LAYER, "bonded stack", "cut", RELEASE_SETTING, laminate.kerf_mm.get(RELEASE_LAYER, design.material_of(rigid).kerf_mm)))
     return rows
 
 
@@ -78,5 +78,5 @@ def write_settings(laminate: Laminate, out: Path) -> None:
     for row in rows:
         writer.writerow(asdict(row))
     (folder / "cut_settings.csv").write_text(buffer.getvalue(), encoding="utf-8")
-    document = {"stamp": stamp(laminate), "units": {"power_pct": "%", "speed_pct": "%", "ppi": "pulses per inch", "kerf_mm": "mm"}, "settings": [asdict(r) for r in rows]}
+    document = {"stamp": stamp(laminate), "units": {"power_pct": "%", "speed_pct": "%", "ppi": "pulses per inch", "kerf_mm": "mm; cut paths are offset by half of it, bond and mark paths are not"}, "settings": [asdict(r) for r in rows]}
     (folder / "cut_settings.json").write_text(json.dumps(document, indent=2, sort_keys=True) + "\n", encoding="utf-8")

@@ -14,26 +14,32 @@ Per layer role (see ``model.md`` section 1):
   cut and bonded; each pouch's interior with its channel and port pad is bounded by a bond line.
 - release: the part outline, cut through the bonded stack once it is assembled, severing the
   bridges.
+
+Kerf compensation: the laser burns half its kerf either side of a path, so every cut path of a
+layer is offset by half that layer's material kerf to make parts come out at nominal size:
+removed regions (moat, gaps, windows, adhesive cut-outs) shrink, the sheet outline grows and
+hole circles shrink; bond and mark paths are not offset (they cut nothing away). The release
+cut goes through the whole bonded stack along the outline of the links, whose size the rigid
+layer sets, so it uses the rigid layer's kerf and grows the outline by half of it. A kerf of 0
+gives exactly the uncompensated paths. ``material`` and ``removed`` stay nominal.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import shapely
 from shapely.geometry import LinearRing, LineString, MultiPolygon, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from laminate.channels import Channel, route_channels
-from laminate.joint_layout import JointLayout, layout_joints
+from laminate.channels import Channel, plan_lanes, route_channels
+from laminate.joint_layout import WINDOW_CLEARANCE_MM, JointLayout, layout_joints
+from laminate.kerf import grow_kept, hole_radius, shrink_removed
 from laminate.linkage import FlatLinkage, Vec, build_linkage
 from laminate.spec import Design
 from laminate.stack import Layer, Process
 
 RELEASE_LAYER = "release"
-# Clearance round each sensor package in the pouch-layer window it drops into, mm: the package
-# is cut to 1 cm x 1 cm by hand (thesis 1.2.1), so allow for its tolerance.
-WINDOW_CLEARANCE_MM = 0.5
 # Fraction of the top edge at which the fourth alignment hole sits: anything but 0, 0.5 and 1
 # breaks every symmetry of the sheet, so a flipped or turned layer cannot be pinned.
 ASYMMETRIC_HOLE_FRACTION = 0.35
@@ -76,6 +82,8 @@ class Laminate:
     inflating regions already removed)"""
     removed: dict[str, BaseGeometry]
     """per stack layer, the regions the laser cuts out of the sheet"""
+    kerf_mm: dict[str, float] = field(default_factory=dict)
+    """per layer (and the release cut), the kerf its cut paths are compensated for, mm"""
 
     @property
     def layers(self) -> tuple[Layer, ...]:
@@ -161,8 +169,9 @@ def _bridges(design: Design, linkage: FlatLinkage) -> tuple[Polygon, ...]:
 def build_laminate(design: Design) -> Laminate:
     """Every layer's geometry for ``design``. Raises :class:`~laminate.errors.DesignError`."""
     linkage = build_linkage(design)
-    layouts = layout_joints(design, linkage)
-    channels = route_channels(design, linkage, layouts)
+    plan = plan_lanes(design, linkage)
+    layouts = layout_joints(design, linkage, plan)
+    channels = route_channels(design, linkage, layouts, plan)
     sheet = _sheet(design, linkage)
     holes = alignment_holes(design, sheet)
     bridges = _bridges(design, linkage)
@@ -176,40 +185,47 @@ def build_laminate(design: Design) -> Laminate:
     paths: list[Path] = []
     material: dict[str, BaseGeometry] = {}
     removed: dict[str, BaseGeometry] = {}
+    kerfs: dict[str, float] = {}
     for layer in design.layers:
         name = layer.name
+        layer_material = design.material_of(layer)
+        kerf = kerfs[name] = layer_material.kerf_mm
+        cut = "cut_bond" if layer.role == "pouch" else "cut"
+        paths.append(Path(name, cut, _ring(grow_kept(sheet, kerf)), "sheet"))
+        paths += [Path(name, cut, Circle(h.centre, hole_radius(h.radius_mm, kerf)), "hole") for h in holes]
         if layer.role == "pouch":
             face = _face(design, layer)
-            paths.append(Path(name, "cut_bond", _ring(sheet), "sheet"))
-            paths += [Path(name, "cut_bond", h, "hole") for h in holes]
             face_windows = {
                 joint: pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre")
                 for (joint, pad_face), pad in sorted(_pads(layouts).items()) if pad_face == face
             }
             for joint, window in face_windows.items():
-                paths += [Path(name, "cut_bond", r, "window", joint) for r in rings(window)]
+                paths += [Path(name, "cut_bond", r, "window", joint) for r in rings(shrink_removed(window, kerf))]
             for channel in channels:
                 region = shapely.union_all([layouts[channel.joint].pouch_interior, channel.polygon, channel.port])
                 paths += [Path(name, "bond", r, "pouch", channel.joint) for r in rings(region)]
+            if "mark" in layer_material.laser:  # a material that cannot be marked gets no labels
+                for channel in channels:
+                    strokes = dict(channel.labels).get(face)
+                    if strokes is not None:
+                        paths += [Path(name, "mark", r, "label", channel.joint) for r in rings(strokes)]
             removed[name] = shapely.union_all(list(face_windows.values()))
             material[name] = outline.difference(removed[name])
         elif layer.role == "adhesive":
-            cut = shapely.union_all([rigid_removed, interiors])
-            paths.append(Path(name, "cut", _ring(sheet), "sheet"))
-            paths += [Path(name, "cut", h, "hole") for h in holes]
-            paths += [Path(name, "cut", r, "adhesive") for r in rings(cut)]
-            removed[name] = cut
+            cut_out = shapely.union_all([rigid_removed, interiors])
+            paths += [Path(name, "cut", r, "adhesive") for r in rings(shrink_removed(cut_out, kerf))]
+            removed[name] = cut_out
             material[name] = links.difference(interiors)
         else:
-            paths.append(Path(name, "cut", _ring(sheet), "sheet"))
-            paths += [Path(name, "cut", h, "hole") for h in holes]
-            paths += [Path(name, "cut", r, "moat") for r in rings(rigid_removed)]
+            paths += [Path(name, "cut", r, "moat") for r in rings(shrink_removed(rigid_removed, kerf))]
             # both faces' pads share one plan; the duplicate mark is dropped by _unique
             for (joint, _), pad in sorted(_pads(layouts).items()):
                 paths.append(Path(name, "mark", _ring(pad), "sensor", joint))
             removed[name] = rigid_removed
             material[name] = links
-    paths.append(Path(RELEASE_LAYER, "cut", _ring(outline), "release"))
+    rigid_layer = next(layer for layer in design.layers if layer.role == "rigid")
+    kerfs[RELEASE_LAYER] = kerfs[rigid_layer.name]
+    paths.append(Path(RELEASE_LAYER, "cut", _ring(grow_kept(outline, kerfs[RELEASE_LAYER])), "release"))
     return Laminate(
         design=design,
         linkage=linkage,
@@ -221,6 +237,7 @@ def build_laminate(design: Design) -> Laminate:
         paths=tuple(_unique(paths)),
         material=material,
         removed=removed,
+        kerf_mm=kerfs,
     )
 
 

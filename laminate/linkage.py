@@ -427,7 +427,7 @@ def _far_point(polygon: Polygon, joint: FlatJoint | None) -> Vec:
     if joint is None:
         c = polygon.centroid
         return (c.x, c.y)
-    coords = np.asarray(polygon.exterior.coords)
+    coords = np.asarray(polygon.exterior.coords)[:-1]  # the ring repeats its first vertex last
     t = (coords[:, 0] - joint.origin[0]) * joint.normal[0] + (coords[:, 1] - joint.origin[1]) * joint.normal[1]
     far = coords[t >= t.max() - 1e-6]
     return (float(far[:, 0].mean()), float(far[:, 1].mean()))

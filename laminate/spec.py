@@ -15,7 +15,7 @@ from typing import Any, Literal
 from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from laminate.errors import DesignError, Problem
-from laminate.stack import BUILTIN_MATERIALS, PRESETS, Layer, LaserSetting, Material, Process, Strict
+from laminate.stack import BUILTIN_MATERIALS, PRESETS, Layer, LaserSetting, Material, MaterialRules, Process, Strict
 from laminate.yamlio import FieldPath, format_loc, line_of, load_yaml
 
 Name = str
@@ -228,6 +228,7 @@ class MaterialPatch(Strict):
     kerf_mm: float | None = Field(default=None, ge=0, le=2)
     laser: dict[Process, LaserSetting] | None = None
     colour: str | None = Field(default=None, pattern=r"^#[0-9a-fA-F]{6}$")
+    rules: MaterialRules | None = Field(default=None, description="design-rule limits to override")
 
 
 class Stack(Strict):
@@ -246,6 +247,14 @@ class Stack(Strict):
 
     def resolved(self) -> tuple[Layer, ...]:
         return self.layers if self.layers is not None else PRESETS[self.preset or "thesis"]
+
+
+class LocatedProblems(ValueError):
+    """Cross-field problems of a model, each with the field path (relative to the model) it is about."""
+
+    def __init__(self, problems: list[tuple[str, FieldPath]]):
+        self.problems = problems
+        super().__init__("; ".join(message for message, _ in problems))
 
 
 class Design(Strict):
@@ -283,41 +292,63 @@ class Design(Strict):
 
     @model_validator(mode="after")
     def _cross_checks(self) -> "Design":
-        library = merge_materials(self.materials)  # raises on incomplete new materials
+        try:
+            library = merge_materials(self.materials)
+        except ValueError as err:  # an incomplete new material
+            raise LocatedProblems([(str(err), ("materials",))]) from None
         layers = self.stack.resolved()
-        problems: list[str] = []
-        for layer in layers:
+        stack_loc: FieldPath = ("stack", "layers") if self.stack.layers is not None else ("stack",)
+        problems: list[tuple[str, FieldPath]] = []
+        for index, layer in enumerate(layers):
             if layer.material not in library:
-                problems.append(
+                problems.append((
                     f"layer {layer.name!r}: unknown material {layer.material!r}; "
-                    f"known: {', '.join(sorted(library))}"
-                )
+                    f"known: {', '.join(sorted(library))}",
+                    stack_loc + (index, "material") if self.stack.layers is not None else stack_loc,
+                ))
         names = [layer.name for layer in layers]
         if len(set(names)) != len(names):
-            problems.append("stack: layer names must be unique")
+            problems.append(("stack: layer names must be unique", stack_loc))
         roles = [layer.role for layer in layers]
         if roles.count("rigid") != 1:
-            problems.append("stack: needs exactly one rigid layer")
+            problems.append(("stack: needs exactly one rigid layer", stack_loc))
         else:
             rigid = roles.index("rigid")
             if "pouch" not in roles[:rigid] or "pouch" not in roles[rigid + 1 :]:
-                problems.append("stack: needs a pouch layer on each side of the rigid layer")
-        joint_names = [j.name for j in self.joints]
-        dupes = sorted({n for n in joint_names if joint_names.count(n) > 1})
-        if dupes:
-            problems.append(f"duplicate joint names: {', '.join(dupes)}")
+                problems.append(("stack: needs a pouch layer on each side of the rigid layer", stack_loc))
+        for kind, named in (("joint", self._joint_name_fields()), ("link", self._link_name_fields())):
+            seen: set[str] = set()
+            for name, loc in named:
+                if name in seen:
+                    problems.append((f"duplicate {kind} name {name!r}", loc))
+                seen.add(name)
         link_names = self.link_names
-        dupes = sorted({n for n in link_names if link_names.count(n) > 1})
-        if dupes:
-            problems.append(f"duplicate link names: {', '.join(dupes)}")
         outline = self.linkage.outline
         if outline is not None and outline.base not in link_names:
-            problems.append(f"base link {outline.base!r} is not one of the links: {', '.join(link_names)}")
+            problems.append((
+                f"base link {outline.base!r} is not one of the links: {', '.join(link_names)}",
+                ("linkage", "outline", "base"),
+            ))
         if self.end_effector is not None and self.end_effector.link not in link_names:
-            problems.append(f"end_effector.link {self.end_effector.link!r} is not a link")
+            problems.append((f"end_effector.link {self.end_effector.link!r} is not a link", ("end_effector", "link")))
         if problems:
-            raise ValueError("; ".join(problems))
+            raise LocatedProblems(problems)
         return self
+
+    def _joint_name_fields(self) -> list[tuple[str, FieldPath]]:
+        if self.linkage.chain is not None:
+            return [(l.joint.name, ("linkage", "chain", "links", i, "joint", "name")) for i, l in enumerate(self.linkage.chain.links)]
+        assert self.linkage.outline is not None
+        return [(j.name, ("linkage", "outline", "joints", i, "name")) for i, j in enumerate(self.linkage.outline.joints)]
+
+    def _link_name_fields(self) -> list[tuple[str, FieldPath]]:
+        if self.linkage.chain is not None:
+            chain = self.linkage.chain
+            return [(chain.base.name, ("linkage", "chain", "base", "name"))] + [
+                (l.name, ("linkage", "chain", "links", i, "name")) for i, l in enumerate(chain.links)
+            ]
+        assert self.linkage.outline is not None
+        return [(l.name, ("linkage", "outline", "links", i, "name")) for i, l in enumerate(self.linkage.outline.links)]
 
     # --- derived views -------------------------------------------------------------------
 
@@ -397,6 +428,8 @@ def merge_materials(patches: dict[str, MaterialPatch]) -> dict[str, Material]:
             base = library[name].model_dump()
             # a laser patch replaces only the processes it names
             given["laser"] = {**base["laser"], **given.get("laser", {})}
+            # a rules patch replaces only the limits it names
+            given["rules"] = {**base["rules"], **(patch.rules.model_dump(exclude_unset=True) if patch.rules else {})}
             library[name] = Material.model_validate({**base, **given})
         else:
             try:
@@ -424,7 +457,14 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
             ):
                 continue  # a sequence whose items failed also reports itself as empty
             message = e["msg"]
-            if e["type"] == "extra_forbidden":
+            cause = e.get("ctx", {}).get("error")
+            if isinstance(cause, LocatedProblems):
+                for text, sub in cause.problems:
+                    problems.append(Problem(text, field=format_loc(loc + sub), line=line_of(lines, loc + sub)))
+                continue
+            if e["type"] == "value_error" and cause is not None:
+                message = str(cause)  # without pydantic's "Value error, " prefix
+            elif e["type"] == "extra_forbidden":
                 message = f"unknown key {loc[-1]!r}" if loc else "unknown key"
             elif e["type"] == "missing":
                 message = "required field is missing"
@@ -450,6 +490,9 @@ def load_design(path: str | Path) -> Design:
 def design_json_schema() -> dict[str, Any]:
     """The JSON Schema of the design file, for editors."""
     schema = Design.model_json_schema(mode="validation")
+    # the validator also takes a preset name for the whole stack (``stack: thesis``)
+    stack = schema["properties"]["stack"]
+    stack["anyOf"] = [{"type": "string", "enum": sorted(PRESETS)}, {"$ref": stack.pop("$ref")}]
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     schema["title"] = "laminate design"
     return schema

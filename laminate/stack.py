@@ -36,6 +36,33 @@ class LaserSetting(Strict):
     passes: int = Field(default=1, ge=1, le=20, description="number of passes")
 
 
+# Design-rule limits (checked by laminate.rules). None is in the thesis; each is an assumption to
+# tune on scrap with the laser and films at hand.
+# A cut region narrower than ~2.5 kerfs (model.md 7: 0.1-0.15 mm) is one smeared slot, not a gap.
+MIN_CUT_FEATURE_MM = 0.3
+# Material left between two cuts: FR4 webs under ~2x the 0.254 mm sheet snap when the part is
+# handled; TPU and adhesive webs that thin tear when the liner is peeled.
+MIN_WEB_MM = 0.5
+# Two laser-bonded seams side by side: each internal-bond seam on TPU film is a few tenths of a
+# millimetre wide, so bands under 0.8 mm merge the seams or let one pouch leak into the next.
+MIN_BOND_MM = 0.8
+# Narrower channels are pinched shut by the heat-affected zone of the seams either side.
+MIN_CHANNEL_WIDTH_MM = 0.5
+# Material round an alignment hole, to the sheet edge or the moat: ~4 FR4 thicknesses keeps the
+# pin from tearing through when the layers are pressed down on the pins.
+HOLE_EDGE_MM = 1.0
+
+
+class MaterialRules(Strict):
+    """Manufacturing limits of a sheet material, mm (see laminate.rules for how each is measured)."""
+
+    min_cut_feature_mm: float = Field(default=MIN_CUT_FEATURE_MM, gt=0, le=20, description="narrowest region the laser may cut out (slot, gap, hole), mm")
+    min_web_mm: float = Field(default=MIN_WEB_MM, gt=0, le=20, description="narrowest material left between cuts in the part, mm")
+    min_bond_mm: float = Field(default=MIN_BOND_MM, gt=0, le=20, description="pouch films: narrowest bonded band between open regions (pouches, channels, windows, edges), mm")
+    min_channel_width_mm: float = Field(default=MIN_CHANNEL_WIDTH_MM, gt=0, le=20, description="pouch films: narrowest channel that stays open, mm")
+    hole_edge_mm: float = Field(default=HOLE_EDGE_MM, gt=0, le=50, description="material from an alignment hole to the sheet edge or the moat, mm")
+
+
 class Material(Strict):
     """A sheet material: density, kerf, laser settings per process and its design-rule limits."""
 
@@ -46,6 +73,7 @@ class Material(Strict):
         description="laser settings of each process this material is worked with"
     )
     colour: str = Field(default="#888888", description="display colour (#rrggbb) in previews")
+    rules: MaterialRules = Field(default_factory=MaterialRules, description="design-rule limits")
 
 
 class Layer(Strict):

@@ -17,7 +17,7 @@ app = typer.Typer(
 )
 
 # Each command module registers itself on `app` when imported.
-from laminate.cli import build, check, schema  # noqa: E402,F401
+from laminate.cli import build, check, design_joint, reproduce, schema, simulate, view  # noqa: E402,F401
 
 
 def main() -> None:

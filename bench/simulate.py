@@ -1,0 +1,93 @@
+"""Benchmark: single-joint simulation speed and the whole reproduction.
+
+Prints wall time and real-time factor (simulated seconds per wall second). Each benchmark is
+one function registered in SECTIONS; a later issue adds multi-joint sections the same way.
+Run: .venv/bin/python bench/simulate.py [section ...]
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+TARGET_REALTIME_FACTOR = 100.0  # single joint at 1 kHz: at least 100x faster than real time
+
+
+def _best_of(n: int, fn: Callable[[], object]) -> float:
+    best = float("inf")
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def bench_single_joint_hierarchical() -> dict[str, float]:
+    """10 s of the chapter 5 controller at 1 kHz on the Table 2 plant (sensors and both estimators on)."""
+    from kinematics.control import HierarchicalController
+    from kinematics.pouch_model import TABLE2_JOINT
+    from kinematics.simulate_joint import SimConfig, initial_state_for_reference, simulate_joint, sine_reference
+
+    sim_s = 10.0
+    ref = sine_reference(sim_s, 1.0, 0.5236)
+    cfg = SimConfig(**initial_state_for_reference(TABLE2_JOINT, 0.0, 1.0))
+    wall = _best_of(3, lambda: simulate_joint(HierarchicalController(TABLE2_JOINT), ref, config=cfg))
+    return {"simulated_s": sim_s, "wall_s": wall, "realtime_factor": sim_s / wall, "steps": ref.t_s.size - 1}
+
+
+def bench_single_joint_preview() -> dict[str, float]:
+    """10 s of the preview inverse-dynamics controller (feedforward precomputed in the run)."""
+    from kinematics.advanced_control import PreviewInverseController
+    from kinematics.pouch_model import TABLE2_JOINT
+    from kinematics.simulate_joint import SimConfig, initial_state_for_reference, simulate_joint, sine_reference
+
+    sim_s = 10.0
+    ref = sine_reference(sim_s, 1.0, 0.5236)
+    cfg = SimConfig(**initial_state_for_reference(TABLE2_JOINT, 0.0, 1.0))
+    wall = _best_of(3, lambda: simulate_joint(PreviewInverseController(ref), ref, config=cfg))
+    return {"simulated_s": sim_s, "wall_s": wall, "realtime_factor": sim_s / wall, "steps": ref.t_s.size - 1}
+
+
+def bench_reproduction() -> dict[str, float]:
+    """The whole `laminate reproduce` computation (no plotting)."""
+    from kinematics.reproduce import run_reproduction
+
+    t0 = time.perf_counter()
+    rep = run_reproduction()
+    wall = time.perf_counter() - t0
+    sim_s = sum(float(run.t_s[-1]) for run in rep.runs.values())
+    return {"wall_s": wall, **{f"{k}_s": v for k, v in rep.timings_s.items()}, "named_runs_simulated_s": sim_s}
+
+
+SECTIONS: dict[str, Callable[[], dict[str, float]]] = {
+    "single_joint_hierarchical": bench_single_joint_hierarchical,
+    "single_joint_preview": bench_single_joint_preview,
+    "reproduction": bench_reproduction,
+}
+
+
+def main(argv: list[str]) -> int:
+    """Run the named sections (all by default). A missed speed target is reported on stderr but
+    does not fail the run: wall times on a shared 2-core machine vary by 2-3x with load."""
+    names = argv or list(SECTIONS)
+    for name in names:
+        if name not in SECTIONS:
+            print(f"unknown section {name!r}; known: {', '.join(SECTIONS)}", file=sys.stderr)
+            return 2
+        res = SECTIONS[name]()
+        line = ", ".join(f"{k} {v:.4g}" for k, v in res.items())
+        print(f"{name}: {line}")
+        rtf = res.get("realtime_factor")
+        if rtf is not None and name.startswith("single_joint") and rtf < TARGET_REALTIME_FACTOR:
+            print(f"  below target: {rtf:.0f}x < {TARGET_REALTIME_FACTOR:.0f}x real time "
+                  f"(load average {os.getloadavg()[0]:.1f})", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))

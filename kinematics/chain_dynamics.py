@@ -1,0 +1,138 @@
+"""Coupled dynamics of a whole laminate chain driven by its pouch motors.
+
+Every joint carries the lumped antagonistic pouch pair of model.md section 2, its torque on the
+chain ``tau_i = -k0_i (q_i - theta_max_i) - k1_i (q_i - theta_min_i) - b_i v_i`` with
+``k_j = c_kj P_j`` and ``b = c_b0 P0 + c_b1 P1``, plus the film hinge's own passive stiffness and
+damping and stiff end stops at the joint limits. The links move by Pinocchio's rigid-body
+dynamics with the inertias of the real layers.
+
+Why not ``pin.aba`` on its own: mm-scale links weigh a gram or less, so a pouch spring of even
+0.1 N m/rad gives modes near 1000 rad/s, where an explicit step of 1 ms blows up. The step here
+is linearly implicit in the joint springs and dampers (which are diagonal):
+
+    (M + dt B + dt^2 K) dv = dt (tau(q, v) - h(q, v)),   v+ = v + dv,   q+ = q + dt v+
+
+with ``M`` from ``pin.crba`` and ``h`` (Coriolis, centrifugal and gravity) from
+``pin.nonLinearEffects``. It is unconditionally stable for any stiffness, reduces to symplectic
+Euler when the springs are off (so energy stays bounded), and the damping is applied here
+explicitly, since Pinocchio's ``aba`` ignores a model's joint damping. Pressures in psi, as in
+the rest of :mod:`kinematics`; everything else SI.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from kinematics.chain import Chain
+
+STANDARD_GRAVITY_M_S2 = 9.80665
+# The fabrication frame has z out of the top face; by default the laminate lies flat, top up.
+DEFAULT_GRAVITY_DIRECTION = (0.0, 0.0, -1.0)
+# The TPU film hinge on its own: E ~ 20 MPa, two 90 um films 1 mm long over a ~30 mm chord give
+# E t^3 w / (12 L) ~ 4e-5 N m/rad each; 1e-4 N m/rad is that order. Its damping is a guess that
+# lets a chain at zero pressure come to rest in a few seconds instead of swinging forever.
+PASSIVE_STIFFNESS_NM_PER_RAD = 1e-4
+PASSIVE_DAMPING_NMS_PER_RAD = 2e-6
+# The links collide at the joint's angle limits: a stiff spring-damper stop (the implicit step
+# keeps it stable however stiff).
+STOP_STIFFNESS_NM_PER_RAD = 0.5
+STOP_DAMPING_NMS_PER_RAD = 1e-4
+
+
+@dataclass(frozen=True)
+class ChainActuators:
+    """Per-joint lumped pouch parameters as arrays over the chain's joints (tree order)."""
+
+    c_k0_nm_per_rad_psi: np.ndarray
+    c_k1_nm_per_rad_psi: np.ndarray
+    c_b0_nms_per_rad_psi: np.ndarray
+    c_b1_nms_per_rad_psi: np.ndarray
+    theta_min_rad: np.ndarray
+    theta_max_rad: np.ndarray
+    passive_k_nm_per_rad: np.ndarray
+    passive_b_nms_per_rad: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return int(self.theta_min_rad.size)
+
+    def stiffness(self, p0_psi: np.ndarray, p1_psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Spring constants of the two pouches, N m/rad."""
+        return self.c_k0_nm_per_rad_psi * p0_psi, self.c_k1_nm_per_rad_psi * p1_psi
+
+    def torque(self, q: np.ndarray, v: np.ndarray, p0_psi: np.ndarray, p1_psi: np.ndarray) -> np.ndarray:
+        """Pouch, hinge and end-stop torque on each joint, N m."""
+        k, b, tau0 = self._linear_parts(q, p0_psi, p1_psi)
+        return tau0 - k * q - b * v
+
+    def _linear_parts(self, q, p0_psi, p1_psi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``tau = tau0 - k q - b v`` about the current state (k, b diagonal)."""
+        k0, k1 = self.stiffness(p0_psi, p1_psi)
+        over = q > self.theta_max_rad
+        under = q < self.theta_min_rad
+        stop_k = np.where(over | under, STOP_STIFFNESS_NM_PER_RAD, 0.0)
+        stop_rest = np.where(over, self.theta_max_rad, np.where(under, self.theta_min_rad, 0.0))
+        k = k0 + k1 + self.passive_k_nm_per_rad + stop_k
+        tau0 = k0 * self.theta_max_rad + k1 * self.theta_min_rad + stop_k * stop_rest
+        b = (self.c_b0_nms_per_rad_psi * p0_psi + self.c_b1_nms_per_rad_psi * p1_psi
+             + self.passive_b_nms_per_rad + np.where(over | under, STOP_DAMPING_NMS_PER_RAD, 0.0))
+        return k, b, tau0
+
+    def equilibrium_rad(self, p0_psi: np.ndarray, p1_psi: np.ndarray) -> np.ndarray:
+        """Eq (1) with the hinge's passive spring (rest at 0), rad; 0 where nothing is stiff."""
+        k0, k1 = self.stiffness(p0_psi, p1_psi)
+        total = k0 + k1 + self.passive_k_nm_per_rad
+        return (k0 * self.theta_max_rad + k1 * self.theta_min_rad) / np.where(total > 0.0, total, 1.0)
+
+
+def gravity_vector(enabled: bool, direction: tuple[float, float, float] = DEFAULT_GRAVITY_DIRECTION) -> np.ndarray:
+    """Gravity in the fabrication frame, m/s^2 (zero when disabled)."""
+    d = np.asarray(direction, dtype=float)
+    norm = float(np.linalg.norm(d))
+    if norm == 0.0:
+        raise ValueError("gravity direction must be non-zero")
+    return (STANDARD_GRAVITY_M_S2 / norm) * d if enabled else np.zeros(3)
+
+
+class ChainPlant:
+    """The chain's rigid-body dynamics with pouch torques, stepped by the implicit scheme above."""
+
+    def __init__(self, chain: Chain, actuators: ChainActuators, gravity_m_s2: np.ndarray) -> None:
+        if actuators.n != chain.nq:
+            raise ValueError(f"{actuators.n} actuators for {chain.nq} joints")
+        self.chain = chain
+        self.model = chain.model.copy()
+        self.model.gravity.linear = np.asarray(gravity_m_s2, dtype=float)
+        self.data = self.model.createData()
+        self.actuators = actuators
+        self._diagonal = np.diag_indices(chain.nq)
+
+    def step(self, q: np.ndarray, v: np.ndarray, p0_psi: np.ndarray, p1_psi: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Advance (q rad, v rad/s) by ``dt_s`` at frozen pressures."""
+        k, b, tau0 = self.actuators._linear_parts(q, p0_psi, p1_psi)
+        tau = tau0 - k * q - b * v
+        model, data = self.model, self.data
+        pin.crba(model, data, q)  # fills data.M (upper triangle), which the Cholesky reads
+        data.M[self._diagonal] += dt_s * b + dt_s * dt_s * k
+        pin.cholesky.decompose(model, data)
+        h = pin.nonLinearEffects(model, data, q, v)
+        dv = pin.cholesky.solve(model, data, dt_s * (tau - h))
+        v_next = v + dv
+        return q + dt_s * v_next, v_next
+
+    def acceleration(self, q: np.ndarray, v: np.ndarray, p0_psi: np.ndarray, p1_psi: np.ndarray) -> np.ndarray:
+        """Forward dynamics by ``pin.aba`` with the pouch torques applied explicitly, rad/s^2."""
+        return pin.aba(self.model, self.data, q, v, self.actuators.torque(q, v, p0_psi, p1_psi))
+
+    def energy_j(self, q: np.ndarray, v: np.ndarray) -> float:
+        """Kinetic plus gravitational energy of the links, J (pouch springs excluded)."""
+        kinetic = pin.computeKineticEnergy(self.model, self.data, q, v)
+        potential = pin.computePotentialEnergy(self.model, self.data, q)
+        return float(kinetic + potential)
+
+    def gravity_torque(self, q: np.ndarray) -> np.ndarray:
+        """Joint torques that hold the chain still at ``q`` against gravity, N m."""
+        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()

@@ -1,0 +1,350 @@
+"""Controllers of one joint (thesis ch. 4 and 5), one instance per joint (decentralised).
+
+Every controller has the same interface, so a multi-joint simulator can hold one per joint::
+
+    v0_v, v1_v = controller.step(t_s, theta_des_rad, k_des_nm_per_rad,
+                                 theta_meas_rad, p0_meas_psi, p1_meas_psi)
+
+``theta_meas_rad`` is whatever angle the loop feeds back (ground truth, the deterministic
+estimate (15) or the Bayes filter); pressures are the measured pouch pressures (psi). The
+returned pump voltages are already saturated to [0, 12] V. Internal state is held in named
+attributes (``__slots__``), exposed by :meth:`state` and cleared by :meth:`reset`; after each
+step ``pressure_demand_psi`` holds the pressures the controller asked for.
+
+The inner loop runs at the simulator's control rate (default 1 kHz), so ``step`` does scalar
+math only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from kinematics.pouch_model import JointParams
+from kinematics.pump import V_MAX_V, V_MIN_V, PumpChannelParams, dc_gain_psi_per_v, identify_pump_map
+
+
+class JointController(Protocol):
+    """What the simulators need from a per-joint controller."""
+
+    dt_s: float
+    pressure_demand_psi: tuple[float, float]
+
+    def reset(self) -> None: ...
+
+    def step(
+        self, t_s: float, theta_des_rad: float, k_des_nm_per_rad: float,
+        theta_meas_rad: float, p0_meas_psi: float, p1_meas_psi: float,
+    ) -> tuple[float, float]: ...
+
+    def state(self) -> dict[str, Any]: ...
+
+
+def _sat(v: float) -> float:
+    return V_MIN_V if v < V_MIN_V else (V_MAX_V if v > V_MAX_V else v)
+
+
+# --- open loop ------------------------------------------------------------------------------
+
+
+class OpenLoopController:
+    """Constant pump voltages (V), saturated to [0, 12] V. Stateless."""
+
+    __slots__ = ("dt_s", "v0_v", "v1_v", "pressure_demand_psi")
+
+    def __init__(self, v0_v: float, v1_v: float, dt_s: float = 1e-3) -> None:
+        self.dt_s = dt_s
+        self.v0_v = _sat(float(v0_v))
+        self.v1_v = _sat(float(v1_v))
+        self.pressure_demand_psi = (math.nan, math.nan)
+
+    def reset(self) -> None:
+        self.pressure_demand_psi = (math.nan, math.nan)
+
+    def step(self, t_s: float, theta_des_rad: float, k_des_nm_per_rad: float,
+             theta_meas_rad: float, p0_meas_psi: float, p1_meas_psi: float) -> tuple[float, float]:
+        return self.v0_v, self.v1_v
+
+    def state(self) -> dict[str, Any]:
+        return {}
+
+
+# --- chapter 4: angle control ---------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class AngleGains:
+    """Gains of the chapter 4 controller (the thesis gives none: **assumptions**)."""
+
+    # P1* = 1 psi: with c0 = c1 the joint then has k_eq = 1 N m/rad at 0 rad, the stiffness of
+    # the chapter 5 tasks, and +-30 deg needs P0 in [0.5, 2] psi, inside the 2.4 psi a
+    # 12 V pump holds.
+    p1_star_psi: float = 1.0
+    # proportional gain of (16), psi/rad: the largest of a sweep that stays stable on the Table 2
+    # plant (reproduce report); through the lagging pump, angle feedback is negative damping for
+    # the lightly damped link mode, and 0.1 psi/rad already destabilises it.
+    kp_psi_per_rad: float = 0.03
+
+
+class AngleController:
+    """Chapter 4: P0 = P0_ff(P1*, theta_des) (14) + kp (theta_des - theta_hat) (16), P1 = P1*,
+    pump voltages V = A_p^-1 P (17), saturated to [0, 12] V.
+
+    ``a_p_psi_per_v`` is the steady-state pump map (7) of the plant being driven: on hardware
+    the thesis's fit, in simulation the same fit made on the model
+    (:func:`kinematics.pump.identify_pump_map`). Stateless apart from the last demand.
+    """
+
+    __slots__ = ("dt_s", "joint", "gains", "a_inv", "pressure_demand_psi", "_c", "_p0_ff_scale")
+
+    def __init__(self, joint: JointParams, a_p_psi_per_v: Any, gains: AngleGains = AngleGains(), dt_s: float = 1e-3) -> None:
+        self.dt_s = dt_s
+        self.joint = joint
+        self.gains = gains
+        inv = np.linalg.inv(np.asarray(a_p_psi_per_v, dtype=float))
+        self.a_inv = tuple(tuple(float(v) for v in row) for row in inv)
+        self.pressure_demand_psi = (math.nan, math.nan)
+        # (14) as P0_ff = scale * (theta - theta_min) / (theta_max - theta)
+        self._p0_ff_scale = gains.p1_star_psi * joint.c_k1_nm_per_rad_psi / joint.c_k0_nm_per_rad_psi
+
+    def reset(self) -> None:
+        self.pressure_demand_psi = (math.nan, math.nan)
+
+    def step(self, t_s: float, theta_des_rad: float, k_des_nm_per_rad: float,
+             theta_meas_rad: float, p0_meas_psi: float, p1_meas_psi: float) -> tuple[float, float]:
+        j = self.joint
+        eps = 1e-6
+        th = theta_des_rad
+        th = j.theta_min_rad + eps if th < j.theta_min_rad + eps else (j.theta_max_rad - eps if th > j.theta_max_rad - eps else th)
+        p0 = self._p0_ff_scale * (th - j.theta_min_rad) / (j.theta_max_rad - th)
+        p0 += self.gains.kp_psi_per_rad * (theta_des_rad - theta_meas_rad)
+        if p0 < 0.0:
+            p0 = 0.0
+        p1 = self.gains.p1_star_psi
+        self.pressure_demand_psi = (p0, p1)
+        (i00, i01), (i10, i11) = self.a_inv
+        return _sat(i00 * p0 + i01 * p1), _sat(i10 * p0 + i11 * p1)
+
+    def state(self) -> dict[str, Any]:
+        return {"pressure_demand_psi": self.pressure_demand_psi}
+
+
+# --- chapter 5: hierarchical angle and stiffness control ------------------------------------
+
+
+@dataclass(frozen=True)
+class PressurePIDGains:
+    """Low-level PID of one pump-channel, from pressure error (psi) to voltage (V).
+
+    ``V = V_ff + kp e + ki int(e) - kd d(P_meas)/dt`` with ``V_ff = ff_v_per_psi * P_des``, the
+    static inverse of the channel's DC gain (the "static weighting matrix at the input of the
+    low-level loop" of thesis 5.3); the derivative acts on the measurement (no kick on
+    set-point steps) through a first-order filter. Anti-windup: the integrator is frozen while
+    the output is saturated and the error would push it further (conditional integration).
+    Default gains are **assumptions**, tuned on the Table 2 plant (see the reproduce report).
+    """
+
+    kp_v_per_psi: float = 60.0  # loop crossover ~2.5 kp = 150 rad/s on the Table 2 pump
+    ki_v_per_psi_s: float = 180.0
+    kd_v_s_per_psi: float = 0.0
+    derivative_filter_s: float = 0.005
+    ff_v_per_psi: float = 5.0  # 1 / (0.2 psi/V), the Table 2 + b_m DC gain
+
+
+@dataclass(frozen=True)
+class HierarchicalGains:
+    """High-level gains of (24)-(25): each G = [[k_theta, k_k], [-k_theta, k_k]] (psi per unit).
+
+    Defaults are **assumptions**, tuned by the thesis's criterion (5.4): short settling and
+    little overshoot on the step to [pi/3, 1] (see the reproduce report).
+    """
+
+    kp_theta_psi_per_rad: float = 0.3
+    kp_k_psi_rad_per_nm: float = 0.2
+    ki_theta_psi_per_rad_s: float = 2.0
+    ki_k_psi_rad_per_nm_s: float = 1.0
+    # the only damping the link gets beyond Table 2's c_b (zeta ~ 0.003): without it every
+    # transient rings at ~5 Hz for tens of seconds
+    kd_theta_psi_s_per_rad: float = 0.05
+    kd_k_psi_s_rad_per_nm: float = 0.0
+    derivative_filter_s: float = 0.005  # first-order filter on e', s
+    # measured angle low-pass (s) before it enters the error; 0 disables it
+    angle_filter_s: float = 0.0
+    # demands are kept in [0, p_max]: 12 V x 0.2 psi/V holds 2.4 psi. Above it both are scaled
+    # down together, keeping the angle and giving up stiffness.
+    p_max_psi: float = 2.4
+
+
+def pressure_pid_gains_for(pump: PumpChannelParams, **overrides: float) -> PressurePIDGains:
+    """Default low-level gains with the feedforward matched to ``pump``'s DC gain."""
+    return PressurePIDGains(**{"ff_v_per_psi": 1.0 / dc_gain_psi_per_v(pump), **overrides})
+
+
+class PressurePID:
+    """Low-level loop of one pump-channel (thesis 5.3). State: integral, filtered derivative."""
+
+    __slots__ = ("dt_s", "gains", "integral_v", "deriv_psi_s", "prev_meas_psi", "saturated", "_alpha")
+
+    def __init__(self, gains: PressurePIDGains, dt_s: float) -> None:
+        self.dt_s = dt_s
+        self.gains = gains
+        tf = gains.derivative_filter_s
+        self._alpha = dt_s / (tf + dt_s) if tf > 0 else 1.0
+        self.reset()
+
+    def reset(self) -> None:
+        self.integral_v = 0.0
+        self.deriv_psi_s = 0.0
+        self.prev_meas_psi = math.nan
+        self.saturated = False
+
+    def step(self, p_des_psi: float, p_meas_psi: float, v_ff_v: float | None = None) -> float:
+        """Voltage for demand ``p_des_psi`` (psi) given the measured pressure (psi).
+
+        ``v_ff_v`` replaces the static feedforward ``ff_v_per_psi * p_des`` when given (V).
+        """
+        g = self.gains
+        e = p_des_psi - p_meas_psi
+        if self.prev_meas_psi == self.prev_meas_psi:  # not NaN: have a previous sample
+            raw = (p_meas_psi - self.prev_meas_psi) / self.dt_s
+            self.deriv_psi_s += self._alpha * (raw - self.deriv_psi_s)
+        self.prev_meas_psi = p_meas_psi
+        ff = g.ff_v_per_psi * p_des_psi if v_ff_v is None else v_ff_v
+        v_unsat = ff + g.kp_v_per_psi * e + self.integral_v - g.kd_v_s_per_psi * self.deriv_psi_s
+        v = _sat(v_unsat)
+        self.saturated = v != v_unsat
+        # conditional integration: do not integrate further into saturation
+        if not ((v_unsat > V_MAX_V and e > 0.0) or (v_unsat < V_MIN_V and e < 0.0)):
+            self.integral_v += g.ki_v_per_psi_s * e * self.dt_s
+        return v
+
+    def state(self) -> dict[str, float]:
+        return {"integral_v": self.integral_v, "deriv_psi_s": self.deriv_psi_s, "prev_meas_psi": self.prev_meas_psi}
+
+
+class HierarchicalController:
+    """Chapter 5: P_des = P_ff (22)-(23) + G_p e + G_d e' + G_i int(e) (24)-(26), e = x_des - x,
+    x = [theta, k_eff] with k_eff = c0 P0 + c1 P1 from the measured pressures; then one
+    :class:`PressurePID` per pump-channel turns P_des into voltages.
+
+    Anti-windup: the high-level integrators are frozen while either pump is saturated or the
+    pressure demand had to be clipped.
+    """
+
+    __slots__ = (
+        "dt_s", "joint", "gains", "low", "pressure_demand_psi",
+        "int_e_theta", "int_e_k", "de_theta", "de_k", "prev_e_theta", "prev_e_k", "theta_filt", "demand_clipped",
+        "_alpha_d", "_alpha_th",
+    )
+
+    def __init__(
+        self,
+        joint: JointParams,
+        gains: HierarchicalGains = HierarchicalGains(),
+        low_level: tuple[PressurePIDGains, PressurePIDGains] = (PressurePIDGains(), PressurePIDGains()),
+        dt_s: float = 1e-3,
+    ) -> None:
+        self.dt_s = dt_s
+        self.joint = joint
+        self.gains = gains
+        self.low = (PressurePID(low_level[0], dt_s), PressurePID(low_level[1], dt_s))
+        tf = gains.derivative_filter_s
+        self._alpha_d = dt_s / (tf + dt_s) if tf > 0 else 1.0
+        ta = gains.angle_filter_s
+        self._alpha_th = dt_s / (ta + dt_s) if ta > 0 else 1.0
+        self.reset()
+
+    def reset(self) -> None:
+        self.int_e_theta = 0.0
+        self.int_e_k = 0.0
+        self.de_theta = 0.0
+        self.de_k = 0.0
+        self.prev_e_theta = math.nan
+        self.prev_e_k = math.nan
+        self.theta_filt = math.nan
+        self.demand_clipped = False
+        self.pressure_demand_psi = (math.nan, math.nan)
+        for pid in self.low:
+            pid.reset()
+
+    def feedforward(self, theta_des_rad: float, k_des_nm_per_rad: float) -> tuple[float, float]:
+        """(22)-(23), psi."""
+        j = self.joint
+        span = j.theta_max_rad - j.theta_min_rad
+        return (
+            k_des_nm_per_rad * (theta_des_rad - j.theta_min_rad) / (j.c_k0_nm_per_rad_psi * span),
+            k_des_nm_per_rad * (j.theta_max_rad - theta_des_rad) / (j.c_k1_nm_per_rad_psi * span),
+        )
+
+    def high_level(self, theta_des_rad: float, k_des_nm_per_rad: float, theta_meas_rad: float,
+                   p0_meas_psi: float, p1_meas_psi: float,
+                   p_ff_psi: tuple[float, float] | None = None) -> tuple[float, float]:
+        """One high-level step: the pressure demand (psi), clipped to [0, p_max].
+
+        ``p_ff_psi`` replaces the feedforward (22)-(23) when given (psi).
+        """
+        j = self.joint
+        g = self.gains
+        dt = self.dt_s
+        if self.theta_filt != self.theta_filt:
+            self.theta_filt = theta_meas_rad
+        else:
+            self.theta_filt += self._alpha_th * (theta_meas_rad - self.theta_filt)
+        k_eff = j.c_k0_nm_per_rad_psi * p0_meas_psi + j.c_k1_nm_per_rad_psi * p1_meas_psi
+        e_th = theta_des_rad - self.theta_filt
+        e_k = k_des_nm_per_rad - k_eff
+        if self.prev_e_theta == self.prev_e_theta:
+            a = self._alpha_d
+            self.de_theta += a * ((e_th - self.prev_e_theta) / dt - self.de_theta)
+            self.de_k += a * ((e_k - self.prev_e_k) / dt - self.de_k)
+        self.prev_e_theta = e_th
+        self.prev_e_k = e_k
+        if not (self.low[0].saturated or self.low[1].saturated or self.demand_clipped):
+            self.int_e_theta += e_th * dt
+            self.int_e_k += e_k * dt
+        u_th = g.kp_theta_psi_per_rad * e_th + g.kd_theta_psi_s_per_rad * self.de_theta + g.ki_theta_psi_per_rad_s * self.int_e_theta
+        u_k = g.kp_k_psi_rad_per_nm * e_k + g.kd_k_psi_s_rad_per_nm * self.de_k + g.ki_k_psi_rad_per_nm_s * self.int_e_k
+        if p_ff_psi is None:
+            span = j.theta_max_rad - j.theta_min_rad
+            p0 = k_des_nm_per_rad * (theta_des_rad - j.theta_min_rad) / (j.c_k0_nm_per_rad_psi * span)
+            p1 = k_des_nm_per_rad * (j.theta_max_rad - theta_des_rad) / (j.c_k1_nm_per_rad_psi * span)
+        else:
+            p0, p1 = p_ff_psi
+        p0 += u_th + u_k  # G e with G = [[k_theta, k_k], [-k_theta, k_k]] (25)
+        p1 += -u_th + u_k
+        pmax = g.p_max_psi
+        self.demand_clipped = p0 < 0.0 or p1 < 0.0
+        p0 = 0.0 if p0 < 0.0 else p0
+        p1 = 0.0 if p1 < 0.0 else p1
+        top = p0 if p0 > p1 else p1
+        if top > pmax:
+            self.demand_clipped = True
+            # scale both down together: keeps P0/P1, hence the equilibrium angle (5), and gives
+            # up stiffness, the quantity the pumps cannot reach
+            scale = pmax / top
+            p0 *= scale
+            p1 *= scale
+        self.pressure_demand_psi = (p0, p1)
+        return p0, p1
+
+    def step(self, t_s: float, theta_des_rad: float, k_des_nm_per_rad: float,
+             theta_meas_rad: float, p0_meas_psi: float, p1_meas_psi: float) -> tuple[float, float]:
+        p0, p1 = self.high_level(theta_des_rad, k_des_nm_per_rad, theta_meas_rad, p0_meas_psi, p1_meas_psi)
+        return self.low[0].step(p0, p0_meas_psi), self.low[1].step(p1, p1_meas_psi)
+
+    def state(self) -> dict[str, Any]:
+        return {
+            "int_e_theta": self.int_e_theta, "int_e_k": self.int_e_k,
+            "de_theta": self.de_theta, "de_k": self.de_k, "theta_filt": self.theta_filt,
+            "demand_clipped": self.demand_clipped,
+            "low_level": [pid.state() for pid in self.low],
+            "pressure_demand_psi": self.pressure_demand_psi,
+        }
+
+
+def model_pump_map(pumps: tuple[PumpChannelParams, PumpChannelParams]) -> np.ndarray:
+    """A_p of the simulated plant, identified by the thesis's sweep (eq 7), psi/V."""
+    return identify_pump_map(pumps)

@@ -1,0 +1,130 @@
+"""Joint-angle estimation from the dual sensors: the deterministic estimate (15) and the Bayes
+filter of Algorithm 1 (thesis ch. 3, model.md section 3). Angles in rad, voltages in V,
+pressures in psi.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from kinematics.pouch_model import MIN_STIFFNESS_NM_PER_RAD, JointParams, equilibrium_angle
+from kinematics.sensors import DualSensorParams, dominant_fit, measurement_variances
+
+# Default motion-model variance S_W, rad^2: (1 deg)^2. **Assumption** standing in for the
+# thesis's "worst-case variance of the fitted motion model" (thesis 3.2.1), which depends on
+# how well (5) fits the joint; :func:`calibrate_estimator` measures it the thesis's way.
+DEFAULT_S_W_RAD2 = math.radians(1.0) ** 2
+
+
+@dataclass(frozen=True)
+class EstimatorParams:
+    """Coefficients of the measurement model (8) and the filter's variances."""
+
+    ct1_v_per_rad: float
+    ct2_v: float
+    cb1_v_per_rad: float
+    cb2_v: float
+    s_v0_v2: float  # Sigma_V0, variance of the top sensor about its line, V^2
+    s_v1_v2: float  # Sigma_V1, V^2
+    s_w_rad2: float = DEFAULT_S_W_RAD2  # Sigma_W, variance of the motion model (5), rad^2
+
+    def __post_init__(self) -> None:
+        if self.ct1_v_per_rad == 0 or self.cb1_v_per_rad == 0:
+            raise ValueError("sensor slopes must be non-zero")
+        if self.s_v0_v2 < 0 or self.s_v1_v2 < 0 or self.s_w_rad2 < 0:
+            raise ValueError("variances must be non-negative")
+
+    def as_symbols(self) -> dict[str, float]:
+        return {
+            "ct1": self.ct1_v_per_rad,
+            "ct2": self.ct2_v,
+            "cb1": self.cb1_v_per_rad,
+            "cb2": self.cb2_v,
+            "S_V0": self.s_v0_v2,
+            "S_V1": self.s_v1_v2,
+            "S_W": self.s_w_rad2,
+        }
+
+
+def estimator_params_for(sensors: DualSensorParams, s_w_rad2: float = DEFAULT_S_W_RAD2) -> EstimatorParams:
+    """Estimator matched to simulated sensors: their dominant lines and noise+hysteresis variances."""
+    ct1, ct2, cb1, cb2 = dominant_fit(sensors)
+    s_v0, s_v1 = measurement_variances(sensors)
+    return EstimatorParams(ct1, ct2, cb1, cb2, s_v0, s_v1, s_w_rad2)
+
+
+def deterministic_estimate(e: EstimatorParams, vs0_v: float, vs1_v: float) -> float:
+    """Eq (15): invert the line of whichever sensor reads higher, rad."""
+    if vs0_v > vs1_v:
+        return (vs0_v - e.ct2_v) / e.ct1_v_per_rad
+    return (vs1_v - e.cb2_v) / e.cb1_v_per_rad
+
+
+def bayes_estimate(
+    e: EstimatorParams, joint: JointParams, p0_psi: float, p1_psi: float, vs0_v: float, vs1_v: float
+) -> float:
+    """Algorithm 1: prediction theta(P_k) from (5), update with the dominant sensor (9)-(13), rad.
+
+    With both pouches empty (5) is undefined; the filter then has no prediction and returns the
+    deterministic estimate (15).
+    """
+    if joint.c_k0_nm_per_rad_psi * p0_psi + joint.c_k1_nm_per_rad_psi * p1_psi <= MIN_STIFFNESS_NM_PER_RAD:
+        return deterministic_estimate(e, vs0_v, vs1_v)
+    mu_pred = equilibrium_angle(joint, p0_psi, p1_psi)
+    if vs0_v > vs1_v:
+        c1, c2, s_v, v_max = e.ct1_v_per_rad, e.ct2_v, e.s_v0_v2, vs0_v
+    else:
+        c1, c2, s_v, v_max = e.cb1_v_per_rad, e.cb2_v, e.s_v1_v2, vs1_v
+    m = c1 * mu_pred + c2
+    denom = c1 * c1 * e.s_w_rad2 + s_v
+    if denom <= 0.0:  # both variances zero: nothing to weigh; trust the sensor
+        return (v_max - c2) / c1
+    gain = e.s_w_rad2 * c1 / denom
+    return mu_pred + gain * (v_max - m)
+
+
+def calibrate_estimator(
+    joint: JointParams,
+    theta_true_rad: np.ndarray,
+    p0_psi: np.ndarray,
+    p1_psi: np.ndarray,
+    vs0_v: np.ndarray,
+    vs1_v: np.ndarray,
+    window: int = 500,
+) -> EstimatorParams:
+    """Identify the estimator from a calibration sweep, the way the thesis did (3.1-3.2).
+
+    - (ct1, ct2), (cb1, cb2): least-squares lines of each sensor against ground truth in its
+      dominant regime (top: samples where Vs0 > Vs1); S_V0, S_V1: residual variances.
+    - S_W: the worst-case mean square of the motion-model residual theta* - theta(P) over
+      consecutive windows of ``window`` samples ("worst-case variance ... after fitting c").
+    """
+    th = np.asarray(theta_true_rad, float)
+    v0 = np.asarray(vs0_v, float)
+    v1 = np.asarray(vs1_v, float)
+    top = v0 > v1
+    coeffs = []
+    for mask, v in ((top, v0), (~top, v1)):
+        if mask.sum() < 3:
+            raise ValueError("calibration data must exercise both sensors' dominant regimes")
+        a = np.column_stack([th[mask], np.ones(mask.sum())])
+        (slope, offset), *_ = np.linalg.lstsq(a, v[mask], rcond=None)
+        resid = v[mask] - (slope * th[mask] + offset)
+        coeffs.append((float(slope), float(offset), float(resid.var())))
+    k = joint.c_k0_nm_per_rad_psi * np.asarray(p0_psi) + joint.c_k1_nm_per_rad_psi * np.asarray(p1_psi)
+    ok = k > MIN_STIFFNESS_NM_PER_RAD
+    pred = np.where(
+        ok,
+        (joint.c_k0_nm_per_rad_psi * np.asarray(p0_psi) * joint.theta_max_rad
+         + joint.c_k1_nm_per_rad_psi * np.asarray(p1_psi) * joint.theta_min_rad) / np.where(ok, k, 1.0),
+        np.nan,
+    )
+    resid = (th - pred)[ok]
+    n_win = max(1, resid.size // window)
+    # mean square, not variance about the window mean: a biased model is an uncertain one too
+    s_w = max(float(np.mean(chunk**2)) for chunk in np.array_split(resid, n_win))
+    (ct1, ct2, s_v0), (cb1, cb2, s_v1) = coeffs
+    return EstimatorParams(ct1, ct2, cb1, cb2, s_v0, s_v1, s_w)

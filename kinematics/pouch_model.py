@@ -1,0 +1,218 @@
+"""Lumped antagonistic pouch-motor joint: eqs (1)-(6), the steady-state pump map (7) and its
+inverse (17), and the chapter 4 feedforward (14) (model.md sections 2 and 4).
+
+Units. Everything is SI (rad, s, N m, kg m^2) **except pressure, which is in psi throughout
+the ``kinematics`` package**: the thesis identifies every pressure map in psi (``A_p`` in
+psi/V, ``c_k`` in N m/(rad psi), ``k_p`` in psi/(N m)), so keeping psi avoids a conversion
+constant in every equation. Every pressure name ends in ``_psi``; :data:`PA_PER_PSI` converts.
+
+Pouch 0 is the top pouch, pouch 1 the bottom. Spring 0 rests at ``theta_max``, spring 1 at
+``theta_min``, so inflating pouch 0 drives the joint toward ``theta_max`` (positive angles).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+PA_PER_PSI = 6894.757293168  # exact: 1 psi = 0.45359237 kgf / (0.0254 m)^2
+
+# Eq (7): least-squares voltage-to-pressure map fitted on the thesis hardware, psi per volt.
+THESIS_A_P_PSI_PER_V: tuple[tuple[float, float], tuple[float, float]] = ((0.2, 0.04), (0.04, 0.4))
+
+# Smallest equivalent stiffness (N m/rad) for which theta_eq (1) is defined; below it both
+# pouches are empty, the springs vanish and the equilibrium angle is 0/0.
+MIN_STIFFNESS_NM_PER_RAD = 1e-9
+
+
+@dataclass(frozen=True)
+class JointParams:
+    """Physical parameters of one antagonistic rotary pouch joint.
+
+    Defaults are thesis Table 2 (simulated joint) except the angle limits, which no source gives:
+    ``theta_min_rad = -pi/2`` and ``theta_max_rad = +pi/2`` are an **assumption**: the symmetric
+    limits of the 180 degree "theoretical maximum rotation" quoted in thesis ch. 1, which admit the
+    pi/3 set-point of thesis Fig. 12a (model.md section 5).
+    """
+
+    c_k0_nm_per_rad_psi: float = 0.5  # Table 2, c_k0: top pouch pressure to stiffness
+    c_k1_nm_per_rad_psi: float = 0.5  # Table 2, c_k1: bottom pouch pressure to stiffness
+    # Table 2 prints the damping unit as N m s/psi; per radian is the only reading that makes
+    # b_eq (3) a rotational damping in N m s/rad.
+    c_b0_nms_per_rad_psi: float = 1e-4  # Table 2, c_b0
+    c_b1_nms_per_rad_psi: float = 1e-4  # Table 2, c_b1
+    theta_min_rad: float = -math.pi / 2  # assumption (see class docstring)
+    theta_max_rad: float = math.pi / 2  # assumption (see class docstring)
+    inertia_kg_m2: float = 1e-3  # Table 2, J_pm: driven-link inertia
+    # where each value came from ("Table 2", "design identified", "assumption", ...)
+    sources: Mapping[str, str] = field(default_factory=dict, compare=False, hash=False)
+
+    def __post_init__(self) -> None:
+        if not self.theta_min_rad < self.theta_max_rad:
+            raise ValueError("theta_min_rad must be less than theta_max_rad")
+        if self.c_k0_nm_per_rad_psi <= 0 or self.c_k1_nm_per_rad_psi <= 0:
+            raise ValueError("pressure-to-stiffness coefficients must be positive")
+        if self.c_b0_nms_per_rad_psi < 0 or self.c_b1_nms_per_rad_psi < 0:
+            raise ValueError("pressure-to-damping coefficients must be non-negative")
+        if self.inertia_kg_m2 <= 0:
+            raise ValueError("inertia must be positive")
+
+    def as_symbols(self) -> dict[str, float]:
+        """The parameters keyed by the symbol names of model.md (rad, N m, psi, kg m^2)."""
+        return {
+            "c_k0": self.c_k0_nm_per_rad_psi,
+            "c_k1": self.c_k1_nm_per_rad_psi,
+            "c_b0": self.c_b0_nms_per_rad_psi,
+            "c_b1": self.c_b1_nms_per_rad_psi,
+            "theta_min": self.theta_min_rad,
+            "theta_max": self.theta_max_rad,
+            "J_pm": self.inertia_kg_m2,
+        }
+
+
+TABLE2_JOINT = JointParams(
+    sources={
+        "c_k0": "Table 2",
+        "c_k1": "Table 2",
+        "c_b0": "Table 2",
+        "c_b1": "Table 2",
+        "J_pm": "Table 2",
+        "theta_min": "assumption: -pi/2 (symmetric 180 deg range, thesis ch. 1)",
+        "theta_max": "assumption: +pi/2 (symmetric 180 deg range, thesis ch. 1)",
+    }
+)
+
+
+def joint_params_from_spec(joint: Any, defaults: JointParams = TABLE2_JOINT) -> JointParams:
+    """Joint parameters of a design joint (``laminate.spec`` joint object).
+
+    Each value the joint's ``identified`` block gives wins; every other value falls back to
+    ``defaults`` (Table 2 and the stated limit assumption). ``sources`` records which is which.
+    Geometry-derived values (model.md section 6) are a later issue.
+    """
+    ident = getattr(joint, "identified", None)
+    values: dict[str, float] = {
+        "c_k0_nm_per_rad_psi": defaults.c_k0_nm_per_rad_psi,
+        "c_k1_nm_per_rad_psi": defaults.c_k1_nm_per_rad_psi,
+        "c_b0_nms_per_rad_psi": defaults.c_b0_nms_per_rad_psi,
+        "c_b1_nms_per_rad_psi": defaults.c_b1_nms_per_rad_psi,
+        "theta_min_rad": defaults.theta_min_rad,
+        "theta_max_rad": defaults.theta_max_rad,
+        "inertia_kg_m2": defaults.inertia_kg_m2,
+    }
+    sources = {k: f"default ({v})" for k, v in defaults.sources.items()}
+    fields = {  # spec field -> (our field, symbol, scale to our unit)
+        "c_k0_nm_per_rad_psi": ("c_k0_nm_per_rad_psi", "c_k0", 1.0),
+        "c_k1_nm_per_rad_psi": ("c_k1_nm_per_rad_psi", "c_k1", 1.0),
+        "c_b0_nms_per_rad_psi": ("c_b0_nms_per_rad_psi", "c_b0", 1.0),
+        "c_b1_nms_per_rad_psi": ("c_b1_nms_per_rad_psi", "c_b1", 1.0),
+        "theta_min_deg": ("theta_min_rad", "theta_min", math.pi / 180.0),
+        "theta_max_deg": ("theta_max_rad", "theta_max", math.pi / 180.0),
+        "inertia_kg_m2": ("inertia_kg_m2", "J_pm", 1.0),
+    }
+    name = getattr(joint, "name", "?")
+    for spec_field, (ours, symbol, scale) in fields.items():
+        given = getattr(ident, spec_field, None) if ident is not None else None
+        if given is not None:
+            values[ours] = float(given) * scale
+            sources[symbol] = f"design: joint {name!r} identified.{spec_field}"
+    return JointParams(**values, sources=sources)
+
+
+# --- eqs (1)-(6) ---------------------------------------------------------------------------
+
+
+def pouch_stiffnesses(p: JointParams, p0_psi: float, p1_psi: float) -> tuple[float, float]:
+    """Spring constants k_i = c_i P_i of each pouch, N m/rad (assumption 3 of thesis 2.2)."""
+    return p.c_k0_nm_per_rad_psi * p0_psi, p.c_k1_nm_per_rad_psi * p1_psi
+
+
+def equivalent_stiffness(p: JointParams, p0_psi: float, p1_psi: float) -> float:
+    """Eqs (2)/(6): k_eq = c0 P0 + c1 P1, N m/rad."""
+    return p.c_k0_nm_per_rad_psi * p0_psi + p.c_k1_nm_per_rad_psi * p1_psi
+
+
+def equivalent_damping(p: JointParams, p0_psi: float, p1_psi: float) -> float:
+    """Eq (3) with damping linear in pressure: b_eq = c_b0 P0 + c_b1 P1, N m s/rad."""
+    return p.c_b0_nms_per_rad_psi * p0_psi + p.c_b1_nms_per_rad_psi * p1_psi
+
+
+def equilibrium_angle(p: JointParams, p0_psi: float, p1_psi: float) -> float:
+    """Eqs (1)/(5): the rest angle of the equivalent spring, rad.
+
+    With both pouches empty the equilibrium is undefined (0/0); this returns the mid-range angle
+    then, so callers never see NaN. Use :func:`has_equilibrium` to tell the cases apart.
+    """
+    k0 = p.c_k0_nm_per_rad_psi * p0_psi
+    k1 = p.c_k1_nm_per_rad_psi * p1_psi
+    k = k0 + k1
+    if k <= MIN_STIFFNESS_NM_PER_RAD:
+        return 0.5 * (p.theta_min_rad + p.theta_max_rad)
+    return (k0 * p.theta_max_rad + k1 * p.theta_min_rad) / k
+
+
+def has_equilibrium(p: JointParams, p0_psi: float, p1_psi: float) -> bool:
+    """Whether eq (1) is defined (some pouch is pressurised)."""
+    return equivalent_stiffness(p, p0_psi, p1_psi) > MIN_STIFFNESS_NM_PER_RAD
+
+
+def spring_torque(p: JointParams, theta_rad: float, p0_psi: float, p1_psi: float) -> float:
+    """Net spring torque on the joint, N m: -k0 (theta - theta_max) - k1 (theta - theta_min).
+
+    Identical to -k_eq (theta - theta_eq) of eq (4) and defined at zero pressure too.
+    """
+    k0 = p.c_k0_nm_per_rad_psi * p0_psi
+    k1 = p.c_k1_nm_per_rad_psi * p1_psi
+    return -k0 * (theta_rad - p.theta_max_rad) - k1 * (theta_rad - p.theta_min_rad)
+
+
+def joint_acceleration(
+    p: JointParams, theta_rad: float, omega_rad_s: float, p0_psi: float, p1_psi: float,
+    external_torque_nm: float = 0.0,
+) -> float:
+    """Eq (4) solved for theta'', rad/s^2 (gravity neglected, as in thesis 2.1)."""
+    b = equivalent_damping(p, p0_psi, p1_psi)
+    return (spring_torque(p, theta_rad, p0_psi, p1_psi) - b * omega_rad_s + external_torque_nm) / p.inertia_kg_m2
+
+
+# --- inverses of the static model -----------------------------------------------------------
+
+
+def feedforward_top_pressure(p: JointParams, p1_star_psi: float, theta_des_rad: float) -> float:
+    """Eq (14): top pressure that puts the equilibrium (5) at ``theta_des`` with P1 = P1*, psi.
+
+    ``theta_des`` must lie strictly inside (theta_min, theta_max); it is clipped to 1e-6 rad
+    inside so the result stays finite.
+    """
+    eps = 1e-6
+    th = min(max(theta_des_rad, p.theta_min_rad + eps), p.theta_max_rad - eps)
+    return p1_star_psi * p.c_k1_nm_per_rad_psi * (th - p.theta_min_rad) / (
+        p.c_k0_nm_per_rad_psi * (p.theta_max_rad - th)
+    )
+
+
+def stiffness_angle_feedforward(p: JointParams, theta_des_rad: float, k_des_nm_per_rad: float) -> tuple[float, float]:
+    """Eqs (22)-(23): pressures giving theta_eq = theta_des and k_eq = k_des, psi."""
+    span = p.theta_max_rad - p.theta_min_rad
+    p0 = k_des_nm_per_rad * (theta_des_rad - p.theta_min_rad) / (p.c_k0_nm_per_rad_psi * span)
+    p1 = k_des_nm_per_rad * (p.theta_max_rad - theta_des_rad) / (p.c_k1_nm_per_rad_psi * span)
+    return p0, p1
+
+
+# --- eq (7) and its inverse (17) ------------------------------------------------------------
+
+
+def pump_map_pressure(a_p_psi_per_v: Any, v_pump_v: Any) -> np.ndarray:
+    """Eq (7): steady-state channel pressures P_ss = A_p V_pump, psi."""
+    return np.asarray(a_p_psi_per_v, dtype=float) @ np.asarray(v_pump_v, dtype=float)
+
+
+def pump_map_voltage(a_p_psi_per_v: Any, p_psi: Any) -> np.ndarray:
+    """Eq (17): pump voltages V_pump = A_p^-1 P that hold pressures P in steady state, V.
+
+    Not saturated; callers clip to the supply range.
+    """
+    return np.linalg.solve(np.asarray(a_p_psi_per_v, dtype=float), np.asarray(p_psi, dtype=float))

@@ -1,0 +1,205 @@
+"""Fixed-step, seeded simulation of a whole chain: pumps, channels, sensors, estimators and the
+decentralised controllers of every joint driving the Pinocchio chain.
+
+Timing as in :mod:`kinematics.simulate_joint`: the controllers run every ``dt_s`` (1 kHz by
+default) and hold their voltages over the period; each pump-channel advances by its exact ZOH
+discretisation and its pressure is kept non-negative; the links advance ``plant_substeps``
+times per period by :class:`kinematics.chain_dynamics.ChainPlant` at the pressures of the end of
+the period. Pressures in psi; everything else SI.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from kinematics.chain import Chain
+from kinematics.chain_dynamics import (
+    PASSIVE_DAMPING_NMS_PER_RAD,
+    PASSIVE_STIFFNESS_NM_PER_RAD,
+    ChainActuators,
+    ChainPlant,
+    gravity_vector,
+)
+from kinematics.chain_tasks import ChainTrajectory
+from kinematics.control import HierarchicalGains, PressurePIDGains, pressure_pid_gains_for
+from kinematics.estimation import estimator_params_for
+from kinematics.joint_bank import ControllerBank, EstimatorBank, SensorBank
+from kinematics.kinematics_api import tip_position
+from kinematics.pouch_model import TABLE2_JOINT
+from kinematics.pump import TABLE2_PUMP, PumpChannelParams, discretize
+from kinematics.sensors import DEFAULT_SENSORS, DualSensorParams
+from laminate.geometry import Laminate
+from laminate.joint_physics import lumped_parameters
+
+ChainController = Literal["open-loop", "hierarchical", "gravity-compensated"]
+# Stiffness gains of HierarchicalGains were tuned on Table 2's joint (c = 0.5 N m/(rad psi));
+# a joint with smaller c gets them scaled by TABLE2_C / c so a stiffness error asks for the same
+# pressure change relative to what the pouches can give.
+TABLE2_C_NM_PER_RAD_PSI = TABLE2_JOINT.c_k0_nm_per_rad_psi
+# Default desired stiffness: this fraction of the most the weaker pouch gives at full pressure,
+# which leaves (22)-(23) room to reach either limit.
+DEFAULT_STIFFNESS_FRACTION = 0.6
+
+
+@dataclass(frozen=True)
+class ChainSimConfig:
+    dt_s: float = 1e-3
+    """control period, s (1 kHz)"""
+    plant_substeps: int = 1
+    gravity: bool = True
+    gravity_direction: tuple[float, float, float] = (0.0, 0.0, -1.0)
+    controller: ChainController = "hierarchical"
+    voltages_v: tuple[float, float] = (6.0, 6.0)
+    """open loop: (top, bottom) pump voltage of every joint, V"""
+    seed: int = 0
+    feedback: Literal["filter", "true"] = "filter"
+    """what the controller sees: each joint's Bayes-filter estimate, or the true angle"""
+    gains: HierarchicalGains = field(default_factory=HierarchicalGains)
+
+
+@dataclass(frozen=True)
+class ChainRun:
+    """Time series of a run (rows are control instants)."""
+
+    trajectory: ChainTrajectory
+    t_s: np.ndarray
+    q_rad: np.ndarray
+    v_rad_s: np.ndarray
+    q_hat_rad: np.ndarray
+    pressure_psi: np.ndarray
+    """T x 2 x n (top, bottom)"""
+    pressure_demand_psi: np.ndarray
+    voltage_v: np.ndarray
+    """T x 2 x n"""
+    tip_m: np.ndarray
+    """T x 3"""
+    stiffness_nm_per_rad: np.ndarray
+    joint_names: tuple[str, ...]
+    config: ChainSimConfig
+
+    def metrics(self) -> dict[str, object]:
+        """RMS errors over the tracking window (after any lead-in) and the final state."""
+        w = self.trajectory.tracking
+        err = (self.q_rad - self.trajectory.q_rad)[w]
+        out: dict[str, object] = {
+            "rms_angle_error_rad": float(np.sqrt(np.mean(err**2))),
+            "rms_angle_error_rad_per_joint": {n: float(np.sqrt(np.mean(err[:, i] ** 2))) for i, n in enumerate(self.joint_names)},
+            "rms_estimate_error_rad": float(np.sqrt(np.mean((self.q_hat_rad - self.q_rad)[w] ** 2))),
+            "rms_stiffness_error": float(np.sqrt(np.mean((self.stiffness_nm_per_rad - self.trajectory.k_nm_per_rad)[w] ** 2))),
+            "tracking_from_s": float(self.trajectory.settle_s),
+            "final_angle_rad": {n: float(self.q_rad[-1, i]) for i, n in enumerate(self.joint_names)},
+            "final_pressures": {n: [float(self.pressure_psi[-1, 0, i]), float(self.pressure_psi[-1, 1, i])] for i, n in enumerate(self.joint_names)},
+            "max_voltage_v": float(self.voltage_v.max()),
+            "min_voltage_v": float(self.voltage_v.min()),
+        }
+        if self.trajectory.tip_m is not None:
+            tip_err = np.linalg.norm(self.tip_m[w] - self.trajectory.tip_m[w], axis=1)
+            out["rms_tip_error_mm"] = float(np.sqrt(np.mean(tip_err**2)) * 1e3)
+            out["max_tip_error_mm"] = float(tip_err.max() * 1e3)
+        return out
+
+
+@dataclass(frozen=True)
+class ChainModel:
+    """Everything physical about a chain that the simulator needs, with where it came from."""
+
+    chain: Chain
+    actuators: ChainActuators
+    pump: PumpChannelParams
+    sensors: tuple[DualSensorParams, ...]
+    sources: dict[str, dict[str, str]]
+
+    def default_stiffness(self) -> np.ndarray:
+        """N m/rad per joint; see :data:`DEFAULT_STIFFNESS_FRACTION`."""
+        from kinematics.control import HierarchicalGains as _G
+
+        weaker = np.minimum(self.actuators.c_k0_nm_per_rad_psi, self.actuators.c_k1_nm_per_rad_psi)
+        return DEFAULT_STIFFNESS_FRACTION * weaker * _G().p_max_psi
+
+
+def chain_model(laminate: Laminate, chain: Chain) -> ChainModel:
+    """Per-joint lumped parameters (identified values first, else pouch geometry) for ``chain``."""
+    design = laminate.design
+    lumped = [lumped_parameters(design, laminate.linkage.joint(name).spec) for name in chain.joint_names]
+    a = lambda f: np.array([f(p) for p in lumped], dtype=float)  # noqa: E731
+    n = len(lumped)
+    actuators = ChainActuators(
+        c_k0_nm_per_rad_psi=a(lambda p: p.c_k0_nm_per_rad_psi),
+        c_k1_nm_per_rad_psi=a(lambda p: p.c_k1_nm_per_rad_psi),
+        c_b0_nms_per_rad_psi=a(lambda p: p.c_b0_nms_per_rad_psi),
+        c_b1_nms_per_rad_psi=a(lambda p: p.c_b1_nms_per_rad_psi),
+        theta_min_rad=chain.lower_rad,
+        theta_max_rad=chain.upper_rad,
+        passive_k_nm_per_rad=np.full(n, PASSIVE_STIFFNESS_NM_PER_RAD),
+        passive_b_nms_per_rad=np.full(n, PASSIVE_DAMPING_NMS_PER_RAD),
+    )
+    sources = {name: dict(p.sources) for name, p in zip(chain.joint_names, lumped)}
+    return ChainModel(chain, actuators, TABLE2_PUMP, tuple(DEFAULT_SENSORS for _ in range(n)), sources)
+
+
+def simulate_chain(model: ChainModel, trajectory: ChainTrajectory, config: ChainSimConfig = ChainSimConfig()) -> ChainRun:
+    """Run ``trajectory`` on the chain; seeded, so the same inputs give the same run."""
+    chain, act = model.chain, model.actuators
+    n = chain.nq
+    t = trajectory.t_s
+    steps = t.size
+    dt = config.dt_s
+    if steps > 1 and not math.isclose(t[1] - t[0], dt, rel_tol=1e-9):
+        raise ValueError("the trajectory must be sampled at the control period")
+    plant = ChainPlant(chain, act, gravity_vector(config.gravity, config.gravity_direction))
+    sub_dt = dt / config.plant_substeps
+    pump = discretize(model.pump, dt)
+    ad, bd = np.array(pump.ad), np.array(pump.bd)
+    sensors = SensorBank.of(list(model.sensors))
+    estimators = EstimatorBank.of([estimator_params_for(s) for s in model.sensors])
+    noise = sensors.draw_noise(np.random.default_rng(config.seed), steps)
+    low = pressure_pid_gains_for(model.pump)
+    k_scale = TABLE2_C_NM_PER_RAD_PSI / (0.5 * (act.c_k0_nm_per_rad_psi + act.c_k1_nm_per_rad_psi))
+    control = ControllerBank(act.c_k0_nm_per_rad_psi, act.c_k1_nm_per_rad_psi, act.theta_min_rad, act.theta_max_rad,
+                             config.gains, low, dt, k_scale)
+    compensate = config.controller == "gravity-compensated"
+    open_loop = np.broadcast_to(np.asarray(config.voltages_v, dtype=float)[:, None], (2, n)).copy()
+
+    q = np.zeros(n)
+    v = np.zeros(n)
+    pumps = np.zeros((2, n, 3))  # motor torque N m, speed rad/s, pouch pressure psi
+    h0 = np.zeros(n)
+    h1 = np.zeros(n)
+    q_hat = np.zeros(n)
+    out_q = np.empty((steps, n))
+    out_v = np.empty((steps, n))
+    out_qh = np.empty((steps, n))
+    out_p = np.empty((steps, 2, n))
+    out_pd = np.zeros((steps, 2, n))
+    out_u = np.empty((steps, 2, n))
+    for k in range(steps):
+        p = pumps[:, :, 2]
+        h0, h1, vs0, vs1 = sensors.measure(h0, h1, q, noise[k])
+        k0, k1 = act.stiffness(p[0], p[1])
+        k_eq = k0 + k1
+        prediction = act.equilibrium_rad(p[0], p[1])
+        if compensate:  # the model's gravity sag at the last estimate, in the filter's prediction
+            prediction = prediction - plant.gravity_torque(q_hat) / (k_eq + act.passive_k_nm_per_rad)
+        q_hat = estimators.bayes(prediction, k_eq, vs0, vs1)
+        theta_des, k_des = trajectory.q_rad[k], trajectory.k_nm_per_rad[k]
+        if config.controller == "open-loop":
+            volts = open_loop
+        else:
+            seen = q_hat if config.feedback == "filter" else q
+            theta_ff = None
+            if compensate:
+                theta_ff = np.minimum(np.maximum(theta_des + plant.gravity_torque(theta_des) / k_des, act.theta_min_rad), act.theta_max_rad)
+            volts, out_pd[k] = control.step(theta_des, k_des, seen, p, theta_ff)
+        out_q[k], out_v[k], out_qh[k], out_p[k], out_u[k] = q, v, q_hat, p, volts
+        pumps = pumps @ ad.T + volts[:, :, None] * bd
+        np.maximum(pumps[:, :, 2], 0.0, out=pumps[:, :, 2])
+        p_next = pumps[:, :, 2]
+        for _ in range(config.plant_substeps):
+            q, v = plant.step(q, v, p_next[0], p_next[1], sub_dt)
+    tips = np.array([tip_position(chain, qk) for qk in out_q])
+    stiffness = act.c_k0_nm_per_rad_psi * out_p[:, 0] + act.c_k1_nm_per_rad_psi * out_p[:, 1]
+    return ChainRun(trajectory, t, out_q, out_v, out_qh, out_p, out_pd, out_u, tips, stiffness, chain.joint_names, config)

@@ -1,0 +1,140 @@
+"""URDF of the equivalent robot: ``OUT/robot/robot.urdf`` with one STL per link in
+``OUT/robot/meshes/<link>.stl`` (binary, metres, in the link frame).
+
+The URDF mirrors :func:`kinematics.chain.build_chain` exactly: the base link is the root (fixed to
+the world by being the root), each joint is ``revolute`` about its frame's x axis with the joint
+frame's placement relative to the parent link, each link's ``inertial`` is its COM and inertia in
+its own frame, and the end effector is a massless link on a ``fixed`` joint. Loading the file with
+``pinocchio.buildModelFromUrdf`` gives the same kinematics and dynamics as the direct model.
+
+The text is deterministic: links and joints in the chain's order, floats written as the shortest
+string that reads back to the same double (Python's ``repr``), no timestamps.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+import pinocchio as pin
+
+from export.stamp import stamp_line
+from kinematics.chain import Chain, chain_of
+from kinematics.meshes import link_body_mesh, link_meshes
+from laminate.geometry import Laminate
+
+ROBOT_DIR = "robot"
+URDF_NAME = "robot.urdf"
+MESH_DIR = "meshes"
+
+
+def fmt(x: float) -> str:
+    """A float as the shortest text that reads back to the same double; never ``-0``."""
+    x = float(x)
+    if x == 0.0:
+        return "0"
+    if not math.isfinite(x):
+        raise ValueError(f"cannot write {x} to a URDF")
+    text = repr(x)
+    return text[:-2] if text.endswith(".0") else text
+
+
+def _vec(values) -> str:
+    return " ".join(fmt(v) for v in values)
+
+
+def _rpy(rotation: np.ndarray) -> np.ndarray:
+    return pin.rpy.matrixToRpy(rotation)
+
+
+def _origin(placement: pin.SE3) -> str:
+    return f'<origin xyz="{_vec(placement.translation)}" rpy="{_vec(_rpy(placement.rotation))}"/>'
+
+
+def _rgba(colour: str, opacity: float = 1.0) -> str:
+    r, g, b = (int(colour[i : i + 2], 16) / 255.0 for i in (1, 3, 5))
+    return _vec((round(r, 6), round(g, 6), round(b, 6), opacity))
+
+
+def _inertial(inertia: pin.Inertia) -> list[str]:
+    i = inertia.inertia
+    return [
+        "    <inertial>",
+        f'      <origin xyz="{_vec(inertia.lever)}" rpy="0 0 0"/>',
+        f'      <mass value="{fmt(inertia.mass)}"/>',
+        f'      <inertia ixx="{fmt(i[0, 0])}" ixy="{fmt(i[0, 1])}" ixz="{fmt(i[0, 2])}" '
+        f'iyy="{fmt(i[1, 1])}" iyz="{fmt(i[1, 2])}" izz="{fmt(i[2, 2])}"/>',
+        "    </inertial>",
+    ]
+
+
+def urdf_text(chain: Chain, link_colours: dict[str, str], comment: str = "") -> str:
+    """The URDF document of ``chain``; each link's visual and collision is ``meshes/<link>.stl``."""
+    model = chain.model
+    lines = ['<?xml version="1.0"?>']
+    if comment:
+        lines.append(f"<!-- {comment.replace('--', '- -')} -->")
+    lines.append(f"<robot name={quoteattr(chain.design_name)}>")
+    for link in chain.link_names:
+        lines.append(f"  <link name={quoteattr(link)}>")
+        lines += _inertial(chain.link_inertias[link])
+        mesh = f'<mesh filename="{MESH_DIR}/{link}.stl"/>'
+        lines += [
+            "    <visual>",
+            '      <origin xyz="0 0 0" rpy="0 0 0"/>',
+            f"      <geometry>{mesh}</geometry>",
+            f'      <material name={quoteattr("laminate_" + link)}><color rgba="{_rgba(link_colours[link])}"/></material>',
+            "    </visual>",
+            "    <collision>",
+            '      <origin xyz="0 0 0" rpy="0 0 0"/>',
+            f"      <geometry>{mesh}</geometry>",
+            "    </collision>",
+            "  </link>",
+        ]
+    for joint in chain.joints:
+        jid = model.getJointId(joint.name)
+        lines += [
+            f'  <joint name={quoteattr(joint.name)} type="revolute">',
+            f"    <parent link={quoteattr(joint.parent)}/>",
+            f"    <child link={quoteattr(joint.child)}/>",
+            f"    {_origin(model.jointPlacements[jid])}",
+            '    <axis xyz="1 0 0"/>',
+            f'    <limit lower="{fmt(joint.lower_rad)}" upper="{fmt(joint.upper_rad)}" '
+            f'effort="{fmt(model.effortLimit[model.idx_vs[jid]])}" velocity="{fmt(model.velocityLimit[model.idx_vs[jid]])}"/>',
+            "  </joint>",
+        ]
+    ee = model.frames[chain.frame_id(chain.end_effector_frame)]
+    lines += [
+        f"  <link name={quoteattr(chain.end_effector_frame)}/>",
+        f'  <joint name={quoteattr(chain.end_effector_frame + "_joint")} type="fixed">',
+        f"    <parent link={quoteattr(chain.end_effector_link)}/>",
+        f"    <child link={quoteattr(chain.end_effector_frame)}/>",
+        f"    {_origin(ee.placement)}",
+        "  </joint>",
+        "</robot>",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_urdf(laminate: Laminate, chain: Chain, folder: Path) -> Path:
+    """Write ``folder/robot.urdf`` and ``folder/meshes/<link>.stl``; return the URDF's path."""
+    folder = Path(folder)
+    (folder / MESH_DIR).mkdir(parents=True, exist_ok=True)
+    meshes = link_meshes(laminate, chain, lenses=False)
+    colours = {}
+    for link, pieces in meshes.items():
+        link_body_mesh(pieces).export(folder / MESH_DIR / f"{link}.stl", file_type="stl")
+        rigid = [p for p in pieces if p.role == "rigid"]
+        colours[link] = (rigid or pieces)[0].colour
+    path = folder / URDF_NAME
+    comment = f"{stamp_line(laminate)}; SI units, world = fabrication frame (z = 0 at the rigid layer's mid-plane)"
+    path.write_text(urdf_text(chain, colours, comment), encoding="utf-8")
+    return path
+
+
+def write_robot(laminate: Laminate, folder: Path) -> None:
+    """Build step: ``OUT/robot/robot.urdf`` and its meshes."""
+    write_urdf(laminate, chain_of(laminate), Path(folder) / ROBOT_DIR)

@@ -1,0 +1,345 @@
+"""meshcat views of the laminate robot: a live viewer and a standalone HTML file.
+
+Both draw the same scene (:func:`scene_commands`): every link's layer meshes
+(:func:`kinematics.meshes.link_meshes`) coloured by material, under ``/meshcat/laminate/<link>``,
+each link group placed by forward kinematics.
+
+- :func:`standalone_html` / :func:`write_viewer_html` (``OUT/viewer.html``): one file that needs no
+  server. It embeds meshcat's own viewer script and the scene as msgpack commands, decoded in order
+  on load, plus an animation that sweeps each joint in turn from 0 to its upper limit, down to its
+  lower limit and back (looping). Deterministic bytes: object ids are derived from scene paths,
+  never random.
+- :class:`LiveViewer` (``laminate view``): a meshcat server bound to **127.0.0.1 only**. meshcat's
+  own ``ZMQWebSocketBridge`` binds its ZeroMQ socket to its ``host`` (127.0.0.1 by default) but
+  calls tornado's ``listen(port)`` without an address, which binds the web server on every
+  interface; :class:`_LoopbackBridge` passes ``address="127.0.0.1"`` to that ``listen``. The
+  server runs as a child process (``python -m kinematics.viewer --serve``) that the viewer stops
+  when it closes.
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import io
+import math
+import os
+import signal
+import subprocess
+import sys
+import uuid
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import umsgpack
+from meshcat import geometry as g
+from meshcat.animation import Animation, AnimationClip
+from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
+from meshcat.path import Path as ScenePath
+
+from export.stamp import stamp_line
+from kinematics.chain import Chain, chain_of
+from kinematics.kinematics_api import link_placements
+from kinematics.meshes import LinkMesh, link_meshes
+from laminate.geometry import Laminate
+
+LOOPBACK = "127.0.0.1"
+VIEWER_HTML = "viewer.html"
+FPS = 30
+# One joint's sweep, 0 -> upper -> lower -> 0, s: slow enough to follow by eye.
+SWEEP_SECONDS = 3.0
+# Cap on animation keys (links x frames) in the standalone file, so a long chain still gives a
+# file a browser opens quickly (~100 bytes a key): long chains get shorter sweeps.
+MAX_ANIMATION_KEYS = 60_000
+# Fewest frames in one joint's sweep: enough for the motion to read as a sweep.
+MIN_SWEEP_FRAMES = 12
+# Camera: seen from the front left, above; at this many times the radius of the scene's bounding
+# sphere (meshcat's camera has a 75 degree field of view: 1/sin(37.5 deg) = 1.64 just fits it).
+CAMERA_DIRECTION = np.array([-0.35, -1.0, 1.1])
+CAMERA_DISTANCE_RADII = 1.35
+# Seconds to wait for the server process to print its addresses, and to exit when stopped.
+SERVER_START_TIMEOUT_S = 20.0
+SERVER_STOP_TIMEOUT_S = 5.0
+# How often the server checks that the viewer that started it is still alive, ms.
+ORPHAN_CHECK_MS = 1000
+
+_UUID_NAMESPACE = uuid.UUID("6f1c2a4e-4b7d-4c38-9a4e-2f0e6d3b8a11")
+
+
+def _uuid(key: str) -> str:
+    return str(uuid.uuid5(_UUID_NAMESPACE, key))
+
+
+_ROOT = ScenePath(("meshcat", "laminate"))
+
+
+def _link_path(link: str) -> ScenePath:
+    return ScenePath(_ROOT.entries + (link,))
+
+
+def _colour(hex_colour: str) -> int:
+    return int(hex_colour[1:], 16)
+
+
+def _mesh_object(piece: LinkMesh, key: str) -> g.Mesh:
+    vertices = np.asarray(piece.mesh.vertices, dtype=np.float32)
+    faces = np.asarray(piece.mesh.faces, dtype=np.uint32)
+    geometry = g.TriangularMeshGeometry(vertices, faces)
+    transparent = piece.opacity < 1.0
+    extra = {"flatShading": True}
+    if transparent:
+        extra["depthWrite"] = False  # translucent films must not hide what lies behind them
+    material = g.MeshLambertMaterial(
+        color=_colour(piece.colour), opacity=piece.opacity, transparent=transparent, **extra
+    )
+    obj = g.Mesh(geometry, material)
+    geometry.uuid, material.uuid, obj.uuid = _uuid(key + "#geometry"), _uuid(key + "#material"), _uuid(key)
+    return obj
+
+
+def sweep_at(chain: Chain, phase: float) -> np.ndarray:
+    """The sweep's configuration at ``phase`` (rad): joint ``int(phase)`` is on its way
+    0 -> upper -> lower -> 0 (a sine over the fraction of ``phase``), the others at 0.
+    ``phase`` wraps around after the last joint."""
+    q = np.zeros(chain.nq)
+    index = int(math.floor(phase)) % chain.nq
+    w = math.sin(2.0 * math.pi * (phase - math.floor(phase)))
+    joint = chain.joints[index]
+    q[index] = w * joint.upper_rad if w >= 0 else -w * joint.lower_rad
+    return q
+
+
+def sweep_configurations(chain: Chain, frames_per_joint: int) -> np.ndarray:
+    """Each joint in turn through :func:`sweep_at`, ``frames_per_joint`` frames each, ending flat:
+    (n_joints * frames_per_joint + 1) x nq, rad."""
+    frames = chain.nq * frames_per_joint
+    qs = [sweep_at(chain, k / frames_per_joint) for k in range(frames)]
+    return np.array(qs + [np.zeros(chain.nq)])
+
+
+def frames_per_sweep(chain: Chain) -> int:
+    """Frames in one joint's sweep: :data:`SWEEP_SECONDS` at :data:`FPS`, capped by the key budget;
+    a multiple of 4, so the sweep lands exactly on both limits."""
+    budget = MAX_ANIMATION_KEYS // max(1, chain.nq * len(chain.link_names))
+    frames = max(MIN_SWEEP_FRAMES, min(round(SWEEP_SECONDS * FPS), budget))
+    return int(4 * max(1, frames // 4))
+
+
+def sweep_animation(chain: Chain, qs: np.ndarray) -> Animation:
+    """A meshcat animation of the link groups through configurations ``qs`` at :data:`FPS`.
+
+    A link's key is kept only where its pose changes on one side of it (linear interpolation
+    between the kept keys gives the same motion), so links at rest cost two keys a stretch.
+    """
+    poses = [link_placements(chain, q) for q in qs]
+    animation = Animation(default_framerate=FPS)
+    for link in chain.link_names:
+        # (x, y, z, qx, qy, qz, qw): three.js's quaternion order is x, y, z, w, as pin's coeffs
+        keys = np.array([pin.SE3ToXYZQUAT(p[link]) for p in poses])
+        moving = np.any(keys[1:] != keys[:-1], axis=1)
+        keep = np.ones(len(keys), dtype=bool)
+        keep[1:-1] = moving[:-1] | moving[1:]
+        clip = AnimationClip(fps=FPS)
+        for i in np.flatnonzero(keep):
+            clip.set_property(int(i), "position", "vector3", [float(v) for v in keys[i, :3]])
+            clip.set_property(int(i), "quaternion", "quaternion", [float(v) for v in keys[i, 3:]])
+        animation.clips[_link_path(link)] = clip
+    return animation
+
+
+def _scene_bounds(chain: Chain, meshes: dict[str, tuple[LinkMesh, ...]], qs: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre and radius (m) of a sphere holding every link through the configurations ``qs``."""
+    corners = {}
+    for link, pieces in meshes.items():
+        lo = np.min([p.mesh.bounds[0] for p in pieces], axis=0)
+        hi = np.max([p.mesh.bounds[1] for p in pieces], axis=0)
+        corners[link] = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    points = []
+    for q in qs[:: max(1, len(qs) // 200)]:
+        for link, pose in link_placements(chain, q).items():
+            points.append((pose.homogeneous @ corners[link].T).T[:, :3])
+    points = np.concatenate(points)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    return (lo + hi) / 2.0, float(np.linalg.norm(hi - lo) / 2.0)
+
+
+def scene_commands(laminate: Laminate, chain: Chain, animate: bool = True) -> list:
+    """The meshcat commands that draw ``laminate`` (and, with ``animate``, loop the sweep)."""
+    meshes = link_meshes(laminate, chain)
+    qs = sweep_configurations(chain, frames_per_sweep(chain))
+    centre, radius = _scene_bounds(chain, meshes, qs)
+    direction = CAMERA_DIRECTION / np.linalg.norm(CAMERA_DIRECTION)
+    eye = direction * CAMERA_DISTANCE_RADII * max(radius, 1e-3)
+    commands: list = [
+        SetProperty("visible", False, ScenePath(("Grid",))),
+        SetProperty("visible", False, ScenePath(("Axes",))),
+        # The orbit controls always aim at the scene origin, so the laminate is moved to put the
+        # middle of its motion there (the camera stays on the origin).
+        SetTransform(pin.SE3(np.eye(3), -centre).homogeneous, _ROOT),
+        # meshcat's camera sits in a frame turned +90 deg about x (three.js is y-up): world
+        # (x, y, z) is (x, -z, y) there, so a world offset (x, y, z) is written (x, z, -y).
+        SetProperty("position", [float(eye[0]), float(eye[2]), float(-eye[1])],
+                    ScenePath(("Cameras", "default", "rotated", "<object>"))),
+    ]
+    rest = link_placements(chain, chain.neutral())
+    for link in chain.link_names:
+        for piece in meshes[link]:
+            path = _link_path(link).append(piece.name)
+            commands.append(SetObject(_mesh_object(piece, path.lower()), path=path))
+        commands.append(SetTransform(rest[link].homogeneous, _link_path(link)))
+    if animate:
+        commands.append(SetAnimation(sweep_animation(chain, qs), play=True, repetitions=math.inf))
+    return commands
+
+
+def _packed(command) -> bytes:
+    return umsgpack.packb(command.lower())
+
+
+def _viewer_script() -> str:
+    import meshcat.servers.zmqserver as server
+
+    return (Path(server.VIEWER_ROOT) / "main.min.js").read_text(encoding="utf-8")
+
+
+def standalone_html(laminate: Laminate, chain: Chain | None = None) -> str:
+    """A self-contained HTML page that shows the laminate and plays the joint sweep."""
+    chain = chain or chain_of(laminate)
+    blobs = ",\n".join(f'"{base64.b64encode(_packed(c)).decode("ascii")}"' for c in scene_commands(laminate, chain))
+    title = f"{laminate.design.name} - laminate viewer"
+    return f"""<!DOCTYPE html>
+<!-- {stamp_line(laminate).replace("--", "- -")} -->
+<html>
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<script>
+{_viewer_script()}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var commands = [
+{blobs}
+];
+for (var i = 0; i < commands.length; i++) {{
+  var text = atob(commands[i]);
+  var bytes = new Uint8Array(text.length);
+  for (var k = 0; k < text.length; k++) bytes[k] = text.charCodeAt(k);
+  viewer.handle_command_bytearray(bytes);
+}}
+</script>
+</body>
+</html>
+"""
+
+
+def write_viewer_html(laminate: Laminate, folder: Path) -> None:
+    """Build step: ``OUT/viewer.html``."""
+    (Path(folder) / VIEWER_HTML).write_text(standalone_html(laminate), encoding="utf-8")
+
+
+# --- live viewer ------------------------------------------------------------------------------
+
+
+def _serve() -> None:
+    """Run a meshcat server on 127.0.0.1 until SIGTERM or SIGINT (the child process's body)."""
+    from meshcat.servers.zmqserver import ZMQWebSocketBridge
+    from tornado.ioloop import PeriodicCallback
+
+    class _LoopbackBridge(ZMQWebSocketBridge):
+        def make_app(self):
+            app = super().make_app()
+            listen = app.listen
+            # meshcat calls app.listen(port) with no address, i.e. every interface
+            app.listen = lambda port, **kwargs: listen(port, address=LOOPBACK, **kwargs)
+            return app
+
+    bridge = _LoopbackBridge(host=LOOPBACK)
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url={bridge.web_url}", flush=True)
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        bridge.ioloop.asyncio_loop.add_signal_handler(sig, bridge.ioloop.stop)
+    parent = os.getppid()
+
+    def stop_if_orphaned() -> None:  # the viewer died without stopping us (e.g. SIGKILL)
+        if os.getppid() != parent:
+            bridge.ioloop.stop()
+
+    PeriodicCallback(stop_if_orphaned, ORPHAN_CHECK_MS).start()
+    bridge.run()
+
+
+class LiveViewer:
+    """A meshcat viewer of ``laminate`` served on 127.0.0.1; use as a context manager."""
+
+    def __init__(self, laminate: Laminate, chain: Chain | None = None):
+        import meshcat
+
+        self.chain = chain or chain_of(laminate)
+        self.server = self._start_server()
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its own banner
+                self.vis = meshcat.Visualizer(zmq_url=self.zmq_url)
+            for command in scene_commands(laminate, self.chain, animate=False):
+                self.vis.window.send(command)
+        except BaseException:
+            self.close()
+            raise
+
+    def _start_server(self) -> subprocess.Popen:
+        root = str(Path(__file__).resolve().parent.parent)
+        env = dict(os.environ)
+        env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        proc = subprocess.Popen(
+            [sys.executable, "-u", "-m", "kinematics.viewer", "--serve"],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env,
+            start_new_session=True,  # Ctrl-C goes to us; we stop the server ourselves
+        )
+        urls = {}
+        while len(urls) < 2:
+            line = proc.stdout.readline().decode("utf-8").strip()
+            if not line:
+                proc.kill()
+                proc.wait()
+                raise RuntimeError("the meshcat server exited before printing its addresses")
+            key, _, value = line.partition("=")
+            if key in ("zmq_url", "web_url"):
+                urls[key] = value
+        self.zmq_url, self.url = urls["zmq_url"], urls["web_url"]
+        return proc
+
+    @property
+    def server_pid(self) -> int:
+        return self.server.pid
+
+    def show(self, q: np.ndarray) -> None:
+        """Place every link at configuration ``q`` (rad)."""
+        for link, pose in link_placements(self.chain, q).items():
+            self.vis.window.send(SetTransform(pose.homogeneous, _link_path(link)))
+
+    def close(self) -> None:
+        """Stop the server process (SIGTERM, then SIGKILL if it lingers)."""
+        proc = getattr(self, "server", None)
+        if proc is None or proc.poll() is not None:
+            return
+        proc.terminate()
+        try:
+            proc.wait(timeout=SERVER_STOP_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+    def __enter__(self) -> "LiveViewer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--serve"]:
+    _serve()

@@ -1,0 +1,71 @@
+"""``laminate reproduce``: rerun the thesis's single-joint experiments and write a report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.table import Table
+
+from laminate.cli import app
+from laminate.cli.common import atomic_output_dir, console, design_errors, fail
+from laminate.spec import load_design
+
+DEFAULT_DESIGN = Path("designs") / "single_joint.yaml"
+
+
+def _default_design() -> Path:
+    """designs/single_joint.yaml of the working directory, else of the source checkout."""
+    if DEFAULT_DESIGN.exists():
+        return DEFAULT_DESIGN
+    here = Path(__file__).resolve().parents[2] / DEFAULT_DESIGN
+    return here if here.exists() else DEFAULT_DESIGN
+
+
+@app.command()
+def reproduce(
+    out: Path = typer.Option(Path("out") / "reproduce", "--out", "-o", help="output folder"),
+    design_file: Optional[Path] = typer.Option(None, "--design", help="single-joint design (default designs/single_joint.yaml)"),
+    quick: bool = typer.Option(False, "--quick", help="shorter runs and a coarser floor (for smoke tests)"),
+) -> None:
+    """Rerun the thesis's single-joint experiments and write OUT/report.md.
+
+    Table 3, the step to theta = pi/3 with k = 1 N m/rad, chapter 4 angle control, the
+    estimator comparison, and the beyond-thesis controller with its voltage-limited floor.
+    """
+    from kinematics.joint_tasks import Plant
+    from kinematics.pouch_model import joint_params_from_spec
+    from kinematics.reproduce import QUICK_SETTINGS, ReproduceSettings, run_reproduction, write_report
+
+    path = design_file if design_file is not None else _default_design()
+    with design_errors():
+        design = load_design(path)
+    if len(design.joints) != 1:
+        raise fail(f"{path}: the reproduction needs a single-joint design; {design.name!r} has {len(design.joints)} joints")
+    plant = Plant(joint=joint_params_from_spec(design.joints[0]))
+    settings = QUICK_SETTINGS if quick else ReproduceSettings()
+    with console.status("running the reproduction..."):
+        rep = run_reproduction(plant, settings)
+    with atomic_output_dir(out) as tmp:
+        write_report(rep, tmp)
+    table = Table(title="Table 3 (thesis 5.4): RMS tracking error, constant stiffness 1 N m/rad")
+    for col in ("frequency", "angle (rad) ours", "thesis", "stiffness (N m/rad) ours", "thesis", "preview angle (rad)"):
+        table.add_column(col, justify="right")
+    preview = {r.label: r.values["preview_angle"] for r in rep.beyond}
+    for row in rep.table3:
+        table.add_row(
+            row.label,
+            f"{row.values['rms_angle_error_rad']:.4f}",
+            f"{row.thesis['rms_angle_error_rad']:.3f}" if row.thesis.get("rms_angle_error_rad") is not None else "-",
+            f"{row.values['rms_stiffness_error']:.2e}",
+            f"{row.thesis['rms_stiffness_error']:.3f}" if row.thesis.get("rms_stiffness_error") is not None else "-",
+            f"{preview[row.label]:.2e}" if preview.get(row.label) is not None else "-",
+        )
+    console.print(table)
+    est = rep.estimator
+    console.print(f"estimator RMS: deterministic (15) {est[0].values['rms_deg']:.3f} deg, "
+                  f"Bayes filter {est[1].values['rms_deg']:.3f} deg (thesis 0.87 deg)")
+    for r in rep.floor:
+        console.print(f"voltage-limited floor {r.label}: {r.values['floor_angle']:.2e} rad")
+    console.print(f"[green]wrote[/] {out / 'report.md'}")

@@ -1,0 +1,597 @@
+"""Design-rule check: is the laminate's geometry something the laser and the films can make?
+
+``run_rules(laminate)`` measures every rule on the nominal geometry (what the part is meant to
+be, before kerf compensation) and returns one :class:`RuleResult` per rule: the worst measured
+value over every layer and feature, its limit, where it is, and a marker for each violation.
+Limits come from each layer's material (``Material.rules`` in the stack), except where a rule
+says otherwise. The geometry builder already refuses designs that make no geometry at all;
+these rules judge geometry that exists but may not be manufacturable.
+
+A value below its limit (above, for rules whose limit is a most) fails; a value within
+``WARN_FRACTION`` of a non-zero limit warns.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Literal
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from laminate.geometry import Laminate, polygons
+from laminate.joint_layout import WINDOW_CLEARANCE_MM
+from laminate.stack import Layer, MaterialRules
+
+Status = Literal["pass", "warn", "fail"]
+
+# Values this close above a limit (as a fraction of it) are reported as warnings.
+WARN_FRACTION = 0.1
+# A sensor package strains with the joint only if it is bonded a few millimetres onto each link;
+# the thesis's 10 mm package over a 1.5 mm gap has 4.25 mm on each side. 2 mm is the assumption.
+SENSOR_MIN_ON_LINK_MM = 2.0
+# Widths are resolved by bisection up to this many times the limit; wider features report the cap.
+WIDTH_CAP_FACTOR = 10.0
+WIDTH_ITERATIONS = 13
+# Area an opening may lose before a feature counts as narrower than the opening, mm^2 (a 10 um
+# square; buffer round-off on parts of a few thousand mm^2 is orders of magnitude smaller).
+LOST_AREA_TOL_MM2 = 1e-4
+AREA_TOL_MM2 = 1e-6
+MAX_MARKERS_PER_RULE = 200
+
+
+@dataclass(frozen=True)
+class RuleResult:
+    """The verdict of one rule: its worst measured value against its limit."""
+
+    rule: str
+    status: Status
+    value: float | None
+    """the worst measurement (mm, mm^2 or a count; see the rule), None if nothing to measure"""
+    limit: float | None
+    where: str
+    message: str
+    markers: tuple[BaseGeometry, ...] = ()
+    """one small shape at each violation, for the preview's DRC layer"""
+
+    def as_dict(self) -> dict:
+        return {
+            "rule": self.rule,
+            "status": self.status,
+            "value": None if self.value is None else round(self.value, 6),
+            "limit": None if self.limit is None else round(self.limit, 6),
+            "where": self.where,
+            "message": self.message,
+        }
+
+
+@dataclass(frozen=True)
+class _Measure:
+    value: float
+    limit: float
+    where_text: str | Callable[[], str]
+    """text, or a function making it (only called for the reported measurement)"""
+    at: tuple[float, float] | None = None
+
+    @property
+    def where(self) -> str:
+        return self.where_text if isinstance(self.where_text, str) else self.where_text()
+
+
+@dataclass
+class _Rule:
+    name: str
+    describe: str
+    unit: str
+    at_most: bool = False
+    measures: list[_Measure] = field(default_factory=list)
+
+    def add(self, value: float, limit: float, where: str, at=None) -> None:
+        self.measures.append(_Measure(float(value), float(limit), where, at))
+
+    def result(self, empty: str) -> RuleResult:
+        if not self.measures:
+            return RuleResult(self.name, "pass", None, None, empty, f"{self.describe}: {empty}")
+        sign = -1.0 if self.at_most else 1.0
+        worst = min(self.measures, key=lambda m: (round(sign * (m.value - m.limit), 9), m.at or (0.0, 0.0)))
+        failing = [m for m in self.measures if _fails(m, self.at_most)]
+        if failing:
+            status: Status = "fail"
+        elif not self.at_most and worst.limit > 0 and worst.value < worst.limit * (1 + WARN_FRACTION):
+            status = "warn"
+        else:
+            status = "pass"
+        relation = "at most" if self.at_most else "at least"
+        message = (
+            f"{self.describe}: {_fmt(worst.value)}{self.unit} where {relation} {_fmt(worst.limit)}{self.unit} is needed"
+            + (f" ({len(failing)} violation(s))" if failing else "")
+        )
+        markers = tuple(
+            Point(m.at).buffer(1.0, quad_segs=8) for m in failing[:MAX_MARKERS_PER_RULE] if m.at is not None
+        )
+        return RuleResult(self.name, status, worst.value, worst.limit, worst.where, message, markers)
+
+
+def _fails(m: _Measure, at_most: bool) -> bool:
+    eps = 1e-9 * max(1.0, abs(m.limit))
+    return m.value > m.limit + eps if at_most else m.value < m.limit - eps
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.3f}".rstrip("0").rstrip(".") if abs(value) < 1e6 else f"{value:.3g}"
+
+
+RULES: dict[str, str] = {
+    "min_cut_feature": "narrowest region cut out of any layer (gap, moat, window, cut-out, hole)",
+    "min_web": "narrowest material left between cuts in the released part, per layer",
+    "min_bond": "bond round each pouch's inflating region to other pouches, windows and the part edge",
+    "min_channel_width": "narrowest channel",
+    "channel_clearance": "bond from each channel and port pad to other channels, pouches, windows, holes and the part edge",
+    "hole_edge_clearance": "material from each alignment hole to the sheet edge and the moat",
+    "pouch_within_link": "each pouch with its seal inside its own two links and their gap",
+    "sensor_in_joint": "each sensor pad inside the part and bonded onto both links of its joint",
+    "bridges": "every link held by a bridge that the release cut severs, each as wide as a web",
+    "adhesive_clear_of_pouches": "adhesive inside any pouch's inflating region",
+    "alignment_asymmetry": "how far the alignment holes move under the sheet's flips and turns",
+    "channels_connected": "pouches not joined to exactly their own port, on the base link, and nothing else",
+}
+
+
+def run_rules(laminate: Laminate) -> tuple[RuleResult, ...]:
+    """Every rule of :data:`RULES`, in that order.
+
+    The last laminate's results are kept (by identity), so the command line and the preview
+    that both ask within one build measure once."""
+    if _LAST and _LAST[0]() is laminate:
+        return _LAST[1]
+    ctx = _Context(laminate)
+    results = tuple(check(ctx) for check in _CHECKS)
+    _LAST[:] = [weakref.ref(laminate), results]
+    return results
+
+
+_LAST: list = []
+
+
+def failures(results: Iterable[RuleResult]) -> list[RuleResult]:
+    return [r for r in results if r.status == "fail"]
+
+
+# --- shared context -------------------------------------------------------------------------
+
+
+class _Context:
+    """What several rules need, computed once."""
+
+    def __init__(self, laminate: Laminate):
+        self.lam = laminate
+        self.design = laminate.design
+        self.linkage = laminate.linkage
+        self.outline = laminate.linkage.outline
+        self.rigid = next(layer for layer in self.design.layers if layer.role == "rigid")
+        self.pouch_layers = [layer for layer in self.design.layers if layer.role == "pouch"]
+        self.systems = {
+            c.joint: shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
+            for c in laminate.channels
+        }
+        self._links = shapely.STRtree([link.polygon for link in self.linkage.links])
+
+    def rules_of(self, layer: Layer) -> MaterialRules:
+        return self.design.material_of(layer).rules
+
+    def near(self, point: tuple[float, float]) -> str:
+        """Where a point is: its link, and the joint whose axis is nearest if within reach."""
+        p = Point(point)
+        index = int(self._links.query_nearest(p)[0])
+        link = self.linkage.links[index].name
+        text = f"link {link!r}"
+        if self.linkage.joints:
+            joint = min(self.linkage.joints, key=lambda j: (j.chord.distance(p), j.name))
+            if joint.chord.distance(p) < 2.0 * joint.spec.pouch.length_mm + 10.0:
+                text += f" by joint {joint.name!r}"
+        return f"{text} at ({point[0]:.2f}, {point[1]:.2f}) mm"
+
+
+# --- widths by opening ----------------------------------------------------------------------
+
+
+def narrowest_widths(shapes: list[BaseGeometry], cap: float) -> np.ndarray:
+    """For each polygon, the widest w (<= cap) whose opening (erode then dilate by w/2, mitre
+    joins) loses no area: the width of its narrowest neck or strip, mm."""
+    if not shapes:
+        return np.zeros(0)
+    geoms = np.asarray(shapes, dtype=object)
+    areas = shapely.area(geoms)
+
+    def whole(g: np.ndarray, a: np.ndarray, width: np.ndarray) -> np.ndarray:
+        # an opening is inside its shape, so the area it loses is the area difference
+        opened = shapely.buffer(shapely.buffer(g, -width / 2.0, **_MITRE), width / 2.0, **_MITRE)
+        return a - shapely.area(opened) <= LOST_AREA_TOL_MM2
+
+    out = np.full(len(geoms), cap)
+    with np.errstate(divide="ignore", invalid="ignore"):  # GEOS on parts an erosion empties
+        return _bisect(geoms, areas, out, cap, whole)
+
+
+def _bisect(geoms, areas, out, cap, whole) -> np.ndarray:
+    todo = np.nonzero(~whole(geoms, areas, out))[0]
+    lo, hi = np.zeros(len(todo)), np.full(len(todo), cap)
+    for _ in range(WIDTH_ITERATIONS):
+        mid = (lo + hi) / 2.0
+        ok = whole(geoms[todo], areas[todo], mid)
+        lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+    out[todo] = lo
+    return out
+
+
+_MITRE = {"join_style": "mitre", "mitre_limit": 10.0}
+
+
+def _thin_spot(shape: BaseGeometry, width: float) -> tuple[float, float]:
+    """A point where ``shape`` is narrower than ``width`` (falls back to a point of it)."""
+    opened = shape.buffer(-width / 2.0, join_style="mitre", mitre_limit=10.0).buffer(width / 2.0, join_style="mitre", mitre_limit=10.0)
+    lost = shape.difference(opened)
+    pieces = polygons(lost)
+    spot = (pieces[0] if pieces else shape).representative_point()
+    return (spot.x, spot.y)
+
+
+def _width_rule(ctx: _Context, rule: _Rule, per_layer: Callable[[Layer], tuple[list[BaseGeometry], float, str]]) -> None:
+    measured: dict[tuple[bytes, float], np.ndarray] = {}  # layers of one plan share their widths
+    for layer in ctx.design.layers:
+        shapes, limit, what = per_layer(layer)
+        cap = WIDTH_CAP_FACTOR * limit
+        parts = [p for s in shapes for p in polygons(s) if p.area > AREA_TOL_MM2]
+        if not parts:
+            continue
+        key = (shapely.to_wkb(shapely.normalize(shapely.multipolygons(parts))), limit)
+        if key not in measured:
+            measured[key] = narrowest_widths(parts, cap)
+        widths = measured[key]
+        if widths.min() >= cap:
+            what += f" (every part at least {cap:g} mm wide; wider is not resolved)"
+        for part, width in zip(parts, widths):
+            if width < limit * (1 + WARN_FRACTION):
+                at = _thin_spot(part, min(limit, width * 1.02 + 1e-6) if width < limit else width * 1.02 + 1e-6)
+            else:
+                at = None
+            where = f"layer {layer.name}: {what}" + (f", {ctx.near(at)}" if at else "")
+            rule.add(width, limit, where, at)
+
+
+# --- the rules ------------------------------------------------------------------------------
+
+
+def _min_cut_feature(ctx: _Context) -> RuleResult:
+    rule = _Rule("min_cut_feature", RULES["min_cut_feature"], " mm")
+
+    def per_layer(layer: Layer):
+        material = ctx.design.material_of(layer)
+        # a cut narrower than the kerf cannot be made at all, whatever the table says
+        limit = max(material.rules.min_cut_feature_mm, material.kerf_mm)
+        return [ctx.lam.removed[layer.name]], limit, "cut region"
+
+    _width_rule(ctx, rule, per_layer)
+    for layer in ctx.design.layers:
+        material = ctx.design.material_of(layer)
+        limit = max(material.rules.min_cut_feature_mm, material.kerf_mm)
+        for hole in ctx.lam.holes:
+            rule.add(2 * hole.radius_mm, limit, f"layer {layer.name}: alignment hole at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm", hole.centre)
+    return rule.result("nothing is cut")
+
+
+def _min_web(ctx: _Context) -> RuleResult:
+    rule = _Rule("min_web", RULES["min_web"], " mm")
+    _width_rule(ctx, rule, lambda layer: ([ctx.lam.material[layer.name]], ctx.rules_of(layer).min_web_mm, "part material"))
+    return rule.result("no material")
+
+
+# Boundary pieces of everything open in a pouch layer, for bond measurements. Each piece has an
+# owner (pieces of one owner are one open region and never bond to each other) and a kind.
+@dataclass(frozen=True)
+class _Pieces:
+    lines: np.ndarray
+    owner: np.ndarray
+    kind: np.ndarray
+    face: np.ndarray
+    label: list[str]
+
+
+def _segments(geometry: BaseGeometry) -> np.ndarray:
+    """Every edge of every ring of ``geometry`` as a two-point line."""
+    out = []
+    for ring in shapely.get_rings(shapely.get_parts(geometry)):
+        coords = shapely.get_coordinates(ring)
+        pairs = np.stack([coords[:-1], coords[1:]], axis=1)
+        out.append(shapely.linestrings(pairs))
+    return np.concatenate(out) if out else np.zeros(0, dtype=object)
+
+
+def _open_pieces(ctx: _Context) -> _Pieces:
+    lines: list[np.ndarray] = []
+    owner: list[np.ndarray] = []
+    kind: list[np.ndarray] = []
+    face: list[np.ndarray] = []
+    label: list[str] = []
+
+    def add(geometry: BaseGeometry, own: str, what: str, on_face: str, interior: BaseGeometry | None = None) -> None:
+        segs = _segments(geometry)
+        lines.append(segs)
+        owner.append(np.full(len(segs), len(label)))
+        label.append(own)
+        if interior is not None:  # the pouch's own edges, the rest is channel and port
+            on = shapely.covers(interior.exterior.buffer(1e-7), segs)
+            kind.append(np.where(on, "pouch", "channel"))
+        else:
+            kind.append(np.full(len(segs), what))
+        face.append(np.full(len(segs), on_face))
+
+    for c in ctx.lam.channels:
+        add(ctx.systems[c.joint], f"joint {c.joint!r}", "", "both", ctx.lam.layouts[c.joint].pouch_interior)
+    for (joint, pad_face), pad in sorted(ctx.lam.sensor_pads.items()):
+        add(pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre"), f"sensor window of joint {joint!r}", "window", pad_face)
+    add(ctx.outline, "the part edge (release cut)", "edge", "both")
+    for i, hole in enumerate(ctx.lam.holes):
+        add(Point(hole.centre).buffer(hole.radius_mm, quad_segs=16), f"alignment hole {i + 1}", "hole", "both")
+    return _Pieces(np.concatenate(lines), np.concatenate(owner), np.concatenate(kind), np.concatenate(face), label)
+
+
+def _piece_name(pieces: _Pieces, index: int) -> str:
+    kind = pieces.kind[index]
+    label = pieces.label[int(pieces.owner[index])]
+    return f"{kind} of {label}" if kind in ("pouch", "channel") else label
+
+
+def _bond_pairs(ctx: _Context, pieces: _Pieces, search: float):
+    tree = shapely.STRtree(pieces.lines)
+    left, right = tree.query(pieces.lines, predicate="dwithin", distance=search)
+    keep = (left < right) & (pieces.owner[left] != pieces.owner[right])
+    left, right = left[keep], right[keep]
+    dist = shapely.distance(pieces.lines[left], pieces.lines[right])
+    return left, right, dist
+
+
+def _bond_rules(ctx: _Context) -> tuple[RuleResult, RuleResult]:
+    seal = _Rule("min_bond", RULES["min_bond"], " mm")
+    chan = _Rule("channel_clearance", RULES["channel_clearance"], " mm")
+    if not ctx.lam.channels:
+        return seal.result("no pouches"), chan.result("no channels")
+    pieces = _open_pieces(ctx)
+    limits = [ctx.rules_of(layer).min_bond_mm for layer in ctx.pouch_layers]
+    left, right, dist = _bond_pairs(ctx, pieces, search=3.0 * max(limits))
+    for layer in ctx.pouch_layers:
+        face = ctx.lam.design.layers.index(layer) < ctx.lam.design.layers.index(ctx.rigid)
+        face_name = "top" if face else "bottom"
+        limit = ctx.rules_of(layer).min_bond_mm
+        on_face = lambda idx: (pieces.face[idx] == "both") | (pieces.face[idx] == face_name)  # noqa: E731
+        mask = on_face(left) & on_face(right)
+        kl, kr = pieces.kind[left], pieces.kind[right]
+        is_chan = mask & ((kl == "channel") | (kr == "channel"))
+        is_seal = mask & ~is_chan & ((kl == "pouch") | (kr == "pouch"))
+        for rule, selected in ((chan, is_chan), (seal, is_seal)):
+            idx = np.nonzero(selected)[0]
+            if not len(idx):
+                continue
+            # per pair of owners, the closest pieces
+            oa, ob = pieces.owner[left[idx]], pieces.owner[right[idx]]
+            lo_own, hi_own = np.minimum(oa, ob), np.maximum(oa, ob)
+            order = np.lexsort((dist[idx], hi_own, lo_own))
+            keys = lo_own[order] * (len(pieces.label) + 1) + hi_own[order]
+            _, first = np.unique(keys, return_index=True)
+            for k in idx[order[first]]:
+                line = shapely.shortest_line(pieces.lines[left[k]], pieces.lines[right[k]])
+                mid = line.interpolate(0.5, normalized=True)
+                one, other = _piece_name(pieces, left[k]), _piece_name(pieces, right[k])
+                if pieces.kind[right[k]] == ("channel" if rule is chan else "pouch"):
+                    one, other = other, one
+                where = lambda layer=layer, one=one, other=other, at=(mid.x, mid.y): f"layer {layer.name}: {one} to {other}, {ctx.near(at)}"  # noqa: E731
+                rule.add(dist[k], limit, where, (mid.x, mid.y))
+    return seal.result("no neighbours within reach"), chan.result("no neighbours within reach")
+
+
+def _min_channel_width(ctx: _Context) -> RuleResult:
+    rule = _Rule("min_channel_width", RULES["min_channel_width"], " mm")
+    channels = list(ctx.lam.channels)
+    for layer in ctx.pouch_layers:
+        limit = ctx.rules_of(layer).min_channel_width_mm
+        widths = narrowest_widths([c.polygon for c in channels], WIDTH_CAP_FACTOR * limit)
+        for c, width in zip(channels, widths):
+            at = None
+            if width < limit:
+                at = _thin_spot(c.polygon, limit)
+            rule.add(width, limit, f"layer {layer.name}: channel of joint {c.joint!r}", at)
+    return rule.result("no channels")
+
+
+def _hole_edge(ctx: _Context) -> RuleResult:
+    rule = _Rule("hole_edge_clearance", RULES["hole_edge_clearance"], " mm")
+    sheet_edge = ctx.lam.sheet.exterior
+    moat = ctx.outline.buffer(ctx.design.fixtures.moat_mm, join_style="mitre")
+    for layer in ctx.design.layers:
+        limit = ctx.rules_of(layer).hole_edge_mm
+        for i, hole in enumerate(ctx.lam.holes, start=1):
+            centre = Point(hole.centre)
+            to_edge = sheet_edge.distance(centre) - hole.radius_mm
+            to_moat = moat.distance(centre) - hole.radius_mm
+            value, what = (to_edge, "sheet edge") if to_edge <= to_moat else (to_moat, "moat")
+            rule.add(value, limit, f"layer {layer.name}: alignment hole {i} at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm to the {what}", hole.centre)
+    return rule.result("no holes")
+
+
+def _pouch_within_link(ctx: _Context) -> RuleResult:
+    rule = _Rule("pouch_within_link", RULES["pouch_within_link"], " mm")
+    for joint in ctx.linkage.joints:
+        layout = ctx.lam.layouts[joint.name]
+        allowed = shapely.union_all([
+            ctx.linkage.link(joint.parent).polygon,
+            ctx.linkage.link(joint.child).polygon,
+            joint.gap.intersection(ctx.outline),
+        ]).buffer(1e-7)
+        footprint = layout.pouch_footprint
+        outside = footprint.difference(allowed)
+        if outside.area > AREA_TOL_MM2:
+            coords = shapely.points(shapely.get_coordinates(outside))
+            value = -float(np.max(shapely.distance(coords, allowed)))
+            spot = outside.representative_point()
+            rule.add(value, 0.0, f"pouch of joint {joint.name!r}, {ctx.near((spot.x, spot.y))}", (spot.x, spot.y))
+        else:
+            clear = float(footprint.distance(allowed.boundary))
+            rule.add(clear, 0.0, f"pouch of joint {joint.name!r}")
+    return rule.result("no pouches")
+
+
+def _sensor_in_joint(ctx: _Context) -> RuleResult:
+    rule = _Rule("sensor_in_joint", RULES["sensor_in_joint"], " mm")
+    for (name, face), pad in sorted(ctx.lam.sensor_pads.items()):
+        joint = ctx.linkage.joint(name)
+        where = f"sensor pad of joint {name!r} ({face})"
+        outside = pad.difference(ctx.outline)
+        if outside.area > AREA_TOL_MM2:
+            coords = shapely.points(shapely.get_coordinates(outside))
+            spot = outside.representative_point()
+            rule.add(-float(np.max(shapely.distance(coords, ctx.outline))), SENSOR_MIN_ON_LINK_MM, where + " leaves the part", (spot.x, spot.y))
+            continue
+        on = []
+        for link in (joint.parent, joint.child):
+            piece = pad.intersection(ctx.linkage.link(link).polygon)
+            if piece.is_empty:
+                on.append(0.0)
+                continue
+            ts = [joint.to_local(c)[1] for c in shapely.get_coordinates(piece)]
+            on.append(max(ts) - min(ts))
+        value = min(on)
+        c = pad.centroid
+        rule.add(value, SENSOR_MIN_ON_LINK_MM, where + f": {on[0]:.2f} mm on {joint.parent!r}, {on[1]:.2f} mm on {joint.child!r}", (c.x, c.y))
+    return rule.result("no sensors")
+
+
+def _bridges(ctx: _Context) -> RuleResult:
+    rule = _Rule("bridges", RULES["bridges"], " mm")
+    limit = ctx.rules_of(ctx.rigid).min_web_mm
+    release = ctx.outline.exterior
+    for link in ctx.linkage.links:
+        held = []
+        for bridge in ctx.lam.bridges:
+            if bridge.intersection(link.polygon).area <= AREA_TOL_MM2:
+                continue
+            crossing = bridge.intersection(release)
+            if crossing.length <= AREA_TOL_MM2:
+                continue  # the release cut does not sever it: it does not count as a release tab
+            held.append(float(crossing.length))
+        value = max(held) if held else 0.0
+        point = link.polygon.representative_point()
+        what = "widest releasable bridge" if held else "no releasable bridge"
+        rule.add(value, limit, f"link {link.name!r}: {what}", (point.x, point.y))
+    return rule.result("no links")
+
+
+def _adhesive(ctx: _Context) -> RuleResult:
+    rule = _Rule("adhesive_clear_of_pouches", RULES["adhesive_clear_of_pouches"], " mm^2", at_most=True)
+    for layer in ctx.design.layers:
+        if layer.role != "adhesive":
+            continue
+        material = ctx.lam.material[layer.name]
+        for name, layout in sorted(ctx.lam.layouts.items()):
+            glued = material.intersection(layout.pouch_interior)
+            area = float(glued.area) if glued.area > AREA_TOL_MM2 else 0.0
+            at = None
+            if area:
+                spot = glued.representative_point()
+                at = (spot.x, spot.y)
+            rule.add(area, 0.0, f"layer {layer.name}: pouch of joint {name!r}", at)
+    return rule.result("no adhesive layer")
+
+
+def _alignment(ctx: _Context) -> RuleResult:
+    rule = _Rule("alignment_asymmetry", RULES["alignment_asymmetry"], " mm")
+    holes = ctx.lam.holes
+    if not holes:
+        return rule.result("no alignment holes")
+    minx, miny, maxx, maxy = ctx.lam.sheet.bounds
+    cx, cy = (minx + maxx) / 2.0, (miny + maxy) / 2.0
+    moves: dict[str, Callable[[float, float], tuple[float, float]]] = {
+        "flipped left-right": lambda x, y: (2 * cx - x, y),
+        "flipped top-bottom": lambda x, y: (x, 2 * cy - y),
+        "turned 180 deg": lambda x, y: (2 * cx - x, 2 * cy - y),
+    }
+    if math.isclose(maxx - minx, maxy - miny, rel_tol=1e-9):
+        moves.update({
+            "turned 90 deg": lambda x, y: (cx - (y - cy), cy + (x - cx)),
+            "turned 270 deg": lambda x, y: (cx + (y - cy), cy - (x - cx)),
+            "flipped on a diagonal": lambda x, y: (cx + (y - cy), cy + (x - cx)),
+            "flipped on the other diagonal": lambda x, y: (cx - (y - cy), cy - (x - cx)),
+        })
+    centres = [h.centre for h in holes]
+    limit = min(2 * h.radius_mm for h in holes)
+    for what, move in moves.items():
+        # a layer goes on the pins only if every moved hole lands on some hole
+        worst = max(min(math.dist(move(*c), d) for d in centres) for c in centres)
+        rule.add(worst, limit, f"a layer {what}: its holes land {worst:.2f} mm from the pins", ((minx + maxx) / 2, maxy))
+    return rule.result("no holes")
+
+
+def _connected(ctx: _Context) -> RuleResult:
+    rule = _Rule("channels_connected", RULES["channels_connected"], "", at_most=True)
+    base = ctx.linkage.link(ctx.linkage.base).polygon
+    channels = list(ctx.lam.channels)
+    systems = [ctx.systems[c.joint] for c in channels]
+    tree = shapely.STRtree(systems)
+    ports = [Point(c.port_centre) for c in channels]
+    bad = 0
+    worst_where, at = "every pouch has its own port", None
+    names = [c.joint for c in channels]
+    if set(names) != set(ctx.lam.layouts):
+        missing = sorted(set(ctx.lam.layouts) - set(names))
+        bad += len(missing)
+        worst_where = f"pouches without a channel: {', '.join(missing)}"
+    for i, c in enumerate(channels):
+        system = systems[i]
+        problems = []
+        if not isinstance(system, Polygon):
+            problems.append("pouch, channel and port are not one region")
+        holding = [j for j, p in enumerate(ports) if system.covers(p)]
+        if holding != [i]:
+            problems.append(f"its region holds {len(holding)} port(s)")
+        touching = [int(j) for j in tree.query(system, predicate="intersects") if int(j) != i]
+        if touching:
+            problems.append(f"it touches the channel of {', '.join(repr(names[j]) for j in touching)}")
+        if not base.buffer(1e-7).covers(c.port):
+            problems.append(f"its port is not on the base link {ctx.linkage.base!r}")
+        if problems:
+            bad += 1
+            worst_where = f"joint {c.joint!r}: " + "; ".join(problems)
+            at = c.port_centre
+    rule.add(float(bad), 0.0, worst_where, at)
+    return rule.result("no pouches")
+
+
+def _bond_seal(ctx: _Context) -> RuleResult:
+    seal, chan = _bond_rules(ctx)
+    ctx._chan = chan  # type: ignore[attr-defined]
+    return seal
+
+
+def _bond_chan(ctx: _Context) -> RuleResult:
+    chan = getattr(ctx, "_chan", None)
+    return chan if chan is not None else _bond_rules(ctx)[1]
+
+
+_CHECKS: tuple[Callable[[_Context], RuleResult], ...] = (
+    _min_cut_feature,
+    _min_web,
+    _bond_seal,
+    _min_channel_width,
+    _bond_chan,
+    _hole_edge,
+    _pouch_within_link,
+    _sensor_in_joint,
+    _bridges,
+    _adhesive,
+    _alignment,
+    _connected,
+)
+assert [f.__name__ for f in _CHECKS] and len(_CHECKS) == len(RULES)

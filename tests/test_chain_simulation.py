@@ -1,0 +1,181 @@
+"""Issue 7: the whole chain driven by its pouch motors.
+
+Bounds stated here (and in the README): tip tracking of the shipped 3-DOF design on a tip circle
+within 3 mm RMS with gravity off and 12 mm RMS with gravity on and compensated; a run at a 10x
+finer plant step agrees within 0.5 mm at the tip; energy drift of the unforced, undamped chain
+under 2 % of its kinetic-energy swing over 0.2 s at 0.1 ms, first order in the step.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from kinematics.chain import build_chain
+from kinematics.chain_dynamics import ChainPlant, gravity_vector
+from kinematics.chain_tasks import TaskError, circle_task, points_task, sine_task, step_task, via_task
+from kinematics.control import HierarchicalController, pressure_pid_gains_for
+from kinematics.estimation import bayes_estimate, estimator_params_for
+from kinematics.joint_bank import ControllerBank, EstimatorBank, SensorBank
+from kinematics.pouch_model import JointParams, equilibrium_angle
+from kinematics.pump import TABLE2_PUMP
+from kinematics.sensors import DEFAULT_SENSORS, SensorState, measure
+from kinematics.simulate_chain import ChainSimConfig, chain_model, simulate_chain
+from laminate.examples import chain_design
+from laminate.geometry import build_laminate
+from laminate.spec import load_design
+
+DESIGNS = Path(__file__).resolve().parents[1] / "designs"
+
+
+@pytest.fixture(scope="module")
+def arm():
+    laminate = build_laminate(load_design(DESIGNS / "manipulator_3dof.yaml"))
+    chain = build_chain(laminate)
+    return chain, chain_model(laminate, chain)
+
+
+def _no_passive(model, **changes):
+    z = np.zeros(model.chain.nq)
+    actuators = dataclasses.replace(model.actuators, passive_k_nm_per_rad=z, passive_b_nms_per_rad=z, **changes)
+    return dataclasses.replace(model, actuators=actuators)
+
+
+def test_zero_pressure_without_gravity_stays_at_rest(arm):
+    chain, model = arm
+    traj = step_task(chain, 1.0, 1e-3, np.zeros(chain.nq), np.full(chain.nq, 1e-3))
+    run = simulate_chain(model, traj, ChainSimConfig(controller="open-loop", voltages_v=(0.0, 0.0), gravity=False))
+    assert np.all(run.pressure_psi == 0.0)
+    assert np.all(run.q_rad == 0.0) and np.all(run.v_rad_s == 0.0)
+
+
+def test_gravity_sags_the_chain_and_it_comes_to_rest(arm):
+    chain, model = arm
+    traj = step_task(chain, 8.0, 1e-3, np.zeros(chain.nq), np.full(chain.nq, 1e-3))
+    flat = simulate_chain(model, traj, ChainSimConfig(controller="open-loop", voltages_v=(6.0, 6.0), gravity=False))
+    sag = simulate_chain(model, traj, ChainSimConfig(controller="open-loop", voltages_v=(6.0, 6.0), gravity=True))
+    difference = sag.q_rad[-1] - flat.q_rad[-1]
+    assert np.max(np.abs(difference)) > 0.05  # it sagged
+    # at rest the pouch springs supply the holding torque g(q) = -k (q - theta_eq): the sag
+    # points against it
+    plant = ChainPlant(chain, model.actuators, gravity_vector(True))
+    assert float(difference @ plant.gravity_torque(sag.q_rad[-1])) < 0
+    assert np.max(np.abs(sag.v_rad_s[-200:])) < 1e-3  # and it came to rest
+
+
+def test_steady_state_under_constant_pressure_is_equation_1(arm):
+    chain, model = arm
+    model = _no_passive(model)
+    traj = step_task(chain, 10.0, 1e-3, np.zeros(chain.nq), np.full(chain.nq, 1e-3))
+    run = simulate_chain(model, traj, ChainSimConfig(controller="open-loop", voltages_v=(9.0, 3.0), gravity=False))
+    a = model.actuators
+    for i in range(chain.nq):
+        params = JointParams(a.c_k0_nm_per_rad_psi[i], a.c_k1_nm_per_rad_psi[i], a.c_b0_nms_per_rad_psi[i],
+                             a.c_b1_nms_per_rad_psi[i], a.theta_min_rad[i], a.theta_max_rad[i], 1e-3)
+        expected = equilibrium_angle(params, run.pressure_psi[-1, 0, i], run.pressure_psi[-1, 1, i])
+        assert expected > 0.1  # top pump harder: bends toward the top face
+        assert run.q_rad[-1, i] == pytest.approx(expected, abs=1e-4)
+
+
+def _energy_drift(chain, model, dt):
+    z = np.zeros(chain.nq)
+    free = dataclasses.replace(
+        model.actuators, c_k0_nm_per_rad_psi=z, c_k1_nm_per_rad_psi=z, c_b0_nms_per_rad_psi=z, c_b1_nms_per_rad_psi=z,
+        passive_k_nm_per_rad=z, passive_b_nms_per_rad=z, theta_min_rad=z - 10, theta_max_rad=z + 10,
+    )
+    plant = ChainPlant(chain, free, gravity_vector(True))
+    q, v = np.array([0.3, -0.2, 0.4]), np.zeros(chain.nq)
+    e0 = plant.energy_j(q, v)
+    energies, kinetic = [], []
+    for _ in range(int(round(0.2 / dt))):
+        q, v = plant.step(q, v, z, z, dt)
+        energies.append(plant.energy_j(q, v))
+        kinetic.append(plant.energy_j(q, v) - plant.energy_j(q, np.zeros_like(v)))
+    return np.max(np.abs(np.array(energies) - e0)) / np.max(kinetic)
+
+
+def test_energy_of_the_free_chain_is_conserved_to_first_order(arm):
+    chain, model = arm
+    coarse = _energy_drift(chain, model, 1e-4)
+    fine = _energy_drift(chain, model, 1e-5)
+    assert coarse < 0.02
+    assert fine < coarse / 5  # first order in the step
+
+
+def test_tip_circle_tracks_within_bounds_and_agrees_with_a_finer_step(arm):
+    chain, model = arm
+    k = model.default_stiffness()
+    traj = circle_task(chain, 4.0, 1e-3, None, 0.25, k)
+    off = simulate_chain(model, traj, ChainSimConfig(gravity=False))
+    assert off.metrics()["rms_tip_error_mm"] < 3.0
+    on = simulate_chain(model, traj, ChainSimConfig(controller="gravity-compensated"))
+    fine = simulate_chain(model, traj, ChainSimConfig(controller="gravity-compensated", plant_substeps=10))
+    assert on.metrics()["rms_tip_error_mm"] < 12.0
+    assert np.max(np.linalg.norm(on.tip_m - fine.tip_m, axis=1)) < 0.5e-3
+    plain = simulate_chain(model, traj, ChainSimConfig(controller="hierarchical"))
+    assert plain.metrics()["rms_tip_error_mm"] > on.metrics()["rms_tip_error_mm"]  # compensation helps
+    for run in (off, on, fine, plain):
+        assert run.voltage_v.min() >= 0.0 and run.voltage_v.max() <= 12.0
+        assert np.all(np.isfinite(run.q_rad))
+
+
+def test_same_seed_same_run_and_different_seed_differs(arm):
+    chain, model = arm
+    traj = sine_task(chain, 0.5, 1e-3, np.full(chain.nq, 0.2), 1.0, model.default_stiffness())
+    a = simulate_chain(model, traj, ChainSimConfig(seed=3))
+    b = simulate_chain(model, traj, ChainSimConfig(seed=3))
+    c = simulate_chain(model, traj, ChainSimConfig(seed=4))
+    assert np.array_equal(a.q_rad, b.q_rad)
+    assert not np.array_equal(a.q_hat_rad, c.q_hat_rad)
+
+
+def test_tasks_reject_what_the_chain_cannot_do(arm):
+    chain, model = arm
+    k = model.default_stiffness()
+    with pytest.raises(TaskError, match="out of reach"):
+        points_task(chain, 2.0, 1e-3, np.array([[1.0, 1.0, 1.0]]), k)
+    with pytest.raises(TaskError, match="outside its limits"):
+        via_task(chain, 2.0, 1e-3, np.array([[3.0, 0.0, 0.0]]), k)
+    via = via_task(chain, 2.0, 1e-3, np.array([[0.3, 0.2, -0.1], [0.0, 0.4, 0.2]]), k)
+    assert np.allclose(via.q_rad[-1], [0.0, 0.4, 0.2]) and np.allclose(via.q_rad[0], 0.0)
+
+
+def test_generated_20_joint_chain_runs(tmp_path):
+    laminate = build_laminate(chain_design(20))
+    chain = build_chain(laminate)
+    model = chain_model(laminate, chain)
+    traj = sine_task(chain, 0.3, 1e-3, np.full(chain.nq, 0.1), 1.0, model.default_stiffness())
+    run = simulate_chain(model, traj, ChainSimConfig(controller="gravity-compensated"))
+    assert run.q_rad.shape == (traj.t_s.size, 20) and np.all(np.isfinite(run.q_rad))
+
+
+def test_bank_of_one_matches_the_single_joint_modules():
+    """The array code of the decentralised controllers is the single-joint maths, step by step."""
+    joint = JointParams()
+    low = pressure_pid_gains_for(TABLE2_PUMP)
+    scalar = HierarchicalController(joint, low_level=(low, low), dt_s=1e-3)
+    one = lambda x: np.array([x], dtype=float)  # noqa: E731
+    bank = ControllerBank(one(joint.c_k0_nm_per_rad_psi), one(joint.c_k1_nm_per_rad_psi), one(joint.theta_min_rad),
+                          one(joint.theta_max_rad), scalar.gains, low, 1e-3)
+    sensors = SensorBank.of([DEFAULT_SENSORS])
+    estimator = estimator_params_for(DEFAULT_SENSORS)
+    estimators = EstimatorBank.of([estimator])
+    rng = np.random.default_rng(0)
+    state, h0, h1 = SensorState(), np.zeros(1), np.zeros(1)
+    for k in range(300):
+        theta = 0.8 * np.sin(0.02 * k)
+        p = np.array([0.2 + 0.01 * (k % 50), 1.1 - 0.005 * (k % 70)])
+        noise = rng.normal(0, 0.03, 2)
+        state, vs0, vs1 = measure(DEFAULT_SENSORS, state, theta, (noise[0], noise[1]))
+        h0, h1, bvs0, bvs1 = sensors.measure(h0, h1, one(theta), noise[:, None])
+        assert (bvs0[0], bvs1[0]) == pytest.approx((vs0, vs1), abs=1e-12)
+        est = bayes_estimate(estimator, joint, p[0], p[1], vs0, vs1)
+        k_eq = one(joint.c_k0_nm_per_rad_psi * p[0] + joint.c_k1_nm_per_rad_psi * p[1])
+        bank_est = estimators.bayes(one(equilibrium_angle(joint, p[0], p[1])), k_eq, bvs0, bvs1)
+        assert bank_est[0] == pytest.approx(est, abs=1e-12)
+        volts = scalar.step(0.0, 0.5, 1.0, est, p[0], p[1])
+        bank_volts, _ = bank.step(one(0.5), one(1.0), one(est), p[:, None])
+        assert bank_volts[:, 0] == pytest.approx(volts, abs=1e-9)

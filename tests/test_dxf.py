@@ -1,0 +1,227 @@
+"""The cut files and laser settings of a build, read back with ezdxf and csv."""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections import Counter
+from pathlib import Path
+
+import ezdxf
+import pytest
+import shapely
+from shapely.geometry import Point, Polygon
+
+from conftest import SHIPPED, laminate_for
+from export.pens import PROCESS_ORDER, PROCESS_PENS
+from laminate.geometry import RELEASE_LAYER, Circle
+from laminate.stack import RELEASE_SETTING
+
+INSUNITS_MM = 4  # DXF $INSUNITS code for millimetres
+COORD_TOL_MM = 1e-5  # the files round coordinates to 1e-6 mm
+CUT_PROCESSES = ("cut", "cut_bond")
+
+
+def dxf_files(laminate) -> dict[str, tuple[str | None, list]]:
+    """file name -> (the laminate layer it holds, or None for laminate.dxf; its paths)."""
+    files = {
+        f"{index:02d}_{layer.name}.dxf": (layer.name, list(laminate.paths_of(layer.name)))
+        for index, layer in enumerate(laminate.layers, start=1)
+    }
+    files["release.dxf"] = (RELEASE_LAYER, list(laminate.paths_of(RELEASE_LAYER)))
+    files["laminate.dxf"] = (None, list(laminate.paths))
+    return files
+
+
+def entity_shape(entity):
+    if entity.dxftype() == "CIRCLE":
+        return Point(entity.dxf.center.x, entity.dxf.center.y).buffer(entity.dxf.radius, quad_segs=32)
+    return Polygon([(x, y) for x, y in entity.get_points("xy")])
+
+
+def path_shape(path):
+    shape = path.shape
+    if isinstance(shape, Circle):
+        return Point(shape.centre).buffer(shape.radius_mm, quad_segs=32)
+    return Polygon(shape)
+
+
+def dxf_layer_name(file_layer: str | None, path) -> str:
+    return path.process if file_layer is not None else f"{path.layer}_{path.process}"
+
+
+@pytest.fixture(params=SHIPPED)
+def shipped(request, shipped_builds):
+    """(laminate, cut folder) of one shipped design."""
+    return laminate_for(request.param), shipped_builds[request.param] / "cut"
+
+
+def test_every_cut_file_is_written(shipped):
+    laminate, cut = shipped
+    expected = set(dxf_files(laminate)) | {"cut_settings.csv", "cut_settings.json"}
+    assert {p.name for p in cut.iterdir()} == expected
+
+
+def test_cut_files_read_back_in_millimetres_and_audit_clean(shipped):
+    laminate, cut = shipped
+    for name in dxf_files(laminate):
+        doc = ezdxf.readfile(cut / name)
+        assert doc.header["$INSUNITS"] == INSUNITS_MM, name
+        auditor = doc.audit()
+        assert not auditor.has_errors, (name, [str(e) for e in auditor.errors])
+        assert not auditor.has_fixes, (name, [str(f) for f in auditor.fixes])
+
+
+def test_only_closed_polylines_and_circles(shipped):
+    laminate, cut = shipped
+    for name in dxf_files(laminate):
+        entities = list(ezdxf.readfile(cut / name).modelspace())
+        assert entities, name
+        assert {e.dxftype() for e in entities} <= {"LWPOLYLINE", "CIRCLE"}, name
+        for e in entities:
+            if e.dxftype() == "LWPOLYLINE":
+                assert e.closed, name
+                assert len(e) >= 3
+                assert Polygon(list(e.get_points("xy"))).is_valid, name
+
+
+def test_layer_names_pens_and_hairlines(shipped):
+    laminate, cut = shipped
+    for name, (file_layer, paths) in dxf_files(laminate).items():
+        doc = ezdxf.readfile(cut / name)
+        entities = list(doc.modelspace())
+        expected_layers = {dxf_layer_name(file_layer, p) for p in paths}
+        assert {e.dxf.layer for e in entities} == expected_layers, name
+        process_of = {dxf_layer_name(file_layer, p): p.process for p in paths}
+        for e in entities:
+            pen = PROCESS_PENS[process_of[e.dxf.layer]]
+            assert e.dxf.color == pen.aci, (name, e.dxf.layer)
+            assert e.dxf.hasattr("true_color"), (name, e.dxf.layer)
+            assert e.dxf.true_color == pen.true_color, (name, e.dxf.layer)
+            assert ezdxf.colors.int2rgb(e.dxf.true_color) == pen.rgb
+            assert e.dxf.lineweight == 0, (name, "hairline")
+        for layer_name in expected_layers:
+            table = doc.layers.get(layer_name)
+            pen = PROCESS_PENS[process_of[layer_name]]
+            assert table.color == pen.aci and tuple(table.rgb) == pen.rgb
+            assert table.dxf.lineweight == 0
+
+
+def test_no_entity_is_drawn_twice(shipped):
+    laminate, cut = shipped
+    for name in dxf_files(laminate):
+        keys = []
+        for e in ezdxf.readfile(cut / name).modelspace():
+            shape = shapely.set_precision(shapely.normalize(entity_shape(e)), COORD_TOL_MM)
+            keys.append((e.dxf.layer, e.dxftype(), shape.wkb))
+        duplicated = [k[:2] for k, n in Counter(keys).items() if n > 1]
+        assert not duplicated, (name, duplicated)
+
+
+def test_geometry_round_trips(shipped):
+    """Every laminate path is in its file, once, where the laminate put it, and nothing else is."""
+    laminate, cut = shipped
+    for name, (file_layer, paths) in dxf_files(laminate).items():
+        entities = list(ezdxf.readfile(cut / name).modelspace())
+        assert len(entities) == len(paths), name
+        unmatched = list(paths)
+        for e in entities:
+            shape = entity_shape(e)
+            kind = "CIRCLE" if e.dxftype() == "CIRCLE" else "LWPOLYLINE"
+            match = next(
+                (
+                    p for p in unmatched
+                    if dxf_layer_name(file_layer, p) == e.dxf.layer
+                    and (kind == "CIRCLE") == isinstance(p.shape, Circle)
+                    and shape.hausdorff_distance(path_shape(p)) < COORD_TOL_MM
+                ),
+                None,
+            )
+            assert match is not None, (name, e.dxf.layer, kind)
+            unmatched.remove(match)
+        assert not unmatched
+
+
+def test_marks_then_bonds_then_cuts_inside_out_sheet_last(shipped):
+    laminate, cut = shipped
+    for name, (file_layer, paths) in dxf_files(laminate).items():
+        entities = list(ezdxf.readfile(cut / name).modelspace())
+        process_of = {dxf_layer_name(file_layer, p): p.process for p in paths}
+        order = [PROCESS_ORDER.index(process_of[e.dxf.layer]) for e in entities]
+        assert order == sorted(order), name
+        if file_layer not in (None, RELEASE_LAYER):
+            last = entity_shape(entities[-1]).buffer(COORD_TOL_MM)
+            assert all(last.covers(entity_shape(e)) for e in entities), f"{name}: the sheet outline is cut last"
+        shapes = [(process_of[e.dxf.layer], entity_shape(e)) for e in entities]
+        for i, (process_i, outer) in enumerate(shapes):
+            if process_i not in CUT_PROCESSES:
+                continue
+            for process_j, inner in shapes[i + 1:]:
+                # a piece cut free before what lies inside it is cut would move
+                if process_j in CUT_PROCESSES and file_layer is not None:
+                    assert not outer.buffer(-COORD_TOL_MM).contains(inner), f"{name}: cut out of order"
+
+
+# --- laser settings --------------------------------------------------------------------------
+
+
+def read_settings(cut: Path) -> list[dict[str, str]]:
+    with open(cut / "cut_settings.csv", newline="", encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_settings_match_the_stack_and_table_1(shipped):
+    laminate, cut = shipped
+    design = laminate.design
+    rows = read_settings(cut)
+    layers = {layer.name: layer for layer in laminate.layers}
+    table_1 = {
+        ("fr4", "cut"): (40.0, 5.0, 1000),
+        ("silicone_adhesive", "cut"): (50.0, 60.0, 1000),
+        ("tpu", "cut_bond"): (80.0, 100.0, 500),
+        ("tpu", "bond"): (60.0, 80.0, 500),
+    }
+    seen_table_1 = set()
+    for row in rows:
+        process = row["process"]
+        pen = PROCESS_PENS[process]
+        assert (row["colour"], row["rgb"], int(row["aci"])) == (pen.name, ",".join(map(str, pen.rgb)), pen.aci)
+        got = (float(row["power_pct"]), float(row["speed_pct"]), int(row["ppi"]), int(row["passes"]))
+        if row["layer"] == RELEASE_LAYER:
+            assert row["file"] == "release.dxf"
+            assert got == (RELEASE_SETTING.power_pct, RELEASE_SETTING.speed_pct, RELEASE_SETTING.ppi, RELEASE_SETTING.passes)
+            continue
+        layer = layers[row["layer"]]
+        material = design.material_of(layer)
+        setting = material.laser[process]
+        assert row["material"] == layer.material
+        assert got == (setting.power_pct, setting.speed_pct, setting.ppi, setting.passes), (row["layer"], process)
+        assert float(row["kerf_mm"]) == material.kerf_mm
+        if (layer.material, process) in table_1:
+            assert got[:3] == table_1[(layer.material, process)]
+            seen_table_1.add((layer.material, process))
+    assert seen_table_1 == set(table_1), "every Table 1 row is used by the thesis stack"
+
+
+def test_settings_rows_are_exactly_the_pens_each_file_uses(shipped):
+    laminate, cut = shipped
+    rows = read_settings(cut)
+    from_csv = {(row["file"], row["process"]) for row in rows}
+    assert len(from_csv) == len(rows), "one row per file and process"
+    from_dxf = set()
+    for name, (file_layer, _) in dxf_files(laminate).items():
+        if file_layer is None:
+            continue
+        from_dxf |= {(name, e.dxf.layer) for e in ezdxf.readfile(cut / name).modelspace()}
+    assert from_csv == from_dxf
+
+
+def test_settings_json_matches_csv(shipped):
+    laminate, cut = shipped
+    document = json.loads((cut / "cut_settings.json").read_text(encoding="utf-8"))
+    rows = read_settings(cut)
+    assert len(document["settings"]) == len(rows)
+    for entry, row in zip(document["settings"], rows):
+        assert {k: str(v) for k, v in entry.items()} == row
+    assert document["stamp"]["design"] == laminate.design.name
+    assert document["stamp"]["design_sha256"] == laminate.design.content_hash

@@ -1,0 +1,159 @@
+"""Kerf compensation: cut paths move half the kerf into the waste, bonds and marks stay put, and a
+kerf of 0 gives the uncompensated geometry exactly."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import shapely
+import yaml
+from shapely.geometry import LinearRing, LineString, Polygon
+
+from laminate.geometry import RELEASE_LAYER, Circle, Laminate, build_laminate, rings
+from laminate.kerf import grow_kept, hole_radius, shrink_removed
+from laminate.spec import design_from_data
+
+DESIGNS = Path(__file__).resolve().parents[1] / "designs"
+KERFS_MM = {"fr4": 0.2, "tpu": 0.08, "silicone_adhesive": 0.16}
+TOL_MM = 1e-6
+
+
+def _data(name: str) -> dict:
+    return yaml.safe_load((DESIGNS / f"{name}.yaml").read_text())
+
+
+def _with_kerfs(data: dict, kerfs: dict[str, float]) -> dict:
+    data = copy.deepcopy(data)
+    data["materials"] = {material: {"kerf_mm": k} for material, k in kerfs.items()}
+    return data
+
+
+def _cut_region(laminate: Laminate, layer: str, kind: str) -> shapely.Geometry:
+    """The region the ``kind`` cut paths of ``layer`` enclose, holes as holes (even-odd)."""
+    polys = [Polygon(p.shape) for p in laminate.paths_of(layer) if p.kind == kind and isinstance(p.shape, LinearRing)]
+    region = shapely.Polygon()
+    for poly in polys:
+        region = region.symmetric_difference(poly)
+    return region
+
+
+@pytest.fixture(scope="module", params=["manipulator_3dof", "single_joint"])
+def pair(request) -> tuple[Laminate, Laminate, Laminate]:
+    """(compensated, kerf 0, as shipped) builds of a shipped design."""
+    data = _data(request.param)
+    return (
+        build_laminate(design_from_data(_with_kerfs(data, KERFS_MM))),
+        build_laminate(design_from_data(_with_kerfs(data, {m: 0.0 for m in KERFS_MM}))),
+        build_laminate(design_from_data(data)),
+    )
+
+
+def test_kerf_zero_gives_the_nominal_geometry_exactly(pair):
+    _, zero, _ = pair
+    assert all(k == 0.0 for k in zero.kerf_mm.values())
+    for layer in zero.layers:
+        name = layer.name
+        sheet = [p for p in zero.paths_of(name) if p.kind == "sheet"]
+        assert len(sheet) == 1 and list(sheet[0].shape.coords) == list(rings(zero.sheet)[0].coords)
+        for path in zero.paths_of(name):
+            if isinstance(path.shape, Circle):
+                assert (path.shape.centre, path.shape.radius_mm) in {(h.centre, h.radius_mm) for h in zero.holes}
+        kinds = {"pouch": "window", "adhesive": "adhesive", "rigid": "moat"}
+        cut = [p.shape for p in zero.paths_of(name) if p.kind == kinds[layer.role]]
+        # the very rings of the nominal removed region, vertex for vertex
+        assert sorted(r.wkb for r in cut) == sorted(r.wkb for r in rings(zero.removed[name]))
+    release = zero.paths_of(RELEASE_LAYER)[0]
+    assert Polygon(release.shape).equals(zero.linkage.outline)
+    assert list(release.shape.coords) == list(rings(zero.linkage.outline)[0].coords)
+
+
+def test_compensated_and_nominal_builds_share_nominal_geometry_bonds_and_marks(pair):
+    comp, zero, _ = pair
+    for layer in comp.layers:
+        assert comp.removed[layer.name].equals(zero.removed[layer.name])
+        assert comp.material[layer.name].equals(zero.material[layer.name])
+        for process in ("bond", "mark"):
+            assert [p.shape.wkb for p in comp.paths_of(layer.name, process)] == [p.shape.wkb for p in zero.paths_of(layer.name, process)]
+
+
+def test_sheet_outline_grows_and_holes_shrink_by_half_the_kerf(pair):
+    comp, _, _ = pair
+    for layer in comp.layers:
+        half = KERFS_MM[layer.material] / 2
+        assert comp.kerf_mm[layer.name] == KERFS_MM[layer.material]
+        sheet = Polygon(next(p for p in comp.paths_of(layer.name) if p.kind == "sheet").shape)
+        minx, miny, maxx, maxy = comp.sheet.bounds
+        assert sheet.bounds == pytest.approx((minx - half, miny - half, maxx + half, maxy + half), abs=TOL_MM)
+        circles = [p.shape for p in comp.paths_of(layer.name) if isinstance(p.shape, Circle)]
+        assert len(circles) == len(comp.holes)
+        for hole in comp.holes:
+            match = [c for c in circles if c.centre == hole.centre]
+            assert len(match) == 1 and match[0].radius_mm == pytest.approx(hole.radius_mm - half, abs=TOL_MM)
+
+
+def test_cut_regions_shrink_by_half_the_kerf_everywhere(pair):
+    """Every vertex of a compensated cut ring is half a kerf inside the nominal removed region,
+    and every point of the nominal edge is within half a kerf of the path (Hausdorff)."""
+    comp, _, _ = pair
+    kinds = {"pouch": "window", "adhesive": "adhesive", "rigid": "moat"}
+    for layer in comp.layers:
+        half = KERFS_MM[layer.material] / 2
+        nominal = comp.removed[layer.name]
+        cut = _cut_region(comp, layer.name, kinds[layer.role])
+        assert cut.area < nominal.area
+        assert nominal.covers(cut)
+        vertices = shapely.points(shapely.get_coordinates(shapely.get_rings(shapely.get_parts(cut))))
+        to_edge = shapely.distance(vertices, nominal.boundary)
+        assert to_edge.min() == pytest.approx(half, abs=TOL_MM), layer.name
+        assert shapely.hausdorff_distance(cut.boundary, nominal.boundary) == pytest.approx(half, abs=1e-3), layer.name
+
+
+def test_gaps_measured_across_are_narrower_by_the_kerf(pair):
+    comp, _, _ = pair
+    rigid = next(layer for layer in comp.layers if layer.role == "rigid")
+    cut = _cut_region(comp, rigid.name, "moat")
+    kerf = KERFS_MM[rigid.material]
+    for joint in comp.linkage.joints:
+        across = LineString([joint.to_plane(0.0, -5.0), joint.to_plane(0.0, 5.0)])
+        assert across.intersection(cut).length == pytest.approx(joint.spec.gap_mm - kerf, abs=TOL_MM), joint.name
+        # and the links either side are nominal plus half a kerf each: the part comes out nominal
+        assert across.intersection(comp.removed[rigid.name]).length == pytest.approx(joint.spec.gap_mm, abs=TOL_MM)
+
+
+def test_release_cut_grows_the_outline_by_half_the_rigid_kerf(pair):
+    comp, _, _ = pair
+    rigid = next(layer for layer in comp.layers if layer.role == "rigid")
+    half = KERFS_MM[rigid.material] / 2
+    assert comp.kerf_mm[RELEASE_LAYER] == KERFS_MM[rigid.material]
+    release = Polygon(comp.paths_of(RELEASE_LAYER)[0].shape)
+    outline = comp.linkage.outline
+    assert release.covers(outline)
+    vertices = shapely.points(shapely.get_coordinates(release.exterior))
+    assert shapely.distance(vertices, outline.exterior) == pytest.approx(half, abs=TOL_MM)
+    assert release.area == pytest.approx(outline.buffer(half, join_style="mitre").area, rel=1e-9)
+
+
+def test_the_settings_and_fabrication_sheets_state_the_kerf_used(pair):
+    from export.fabrication import fabrication_text
+    from export.settings import setting_rows
+
+    comp, _, _ = pair
+    rows = setting_rows(comp)
+    for row in rows:
+        assert row.kerf_mm == comp.kerf_mm[row.layer], row
+    text = fabrication_text(comp)
+    assert "Kerf compensation" in text
+    assert f"| {comp.kerf_mm[RELEASE_LAYER]:g} |" in text
+
+
+def test_kerf_functions_offset_a_square_exactly():
+    square = shapely.box(0, 0, 10, 4)
+    assert shrink_removed(square, 0.0) is square and grow_kept(square, 0.0) is square
+    assert shrink_removed(square, 0.2).equals(shapely.box(0.1, 0.1, 9.9, 3.9))
+    assert grow_kept(square, 0.2).equals(shapely.box(-0.1, -0.1, 10.1, 4.1))
+    assert hole_radius(1.625, 0.12) == pytest.approx(1.565) and hole_radius(1.625, 0.0) == 1.625
+    # a frame with a window: the window (a hole in the kept material) grows when the removed frame shrinks
+    frame = shapely.box(0, 0, 10, 10).difference(shapely.box(3, 3, 7, 7))
+    assert shrink_removed(frame, 0.2).equals(shapely.box(0.1, 0.1, 9.9, 9.9).difference(shapely.box(2.9, 2.9, 7.1, 7.1)))

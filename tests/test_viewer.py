@@ -1,0 +1,244 @@
+"""The meshcat views: the standalone viewer.html (decoded, and rendered in headless Chromium) and
+the live viewer's server, which must listen on 127.0.0.1 only."""
+
+from __future__ import annotations
+
+import base64
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+import umsgpack
+from PIL import Image
+
+from kinematics.chain import build_chain
+from kinematics.kinematics_api import link_placements
+from kinematics.viewer import standalone_html, write_viewer_html
+from laminate.geometry import build_laminate
+from laminate.spec import load_design
+
+ROOT = Path(__file__).resolve().parents[1]
+DESIGN = ROOT / "designs" / "manipulator_3dof.yaml"
+CHROMIUM_CANDIDATES = ("/usr/bin/chromium", "chromium", "chromium-browser", "google-chrome")
+
+
+@pytest.fixture(scope="module")
+def built():
+    laminate = build_laminate(load_design(DESIGN))
+    chain = build_chain(laminate)
+    return laminate, chain, standalone_html(laminate, chain)
+
+
+def _commands(html: str) -> list[dict]:
+    blobs = re.findall(r'^"([A-Za-z0-9+/=]+)",?$', html, flags=re.M)
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+
+
+def test_viewer_html_is_standalone_and_deterministic(built, tmp_path):
+    laminate, chain, html = built
+    write_viewer_html(laminate, tmp_path)
+    assert (tmp_path / "viewer.html").read_text(encoding="utf-8") == html
+    assert standalone_html(laminate) == html  # a fresh build gives the same bytes
+    assert "MeshCat.Viewer" in html
+    assert not re.search(r"<(script|link|img)[^>]+(src|href)=", html)  # nothing fetched
+
+
+def test_viewer_html_draws_every_link_and_sweeps_every_joint_to_its_limits(built):
+    laminate, chain, html = built
+    commands = _commands(html)
+    drawn = {c["path"].split("/")[3] for c in commands if c["type"] == "set_object" and c["path"].startswith("/meshcat/laminate/")}
+    assert drawn == set(chain.link_names)
+    colours = {c["object"]["materials"][0]["color"] for c in commands if c["type"] == "set_object"}
+    fr4 = laminate.design.material_of(next(l for l in laminate.design.layers if l.role == "rigid")).colour
+    assert int(fr4[1:], 16) in colours
+    (animation,) = [c for c in commands if c["type"] == "set_animation"]
+    assert animation["options"]["play"] is True
+    clips = {a["path"]: a["clip"] for a in animation["animations"]}
+    assert set(clips) == {f"/meshcat/laminate/{link}" for link in chain.link_names}
+    for i, joint in enumerate(chain.joints):
+        track = next(t for t in clips[f"/meshcat/laminate/{joint.child}"]["tracks"] if t["name"] == ".quaternion")
+        values = np.array([k["value"] for k in track["keys"]])
+        for limit in (joint.lower_rad, joint.upper_rad):
+            q = np.zeros(chain.nq)
+            q[i] = limit
+            r = link_placements(chain, q)[joint.child].rotation
+            w = np.sqrt(max(0.0, 1 + np.trace(r))) / 2
+            xyz = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / (4 * w)
+            quat = np.array([*xyz, w])  # three.js order: x, y, z, w
+            nearest = min(np.linalg.norm(values - quat, axis=1).min(), np.linalg.norm(values + quat, axis=1).min())
+            assert nearest < 1e-9, (joint.name, limit)
+
+
+def _chromium() -> str | None:
+    for name in CHROMIUM_CANDIDATES:
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def _screenshot(browser: str, page: Path, out: Path, profile: Path) -> Image.Image:
+    subprocess.run(
+        [
+            browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+            "--disable-background-networking", "--disable-component-update", "--disable-sync",
+            f"--user-data-dir={profile}", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+            f"--screenshot={out}", "--window-size=1000,750", "--virtual-time-budget=2000", page.as_uri(),
+        ],
+        check=True, timeout=120, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    return Image.open(out).convert("RGB")
+
+
+def _laminate_pixels(image: Image.Image) -> int:
+    """Pixels of the laminate's warm colours (FR4, TPU, pouches): meshcat's background is a
+    blue gradient, so no background pixel is redder than it is blue."""
+    rgb = np.asarray(image, dtype=int)
+    return int(np.count_nonzero(rgb[..., 0] > rgb[..., 2] + 20))
+
+
+def test_viewer_html_renders_the_laminate_in_chromium(built, tmp_path):
+    browser = _chromium()
+    if browser is None:
+        pytest.skip("Chromium not found: install it with `apt-get install chromium` to run the browser test")
+    laminate, chain, html = built
+    page = tmp_path / "viewer.html"
+    page.write_text(html, encoding="utf-8")
+    # the same page without the laminate (camera and scene settings kept): the background alone
+    def keep(match: re.Match) -> str:
+        kind = umsgpack.unpackb(base64.b64decode(match.group(1)))["type"]
+        return "" if kind in ("set_object", "set_animation") else match.group(0)
+
+    empty = tmp_path / "empty.html"
+    empty.write_text(re.sub(r'^"([A-Za-z0-9+/=]+)",?\n', keep, html, flags=re.M), encoding="utf-8")
+    shot = _screenshot(browser, page, tmp_path / "viewer.png", tmp_path / "profile")
+    blank = _screenshot(browser, empty, tmp_path / "empty.png", tmp_path / "profile2")
+    assert np.asarray(blank).std() > 1  # the viewer itself ran (gradient background drawn)
+    assert _laminate_pixels(blank) == 0
+    # ~1 % of the window at any pose of the sweep (0.5 % with the links edge-on); 0 without it
+    assert _laminate_pixels(shot) > 0.002 * shot.width * shot.height, _laminate_pixels(shot)
+
+
+# --- live viewer ------------------------------------------------------------------------------
+
+
+def _listening(pids: set[int]) -> list[tuple[str, int]]:
+    """(address, port) of every TCP socket in LISTEN state owned by ``pids`` (from /proc)."""
+    inodes: dict[str, int] = {}
+    for pid in pids:
+        try:
+            for fd in os.listdir(f"/proc/{pid}/fd"):
+                target = os.readlink(f"/proc/{pid}/fd/{fd}")
+                if target.startswith("socket:["):
+                    inodes[target[8:-1]] = pid
+        except OSError:
+            continue
+    found = []
+    for table, width in (("/proc/net/tcp", 8), ("/proc/net/tcp6", 32)):
+        with open(table) as f:
+            next(f)
+            for line in f:
+                fields = line.split()
+                local, state, inode = fields[1], fields[3], fields[9]
+                if state != "0A" or inode not in inodes:  # 0A: LISTEN
+                    continue
+                address, port = local.split(":")
+                if width == 8:
+                    host = ".".join(str(int(address[i : i + 2], 16)) for i in (6, 4, 2, 0))
+                else:
+                    host = "ipv6:" + address
+                found.append((host, int(port, 16)))
+    return found
+
+
+def _descendants(pid: int) -> set[int]:
+    children: dict[int, list[int]] = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            except OSError:
+                continue
+            children.setdefault(ppid, []).append(int(entry))
+    out, todo = {pid}, [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.add(child)
+            todo.append(child)
+    return out
+
+
+def _start_view(*args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "laminate", "view", str(DESIGN), *args],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+
+
+def _wait_for_url(proc: subprocess.Popen) -> str:
+    line = proc.stdout.readline()
+    match = re.match(r"viewer: (http://\S+)", line)
+    assert match, f"no viewer URL printed: {line!r} {proc.stderr.read() if proc.poll() is not None else ''}"
+    return match.group(1)
+
+
+def test_live_viewer_listens_on_loopback_only_and_stops_its_server():
+    proc = _start_view("--seconds", "4")
+    try:
+        url = _wait_for_url(proc)
+        assert url.startswith("http://127.0.0.1:")
+        tree = _descendants(proc.pid)
+        assert len(tree) >= 2  # the command and its server process
+        sockets = _listening(tree)
+        assert len(sockets) >= 2, sockets  # ZeroMQ and the web server
+        assert all(host == "127.0.0.1" for host, _ in sockets), sockets
+        assert int(url.split(":")[2].split("/")[0]) in {port for _, port in sockets}
+        with urllib.request.urlopen(url, timeout=10) as response:
+            assert b"MeshCat" in response.read()
+        assert proc.wait(timeout=30) == 0, proc.stderr.read()
+        time.sleep(0.2)
+        assert not any(os.path.exists(f"/proc/{pid}") and _listening({pid}) for pid in tree)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def test_live_viewer_cleans_up_on_ctrl_c():
+    proc = _start_view()
+    try:
+        _wait_for_url(proc)
+        tree = _descendants(proc.pid) - {proc.pid}
+        assert tree
+        time.sleep(0.5)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=30) == 0, proc.stderr.read()
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and any(os.path.exists(f"/proc/{pid}") for pid in tree):
+            time.sleep(0.1)
+        alive = [pid for pid in tree if os.path.exists(f"/proc/{pid}")]
+        # a zombie would still be listed; the server must be gone and reaped
+        assert not alive, alive
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def test_view_of_a_missing_design_exits_2(tmp_path):
+    from typer.testing import CliRunner
+
+    from laminate.cli import app
+
+    result = CliRunner().invoke(app, ["view", str(tmp_path / "nope.yaml"), "--seconds", "0"])
+    assert result.exit_code == 2
+    assert "file not found" in result.output
