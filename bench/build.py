@@ -1,7 +1,15 @@
 """Build generated chains of 1, 10, 50 and 100 joints and print wall time per build and per joint.
 
 Run: ``.venv/bin/python bench/build.py``. "build" is the whole ``laminate build``: validate the
-design, make the geometry, write every output file and the manifest (into a temporary folder).
+design, make the geometry, run the design-rule check, write every output file and the manifest
+(into a temporary folder).
+
+The geometry is also timed stage by stage (the stages are pure functions, so each is re-run on
+its own): the flat linkage, the channel lane plan (wall offsets), the joint layouts, the channel
+routing (trims, fan-out, ports), and everything else in ``build_laminate`` (layers, kerf). The
+last table gives how each stage grows with the joint count: the exponent b of t ~ n^b fitted
+between consecutive joint counts (1 is linear; channels are O(n^2) geometry: n channels each
+crossing up to n links).
 """
 
 from __future__ import annotations
@@ -13,10 +21,18 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import math  # noqa: E402
+
+from laminate.channels import plan_lanes, route_channels  # noqa: E402
 from laminate.examples import chain_data  # noqa: E402
 from laminate.geometry import build_laminate  # noqa: E402
+from laminate.joint_layout import layout_joints  # noqa: E402
+from laminate.linkage import build_linkage  # noqa: E402
 from laminate.pipeline import write_outputs  # noqa: E402
+from laminate.rules import run_rules  # noqa: E402
 from laminate.spec import design_from_data  # noqa: E402
+
+STAGES = ("linkage", "lanes", "layout", "routing", "layers")
 
 JOINT_COUNTS = (1, 10, 50, 100)
 REPEATS = 3
@@ -34,6 +50,11 @@ def time_build(n_joints: int) -> dict[str, float]:
         t1 = time.perf_counter()
         laminate = build_laminate(design)
         times["geometry"] = time.perf_counter() - t1
+        times.update(stage_times(design, times["geometry"]))
+        t_drc = time.perf_counter()
+        results = run_rules(laminate)  # the preview reuses these for the same laminate
+        times["drc"] = time.perf_counter() - t_drc
+        assert not [r.rule for r in results if r.status == "fail"], f"chain_{n_joints} fails its design rules"
         t2 = time.perf_counter()
         with tempfile.TemporaryDirectory() as folder:
             write_outputs(laminate, Path(folder))
@@ -43,11 +64,43 @@ def time_build(n_joints: int) -> dict[str, float]:
     return best
 
 
+def stage_times(design, geometry_s: float) -> dict[str, float]:
+    """Seconds of each geometry stage, run again one by one."""
+    t0 = time.perf_counter()
+    linkage = build_linkage(design)
+    t1 = time.perf_counter()
+    plan = plan_lanes(design, linkage)
+    t2 = time.perf_counter()
+    layouts = layout_joints(design, linkage, plan)
+    t3 = time.perf_counter()
+    route_channels(design, linkage, layouts, plan)
+    t4 = time.perf_counter()
+    out = {"linkage": t1 - t0, "lanes": t2 - t1, "layout": t3 - t2, "routing": t4 - t3}
+    out["layers"] = max(geometry_s - sum(out.values()), 0.0)
+    return out
+
+
 def main() -> None:
-    print(f"{'joints':>6} {'validate s':>10} {'geometry s':>10} {'files s':>8} {'total s':>8} {'ms/joint':>9}")
+    print(f"{'joints':>6} {'validate s':>10} {'geometry s':>10} {'drc s':>7} {'files s':>8} {'total s':>8} {'ms/joint':>9}")
+    rows = {}
     for n in JOINT_COUNTS:
-        t = time_build(n)
-        print(f"{n:>6} {t['validate']:>10.3f} {t['geometry']:>10.3f} {t['files']:>8.3f} {t['total']:>8.3f} {1000 * t['total'] / n:>9.1f}")
+        t = rows[n] = time_build(n)
+        print(f"{n:>6} {t['validate']:>10.3f} {t['geometry']:>10.3f} {t['drc']:>7.3f} {t['files']:>8.3f} {t['total']:>8.3f} {1000 * t['total'] / n:>9.1f}")
+    print()
+    print("geometry stages and DRC, seconds")
+    print(f"{'joints':>6} " + " ".join(f"{s:>8}" for s in (*STAGES, "drc")))
+    for n, t in rows.items():
+        print(f"{n:>6} " + " ".join(f"{t[s]:>8.3f}" for s in (*STAGES, "drc")))
+    print()
+    print("growth exponent b (t ~ n^b) between consecutive joint counts")
+    print(f"{'joints':>9} " + " ".join(f"{s:>8}" for s in (*STAGES, "drc", "total")))
+    counts = list(rows)
+    for a, b in zip(counts, counts[1:]):
+        exps = []
+        for s in (*STAGES, "drc", "total"):
+            ta, tb = rows[a][s], rows[b][s]
+            exps.append(math.log(tb / ta) / math.log(b / a) if ta > 0 and tb > 0 else float("nan"))
+        print(f"{a:>4}-{b:<4} " + " ".join(f"{e:>8.2f}" for e in exps))
 
 
 if __name__ == "__main__":

@@ -64,7 +64,59 @@ def bench_reproduction() -> dict[str, float]:
     return {"wall_s": wall, **{f"{k}_s": v for k, v in rep.timings_s.items()}, "named_runs_simulated_s": sim_s}
 
 
+# Whole chain: the full step (pumps, channels, sensors, estimators, controllers, dynamics) should
+# cost no more than this many bare `pin.aba` calls on the 20-joint chain.
+TARGET_STEP_OVER_ABA = 10.0
+
+
+def _chain_bench(laminate, label: str) -> dict[str, float]:
+    """10 s at 1 kHz of the gravity-compensated hierarchical controllers on a sine task."""
+    import numpy as np
+    import pinocchio as pin
+
+    from kinematics.chain import build_chain
+    from kinematics.chain_tasks import sine_task
+    from kinematics.simulate_chain import ChainSimConfig, chain_model, simulate_chain
+
+    chain = build_chain(laminate)
+    model = chain_model(laminate, chain)
+    sim_s = 10.0
+    traj = sine_task(chain, sim_s, 1e-3, np.full(chain.nq, 0.2), 0.5, model.default_stiffness())
+    config = ChainSimConfig(controller="gravity-compensated")
+    wall = _best_of(2, lambda: simulate_chain(model, traj, config))
+    steps = traj.t_s.size
+    data = chain.model.createData()
+    q, v, tau = np.full(chain.nq, 0.1), np.zeros(chain.nq), np.zeros(chain.nq)
+    n_aba = 20000
+    t0 = time.perf_counter()
+    for _ in range(n_aba):
+        pin.aba(chain.model, data, q, v, tau)
+    aba_us = (time.perf_counter() - t0) / n_aba * 1e6
+    step_us = wall / steps * 1e6
+    return {"joints": chain.nq, "simulated_s": sim_s, "wall_s": wall, "realtime_factor": sim_s / wall,
+            "step_us": step_us, "aba_us": aba_us, "step_over_aba": step_us / aba_us}
+
+
+def bench_chain_3dof() -> dict[str, float]:
+    """The shipped 3-DOF manipulator."""
+    from laminate.geometry import build_laminate
+    from laminate.spec import load_design
+
+    root = Path(__file__).resolve().parents[1]
+    return _chain_bench(build_laminate(load_design(root / "designs" / "manipulator_3dof.yaml")), "3dof")
+
+
+def bench_chain_20() -> dict[str, float]:
+    """A generated 20-joint chain."""
+    from laminate.examples import chain_design
+    from laminate.geometry import build_laminate
+
+    return _chain_bench(build_laminate(chain_design(20)), "chain20")
+
+
 SECTIONS: dict[str, Callable[[], dict[str, float]]] = {
+    "chain_3dof": bench_chain_3dof,
+    "chain_20": bench_chain_20,
     "single_joint_hierarchical": bench_single_joint_hierarchical,
     "single_joint_preview": bench_single_joint_preview,
     "reproduction": bench_reproduction,
@@ -85,6 +137,10 @@ def main(argv: list[str]) -> int:
         rtf = res.get("realtime_factor")
         if rtf is not None and name.startswith("single_joint") and rtf < TARGET_REALTIME_FACTOR:
             print(f"  below target: {rtf:.0f}x < {TARGET_REALTIME_FACTOR:.0f}x real time "
+                  f"(load average {os.getloadavg()[0]:.1f})", file=sys.stderr)
+        ratio = res.get("step_over_aba")
+        if name == "chain_20" and ratio is not None and ratio > TARGET_STEP_OVER_ABA:
+            print(f"  above target: a full step costs {ratio:.1f} bare aba calls > {TARGET_STEP_OVER_ABA:.0f} "
                   f"(load average {os.getloadavg()[0]:.1f})", file=sys.stderr)
     return 0
 

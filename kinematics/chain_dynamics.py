@@ -71,14 +71,16 @@ class ChainActuators:
     def _linear_parts(self, q, p0_psi, p1_psi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``tau = tau0 - k q - b v`` about the current state (k, b diagonal)."""
         k0, k1 = self.stiffness(p0_psi, p1_psi)
-        over = q > self.theta_max_rad
-        under = q < self.theta_min_rad
-        stop_k = np.where(over | under, STOP_STIFFNESS_NM_PER_RAD, 0.0)
-        stop_rest = np.where(over, self.theta_max_rad, np.where(under, self.theta_min_rad, 0.0))
-        k = k0 + k1 + self.passive_k_nm_per_rad + stop_k
-        tau0 = k0 * self.theta_max_rad + k1 * self.theta_min_rad + stop_k * stop_rest
-        b = (self.c_b0_nms_per_rad_psi * p0_psi + self.c_b1_nms_per_rad_psi * p1_psi
-             + self.passive_b_nms_per_rad + np.where(over | under, STOP_DAMPING_NMS_PER_RAD, 0.0))
+        k = k0 + k1 + self.passive_k_nm_per_rad
+        tau0 = k0 * self.theta_max_rad + k1 * self.theta_min_rad
+        b = self.c_b0_nms_per_rad_psi * p0_psi + self.c_b1_nms_per_rad_psi * p1_psi + self.passive_b_nms_per_rad
+        # the end stops: a spring-damper that acts only beyond a limit, resting on it
+        beyond = np.maximum(q - self.theta_max_rad, 0.0) + np.minimum(q - self.theta_min_rad, 0.0)
+        if beyond.any():
+            touching = beyond != 0.0
+            k = k + np.where(touching, STOP_STIFFNESS_NM_PER_RAD, 0.0)
+            b = b + np.where(touching, STOP_DAMPING_NMS_PER_RAD, 0.0)
+            tau0 = tau0 + np.where(touching, STOP_STIFFNESS_NM_PER_RAD * (q - beyond), 0.0)
         return k, b, tau0
 
     def equilibrium_rad(self, p0_psi: np.ndarray, p1_psi: np.ndarray) -> np.ndarray:
@@ -113,13 +115,17 @@ class ChainPlant:
     def step(self, q: np.ndarray, v: np.ndarray, p0_psi: np.ndarray, p1_psi: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Advance (q rad, v rad/s) by ``dt_s`` at frozen pressures."""
         k, b, tau0 = self.actuators._linear_parts(q, p0_psi, p1_psi)
-        tau = tau0 - k * q - b * v
+        return self.step_linear(q, v, k, b, tau0, dt_s)
+
+    def step_linear(self, q: np.ndarray, v: np.ndarray, k: np.ndarray, b: np.ndarray, tau0: np.ndarray,
+                    dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Advance by ``dt_s`` with the joint torque ``tau0 - k q - b v`` (k, b, tau0 per joint)."""
         model, data = self.model, self.data
         pin.crba(model, data, q)  # fills data.M (upper triangle), which the Cholesky reads
-        data.M[self._diagonal] += dt_s * b + dt_s * dt_s * k
+        data.M[self._diagonal] += dt_s * b + (dt_s * dt_s) * k
         pin.cholesky.decompose(model, data)
         h = pin.nonLinearEffects(model, data, q, v)
-        dv = pin.cholesky.solve(model, data, dt_s * (tau - h))
+        dv = pin.cholesky.solve(model, data, dt_s * (tau0 - k * q - b * v - h))
         v_next = v + dv
         return q + dt_s * v_next, v_next
 

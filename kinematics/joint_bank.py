@@ -1,173 +1,217 @@
-"""Decentralised per-joint sensing, estimation and control for a whole chain, as arrays.
+"""Decentralised per-joint sensing, estimation, control and pumps for a whole chain.
 
 Each joint has its own dual sensors, its own Bayes filter (Algorithm 1) fed only by its own
-sensors and pressures, and its own hierarchical angle-and-stiffness controller (thesis chapter 5:
-feedforward (22)-(23), gains of form (25), one low-level PID per pump-channel with anti-windup).
-Nothing is shared between joints except, in the gravity-compensated variant, the model's gravity
-torque. The maths is that of :mod:`kinematics.sensors`, :mod:`kinematics.estimation` and
-:mod:`kinematics.control` (the tests check that a bank of one joint matches them step by step);
-it is written over arrays so one step of a 20-joint chain costs a few numpy calls, not 20
-Python objects. Pressures in psi, as everywhere in :mod:`kinematics`.
+sensors and pressures, its own hierarchical angle-and-stiffness controller (thesis chapter 5:
+feedforward (22)-(23), gains of form (25), one low-level PID per pump-channel with anti-windup)
+and its own two pump-channels. Nothing is shared between joints except, in the
+gravity-compensated variant, the model's gravity torque, which the caller passes in.
+
+The maths is that of :mod:`kinematics.sensors`, :mod:`kinematics.estimation`,
+:mod:`kinematics.control` and :mod:`kinematics.pump` (the tests check a bank of one joint against
+them step by step). It runs as one numba-compiled loop over the joints, because at 1 kHz a chain
+of 20 joints would otherwise spend its time in the overhead of hundreds of tiny numpy calls per
+step rather than in the maths. Pressures in psi, as everywhere in :mod:`kinematics`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from kinematics.control import HierarchicalGains, PressurePIDGains
 from kinematics.estimation import EstimatorParams
 from kinematics.pouch_model import MIN_STIFFNESS_NM_PER_RAD
-from kinematics.pump import V_MAX_V, V_MIN_V
+from kinematics.pump import V_MAX_V, V_MIN_V, DiscretePumpChannel
 from kinematics.sensors import DualSensorParams
+
+# Rows of the parameter table (one column per joint).
+(C0, C1, CB0, CB1, TH_MIN, TH_MAX, PASSIVE_K, PASSIVE_B,
+ OFF0, EXT0, COMP0, PLAY0, OFF1, EXT1, COMP1, PLAY1,
+ E_C1_TOP, E_C2_TOP, E_GAIN_TOP, E_C1_BOT, E_C2_BOT, E_GAIN_BOT,
+ KP_TH, KI_TH, KD_TH, KP_K, KI_K, KD_K) = range(28)
+N_PARAMS = 28
+# Rows of the state table.
+(PLAY_TOP, PLAY_BOT, THETA_FILT, E_TH, E_K, DE_TH, DE_K, INT_TH, INT_K,
+ PID_INT0, PID_INT1, SATURATED, Q_HAT) = range(13)
+N_STATE = 13
+# Scalars of the controller, in this order.
+N_SCALARS = 9  # dt, alpha_th, alpha_d, p_max, ff_v_per_psi, kp_v, ki_v, started (0/1), open_loop (0/1)
 
 
 @dataclass(frozen=True)
-class SensorBank:
-    """Sensor coefficients per joint (arrays of length n)."""
+class JointBank:
+    """Parameters of every joint's sensors, filter, controller and pumps, as arrays."""
 
-    offset0_v: np.ndarray
-    ext0_v_per_rad: np.ndarray
-    comp0_v_per_rad: np.ndarray
-    offset1_v: np.ndarray
-    ext1_v_per_rad: np.ndarray
-    comp1_v_per_rad: np.ndarray
-    noise0_v: np.ndarray
-    noise1_v: np.ndarray
-    play0_rad: np.ndarray
-    play1_rad: np.ndarray
+    params: np.ndarray
+    """N_PARAMS x n"""
+    scalars: np.ndarray
+    ad: np.ndarray
+    """3 x 3 ZOH transition of one pump-channel"""
+    bd: np.ndarray
+    """3 ZOH input of one pump-channel"""
+    noise_std_v: np.ndarray
+    """2 x n sensor noise, V"""
 
-    @classmethod
-    def of(cls, sensors: list[DualSensorParams]) -> "SensorBank":
-        a = lambda f: np.array([f(s) for s in sensors], dtype=float)  # noqa: E731
-        return cls(
-            a(lambda s: s.top.offset_v), a(lambda s: s.top.slope_extension_v_per_rad), a(lambda s: s.top.slope_compression_v_per_rad),
-            a(lambda s: s.bottom.offset_v), a(lambda s: s.bottom.slope_extension_v_per_rad), a(lambda s: s.bottom.slope_compression_v_per_rad),
-            a(lambda s: s.top.noise_std_v), a(lambda s: s.bottom.noise_std_v),
-            a(lambda s: s.top.hysteresis_rad), a(lambda s: s.bottom.hysteresis_rad),
-        )
+    @property
+    def n(self) -> int:
+        return int(self.params.shape[1])
+
+    def new_state(self) -> np.ndarray:
+        return np.zeros((N_STATE, self.n))
 
     def draw_noise(self, rng: np.random.Generator, steps: int) -> np.ndarray:
         """(steps, 2, n) sensor noise, V, drawn once per run."""
-        z = rng.standard_normal((steps, 2, self.offset0_v.size))
-        z[:, 0, :] *= self.noise0_v
-        z[:, 1, :] *= self.noise1_v
-        return z
-
-    def measure(self, h0: np.ndarray, h1: np.ndarray, q: np.ndarray, noise: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(new play states h0, h1, Vs0, Vs1) for true angles ``q``; see :func:`sensors.measure`."""
-        # np.clip's Python wrapper costs more than the arithmetic on arrays this small
-        h0 = np.minimum(np.maximum(h0, q - self.play0_rad), q + self.play0_rad)
-        h1 = np.minimum(np.maximum(h1, q - self.play1_rad), q + self.play1_rad)
-        vs0 = self.offset0_v - np.where(h0 < 0.0, self.ext0_v_per_rad, self.comp0_v_per_rad) * h0 + noise[0]
-        vs1 = self.offset1_v + np.where(h1 > 0.0, self.ext1_v_per_rad, self.comp1_v_per_rad) * h1 + noise[1]
-        return h0, h1, vs0, vs1
+        return rng.standard_normal((steps, 2, self.n)) * self.noise_std_v
 
 
-@dataclass(frozen=True)
-class EstimatorBank:
-    ct1: np.ndarray
-    ct2: np.ndarray
-    cb1: np.ndarray
-    cb2: np.ndarray
-    s_v0: np.ndarray
-    s_v1: np.ndarray
-    s_w: np.ndarray
+def make_bank(
+    actuators,
+    sensors: list[DualSensorParams],
+    estimators: list[EstimatorParams],
+    gains: HierarchicalGains,
+    low: PressurePIDGains,
+    pump: DiscretePumpChannel,
+    k_gain_scale: np.ndarray,
+    open_loop: bool,
+) -> JointBank:
+    """Pack per-joint parameters (``actuators`` is a :class:`kinematics.chain_dynamics.ChainActuators`)."""
+    n = len(sensors)
+    p = np.zeros((N_PARAMS, n))
+    p[C0], p[C1] = actuators.c_k0_nm_per_rad_psi, actuators.c_k1_nm_per_rad_psi
+    p[CB0], p[CB1] = actuators.c_b0_nms_per_rad_psi, actuators.c_b1_nms_per_rad_psi
+    p[TH_MIN], p[TH_MAX] = actuators.theta_min_rad, actuators.theta_max_rad
+    p[PASSIVE_K], p[PASSIVE_B] = actuators.passive_k_nm_per_rad, actuators.passive_b_nms_per_rad
+    for i, (s, e) in enumerate(zip(sensors, estimators)):
+        p[OFF0, i], p[EXT0, i], p[COMP0, i], p[PLAY0, i] = (s.top.offset_v, s.top.slope_extension_v_per_rad,
+                                                            s.top.slope_compression_v_per_rad, s.top.hysteresis_rad)
+        p[OFF1, i], p[EXT1, i], p[COMP1, i], p[PLAY1, i] = (s.bottom.offset_v, s.bottom.slope_extension_v_per_rad,
+                                                            s.bottom.slope_compression_v_per_rad, s.bottom.hysteresis_rad)
+        # Algorithm 1's gain is constant: its variances are
+        p[E_C1_TOP, i], p[E_C2_TOP, i] = e.ct1_v_per_rad, e.ct2_v
+        p[E_GAIN_TOP, i] = e.s_w_rad2 * e.ct1_v_per_rad / (e.ct1_v_per_rad**2 * e.s_w_rad2 + e.s_v0_v2)
+        p[E_C1_BOT, i], p[E_C2_BOT, i] = e.cb1_v_per_rad, e.cb2_v
+        p[E_GAIN_BOT, i] = e.s_w_rad2 * e.cb1_v_per_rad / (e.cb1_v_per_rad**2 * e.s_w_rad2 + e.s_v1_v2)
+    g = gains
+    p[KP_TH], p[KI_TH], p[KD_TH] = g.kp_theta_psi_per_rad, g.ki_theta_psi_per_rad_s, g.kd_theta_psi_s_per_rad
+    # stiffness gains are in psi per (N m/rad): a joint with smaller c needs proportionally more
+    p[KP_K] = g.kp_k_psi_rad_per_nm * k_gain_scale
+    p[KI_K] = g.ki_k_psi_rad_per_nm_s * k_gain_scale
+    p[KD_K] = g.kd_k_psi_s_rad_per_nm * k_gain_scale
+    if low.kd_v_s_per_psi:
+        raise ValueError("the chain's low-level pressure loops have no derivative term (kd_v_s_per_psi must be 0)")
+    dt = pump.dt_s
+    alpha = lambda tf: dt / (tf + dt) if tf > 0 else 1.0  # noqa: E731
+    scalars = np.array([dt, alpha(g.angle_filter_s), alpha(g.derivative_filter_s), g.p_max_psi,
+                        low.ff_v_per_psi, low.kp_v_per_psi, low.ki_v_per_psi_s, 0.0, 1.0 if open_loop else 0.0])
+    noise = np.array([[s.top.noise_std_v for s in sensors], [s.bottom.noise_std_v for s in sensors]])
+    return JointBank(p, scalars, np.array(pump.ad), np.array(pump.bd), noise)
 
-    @classmethod
-    def of(cls, estimators: list[EstimatorParams]) -> "EstimatorBank":
-        a = lambda f: np.array([f(e) for e in estimators], dtype=float)  # noqa: E731
-        return cls(a(lambda e: e.ct1_v_per_rad), a(lambda e: e.ct2_v), a(lambda e: e.cb1_v_per_rad), a(lambda e: e.cb2_v),
-                   a(lambda e: e.s_v0_v2), a(lambda e: e.s_v1_v2), a(lambda e: e.s_w_rad2))
 
-    def deterministic(self, vs0: np.ndarray, vs1: np.ndarray) -> np.ndarray:
-        """Eq (15) per joint, rad."""
-        return np.where(vs0 > vs1, (vs0 - self.ct2) / self.ct1, (vs1 - self.cb2) / self.cb1)
+@numba.njit(cache=True)
+def bank_step(params, state, scalars, pumps, ad, bd, q, noise, theta_des, k_des, theta_ff, sag_rad,
+              feedback_true, volts_in, volts, demand):  # pragma: no cover - compiled
+    """One control period of every joint: sense, estimate, control, and advance the pumps.
 
-    def bayes(self, prediction_rad: np.ndarray, k_eq: np.ndarray, vs0: np.ndarray, vs1: np.ndarray) -> np.ndarray:
-        """Algorithm 1 per joint from its predicted angle; eq (15) where no pouch is pressurised."""
-        top = vs0 > vs1
-        c1 = np.where(top, self.ct1, self.cb1)
-        c2 = np.where(top, self.ct2, self.cb2)
-        s_v = np.where(top, self.s_v0, self.s_v1)
-        gain = self.s_w * c1 / (c1 * c1 * self.s_w + s_v)
-        update = prediction_rad + gain * (np.maximum(vs0, vs1) - (c1 * prediction_rad + c2))
-        return np.where(k_eq > MIN_STIFFNESS_NM_PER_RAD, update, self.deterministic(vs0, vs1))
-
-
-class ControllerBank:
-    """n hierarchical controllers (each with two low-level PIDs), stepped together."""
-
-    def __init__(self, c_k0: np.ndarray, c_k1: np.ndarray, theta_min: np.ndarray, theta_max: np.ndarray,
-                 gains: HierarchicalGains, low: PressurePIDGains, dt_s: float, k_gain_scale: np.ndarray | None = None) -> None:
-        n = theta_min.size
-        self.c_k0, self.c_k1, self.theta_min, self.theta_max = c_k0, c_k1, theta_min, theta_max
-        self.span = theta_max - theta_min
-        self.g, self.low, self.dt = gains, low, dt_s
-        # stiffness gains are in psi per (N m/rad): a joint with smaller c needs proportionally more
-        self.k_scale = np.ones(n) if k_gain_scale is None else k_gain_scale
-        tf = gains.derivative_filter_s
-        self.alpha_d = dt_s / (tf + dt_s) if tf > 0 else 1.0
-        ta = gains.angle_filter_s
-        self.alpha_th = dt_s / (ta + dt_s) if ta > 0 else 1.0
-        tl = low.derivative_filter_s
-        self.alpha_low = dt_s / (tl + dt_s) if tl > 0 else 1.0
-        self.int_th = np.zeros(n)
-        self.int_k = np.zeros(n)
-        self.de_th = np.zeros(n)
-        self.de_k = np.zeros(n)
-        self.prev_e_th: np.ndarray | None = None
-        self.prev_e_k = np.zeros(n)
-        self.theta_filt: np.ndarray | None = None
-        self.pid_int = np.zeros((2, n))
-        self.pid_der = np.zeros((2, n))
-        self.pid_prev: np.ndarray | None = None
-        self.saturated = np.zeros((2, n), dtype=bool)
-
-    def feedforward(self, theta_des: np.ndarray, k_des: np.ndarray) -> np.ndarray:
-        """(22)-(23): (2, n) pouch pressures, psi."""
-        return np.stack([
-            k_des * (theta_des - self.theta_min) / (self.c_k0 * self.span),
-            k_des * (self.theta_max - theta_des) / (self.c_k1 * self.span),
-        ])
-
-    def step(self, theta_des: np.ndarray, k_des: np.ndarray, theta_meas: np.ndarray, p_meas: np.ndarray,
-             theta_ff: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """(voltages (2, n) V, pressure demand (2, n) psi). ``theta_ff`` replaces ``theta_des``
-        in the feedforward only (gravity compensation)."""
-        g, dt = self.g, self.dt
-        if self.theta_filt is None:
-            self.theta_filt = theta_meas.copy()
+    ``pumps`` (3 x 2n: motor torque N m, speed rad/s, pouch pressure psi; columns 0..n-1 top,
+    n..2n-1 bottom) is advanced in place over the period with the voltages computed here
+    (``volts`` 2 x n, out) or, in open loop, ``volts_in``. ``sag_rad`` is subtracted from the
+    filter's prediction (the model's gravity sag; zeros without compensation). ``theta_ff`` is
+    the angle the feedforward (22)-(23) aims at. ``demand`` (2 x n, out) the pressure demand.
+    """
+    n = q.shape[0]
+    dt, alpha_th, alpha_d, p_max, ff_v, kp_v, ki_v, started, open_loop = (
+        scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5], scalars[6], scalars[7], scalars[8])
+    for i in range(n):
+        p0 = pumps[2, i]
+        p1 = pumps[2, n + i]
+        # sensors (8) with a play operator for hysteresis
+        h0 = min(max(state[PLAY_TOP, i], q[i] - params[PLAY0, i]), q[i] + params[PLAY0, i])
+        h1 = min(max(state[PLAY_BOT, i], q[i] - params[PLAY1, i]), q[i] + params[PLAY1, i])
+        state[PLAY_TOP, i] = h0
+        state[PLAY_BOT, i] = h1
+        vs0 = params[OFF0, i] - (params[EXT0, i] if h0 < 0.0 else params[COMP0, i]) * h0 + noise[0, i]
+        vs1 = params[OFF1, i] + (params[EXT1, i] if h1 > 0.0 else params[COMP1, i]) * h1 + noise[1, i]
+        # Algorithm 1: predict with (5), update with the dominant sensor
+        k0 = params[C0, i] * p0
+        k1 = params[C1, i] * p1
+        k_eq = k0 + k1
+        if vs0 > vs1:
+            c1, c2, gain, v_max = params[E_C1_TOP, i], params[E_C2_TOP, i], params[E_GAIN_TOP, i], vs0
         else:
-            self.theta_filt += self.alpha_th * (theta_meas - self.theta_filt)
-        k_eff = self.c_k0 * p_meas[0] + self.c_k1 * p_meas[1]
-        e_th = theta_des - self.theta_filt
-        e_k = k_des - k_eff
-        if self.prev_e_th is not None:
-            self.de_th += self.alpha_d * ((e_th - self.prev_e_th) / dt - self.de_th)
-            self.de_k += self.alpha_d * ((e_k - self.prev_e_k) / dt - self.de_k)
-        self.prev_e_th, self.prev_e_k = e_th, e_k
-        free = ~(self.saturated[0] | self.saturated[1])
-        self.int_th += np.where(free, e_th * dt, 0.0)
-        self.int_k += np.where(free, e_k * dt, 0.0)
-        u_th = g.kp_theta_psi_per_rad * e_th + g.kd_theta_psi_s_per_rad * self.de_th + g.ki_theta_psi_per_rad_s * self.int_th
-        u_k = self.k_scale * (g.kp_k_psi_rad_per_nm * e_k + g.kd_k_psi_s_rad_per_nm * self.de_k + g.ki_k_psi_rad_per_nm_s * self.int_k)
-        demand = self.feedforward(theta_des if theta_ff is None else theta_ff, k_des)
-        demand[0] += u_th + u_k
-        demand[1] += -u_th + u_k
-        np.minimum(np.maximum(demand, 0.0, out=demand), g.p_max_psi, out=demand)
-        return self._pid(demand, p_meas), demand
+            c1, c2, gain, v_max = params[E_C1_BOT, i], params[E_C2_BOT, i], params[E_GAIN_BOT, i], vs1
+        if k_eq > MIN_STIFFNESS_NM_PER_RAD:
+            pred = (k0 * params[TH_MAX, i] + k1 * params[TH_MIN, i]) / (k_eq + params[PASSIVE_K, i]) - sag_rad[i]
+            q_hat = pred + gain * (v_max - (c1 * pred + c2))
+        else:  # no pouch pressurised: (5) is undefined, use (15)
+            q_hat = (v_max - c2) / c1
+        state[Q_HAT, i] = q_hat
+        if open_loop > 0.5:
+            volts[0, i] = min(max(volts_in[0, i], V_MIN_V), V_MAX_V)
+            volts[1, i] = min(max(volts_in[1, i], V_MIN_V), V_MAX_V)
+        else:
+            seen = q[i] if feedback_true else q_hat
+            if started > 0.5:
+                state[THETA_FILT, i] += alpha_th * (seen - state[THETA_FILT, i])
+            else:
+                state[THETA_FILT, i] = seen
+            e_th = theta_des[i] - state[THETA_FILT, i]
+            e_k = k_des[i] - k_eq
+            if started > 0.5:
+                state[DE_TH, i] += alpha_d * ((e_th - state[E_TH, i]) / dt - state[DE_TH, i])
+                state[DE_K, i] += alpha_d * ((e_k - state[E_K, i]) / dt - state[DE_K, i])
+            state[E_TH, i] = e_th
+            state[E_K, i] = e_k
+            if state[SATURATED, i] < 0.5:  # anti-windup: hold the integrators while a pump saturates
+                state[INT_TH, i] += e_th * dt
+                state[INT_K, i] += e_k * dt
+            u_th = params[KP_TH, i] * e_th + params[KD_TH, i] * state[DE_TH, i] + params[KI_TH, i] * state[INT_TH, i]
+            u_k = params[KP_K, i] * e_k + params[KD_K, i] * state[DE_K, i] + params[KI_K, i] * state[INT_K, i]
+            span = params[TH_MAX, i] - params[TH_MIN, i]
+            d0 = k_des[i] * (theta_ff[i] - params[TH_MIN, i]) / (params[C0, i] * span) + u_th + u_k
+            d1 = k_des[i] * (params[TH_MAX, i] - theta_ff[i]) / (params[C1, i] * span) - u_th + u_k
+            d0 = min(max(d0, 0.0), p_max)
+            d1 = min(max(d1, 0.0), p_max)
+            demand[0, i] = d0
+            demand[1, i] = d1
+            saturated = 0.0
+            for row, d, p, slot in ((0, d0, p0, PID_INT0), (1, d1, p1, PID_INT1)):
+                e = d - p
+                v_unsat = ff_v * d + kp_v * e + state[slot, i]
+                v = min(max(v_unsat, V_MIN_V), V_MAX_V)
+                if v != v_unsat:
+                    saturated = 1.0
+                if not ((v_unsat > V_MAX_V and e > 0.0) or (v_unsat < V_MIN_V and e < 0.0)):
+                    state[slot, i] += ki_v * e * dt
+                volts[row, i] = v
+            state[SATURATED, i] = saturated
+    # the pump-channels over the period (exact ZOH), no suction below zero pressure
+    for j in range(2 * n):
+        u = volts[0, j] if j < n else volts[1, j - n]
+        t0, w0, pp0 = pumps[0, j], pumps[1, j], pumps[2, j]
+        pumps[0, j] = ad[0, 0] * t0 + ad[0, 1] * w0 + ad[0, 2] * pp0 + bd[0] * u
+        pumps[1, j] = ad[1, 0] * t0 + ad[1, 1] * w0 + ad[1, 2] * pp0 + bd[1] * u
+        pumps[2, j] = max(ad[2, 0] * t0 + ad[2, 1] * w0 + ad[2, 2] * pp0 + bd[2] * u, 0.0)
+    scalars[7] = 1.0
 
-    def _pid(self, p_des: np.ndarray, p_meas: np.ndarray) -> np.ndarray:
-        low = self.low
-        e = p_des - p_meas
-        if self.pid_prev is not None:
-            self.pid_der += self.alpha_low * ((p_meas - self.pid_prev) / self.dt - self.pid_der)
-        self.pid_prev = p_meas.copy()
-        v_unsat = low.ff_v_per_psi * p_des + low.kp_v_per_psi * e + self.pid_int - low.kd_v_s_per_psi * self.pid_der
-        v = np.minimum(np.maximum(v_unsat, V_MIN_V), V_MAX_V)
-        self.saturated = v != v_unsat
-        winding = ((v_unsat > V_MAX_V) & (e > 0.0)) | ((v_unsat < V_MIN_V) & (e < 0.0))
-        self.pid_int += np.where(winding, 0.0, low.ki_v_per_psi_s * e * self.dt)
-        return v
+
+@numba.njit(cache=True)
+def spring_parts(params, pumps, q, stop_k, stop_b, k, b, tau0):  # pragma: no cover - compiled
+    """The joint torque ``tau = tau0 - k q - b v`` at the pumps' pouch pressures (k, b, tau0 out,
+    length n): pouch springs and dampers, the hinge's passive ones, and the end stops."""
+    n = q.shape[0]
+    for i in range(n):
+        k0 = params[C0, i] * pumps[2, i]
+        k1 = params[C1, i] * pumps[2, n + i]
+        k[i] = k0 + k1 + params[PASSIVE_K, i]
+        b[i] = params[CB0, i] * pumps[2, i] + params[CB1, i] * pumps[2, n + i] + params[PASSIVE_B, i]
+        tau0[i] = k0 * params[TH_MAX, i] + k1 * params[TH_MIN, i]
+        if q[i] > params[TH_MAX, i]:
+            k[i] += stop_k
+            b[i] += stop_b
+            tau0[i] += stop_k * params[TH_MAX, i]
+        elif q[i] < params[TH_MIN, i]:
+            k[i] += stop_k
+            b[i] += stop_b
+            tau0[i] += stop_k * params[TH_MIN, i]

@@ -20,6 +20,8 @@ from kinematics.chain import Chain
 from kinematics.chain_dynamics import (
     PASSIVE_DAMPING_NMS_PER_RAD,
     PASSIVE_STIFFNESS_NM_PER_RAD,
+    STOP_DAMPING_NMS_PER_RAD,
+    STOP_STIFFNESS_NM_PER_RAD,
     ChainActuators,
     ChainPlant,
     gravity_vector,
@@ -27,7 +29,7 @@ from kinematics.chain_dynamics import (
 from kinematics.chain_tasks import ChainTrajectory
 from kinematics.control import HierarchicalGains, PressurePIDGains, pressure_pid_gains_for
 from kinematics.estimation import estimator_params_for
-from kinematics.joint_bank import ControllerBank, EstimatorBank, SensorBank
+from kinematics.joint_bank import Q_HAT, bank_step, make_bank, spring_parts
 from kinematics.kinematics_api import tip_position
 from kinematics.pouch_model import TABLE2_JOINT
 from kinematics.pump import TABLE2_PUMP, PumpChannelParams, discretize
@@ -152,54 +154,46 @@ def simulate_chain(model: ChainModel, trajectory: ChainTrajectory, config: Chain
         raise ValueError("the trajectory must be sampled at the control period")
     plant = ChainPlant(chain, act, gravity_vector(config.gravity, config.gravity_direction))
     sub_dt = dt / config.plant_substeps
-    pump = discretize(model.pump, dt)
-    ad, bd = np.array(pump.ad), np.array(pump.bd)
-    sensors = SensorBank.of(list(model.sensors))
-    estimators = EstimatorBank.of([estimator_params_for(s) for s in model.sensors])
-    noise = sensors.draw_noise(np.random.default_rng(config.seed), steps)
-    low = pressure_pid_gains_for(model.pump)
-    k_scale = TABLE2_C_NM_PER_RAD_PSI / (0.5 * (act.c_k0_nm_per_rad_psi + act.c_k1_nm_per_rad_psi))
-    control = ControllerBank(act.c_k0_nm_per_rad_psi, act.c_k1_nm_per_rad_psi, act.theta_min_rad, act.theta_max_rad,
-                             config.gains, low, dt, k_scale)
+    open_loop = config.controller == "open-loop"
     compensate = config.controller == "gravity-compensated"
-    open_loop = np.broadcast_to(np.asarray(config.voltages_v, dtype=float)[:, None], (2, n)).copy()
+    k_scale = TABLE2_C_NM_PER_RAD_PSI / (0.5 * (act.c_k0_nm_per_rad_psi + act.c_k1_nm_per_rad_psi))
+    bank = make_bank(act, list(model.sensors), [estimator_params_for(s) for s in model.sensors], config.gains,
+                     pressure_pid_gains_for(model.pump), discretize(model.pump, dt), k_scale, open_loop)
+    noise = bank.draw_noise(np.random.default_rng(config.seed), steps)
+    state = bank.new_state()
+    volts_in = np.broadcast_to(np.asarray(config.voltages_v, dtype=float)[:, None], (2, n)).copy()
+    feedback_true = config.feedback == "true"
 
     q = np.zeros(n)
     v = np.zeros(n)
-    pumps = np.zeros((2, n, 3))  # motor torque N m, speed rad/s, pouch pressure psi
-    h0 = np.zeros(n)
-    h1 = np.zeros(n)
-    q_hat = np.zeros(n)
+    # every pump-channel's state as a column: motor torque N m, speed rad/s, pouch pressure psi;
+    # columns 0..n-1 are the top pouches, n..2n-1 the bottom ones
+    pumps = np.zeros((3, 2 * n))
+    pressure = pumps[2].reshape(2, n)  # a view: always the current pouch pressures
+    no_sag = np.zeros(n)
+    k_spring, b_spring, tau0 = np.zeros(n), np.zeros(n), np.zeros(n)
     out_q = np.empty((steps, n))
     out_v = np.empty((steps, n))
     out_qh = np.empty((steps, n))
     out_p = np.empty((steps, 2, n))
     out_pd = np.zeros((steps, 2, n))
-    out_u = np.empty((steps, 2, n))
+    out_u = np.zeros((steps, 2, n))
     for k in range(steps):
-        p = pumps[:, :, 2]
-        h0, h1, vs0, vs1 = sensors.measure(h0, h1, q, noise[k])
-        k0, k1 = act.stiffness(p[0], p[1])
-        k_eq = k0 + k1
-        prediction = act.equilibrium_rad(p[0], p[1])
-        if compensate:  # the model's gravity sag at the last estimate, in the filter's prediction
-            prediction = prediction - plant.gravity_torque(q_hat) / (k_eq + act.passive_k_nm_per_rad)
-        q_hat = estimators.bayes(prediction, k_eq, vs0, vs1)
+        out_q[k], out_v[k], out_p[k] = q, v, pressure
         theta_des, k_des = trajectory.q_rad[k], trajectory.k_nm_per_rad[k]
-        if config.controller == "open-loop":
-            volts = open_loop
-        else:
-            seen = q_hat if config.feedback == "filter" else q
-            theta_ff = None
-            if compensate:
-                theta_ff = np.minimum(np.maximum(theta_des + plant.gravity_torque(theta_des) / k_des, act.theta_min_rad), act.theta_max_rad)
-            volts, out_pd[k] = control.step(theta_des, k_des, seen, p, theta_ff)
-        out_q[k], out_v[k], out_qh[k], out_p[k], out_u[k] = q, v, q_hat, p, volts
-        pumps = pumps @ ad.T + volts[:, :, None] * bd
-        np.maximum(pumps[:, :, 2], 0.0, out=pumps[:, :, 2])
-        p_next = pumps[:, :, 2]
+        theta_ff, sag = theta_des, no_sag
+        if compensate:
+            # aim the feedforward past the target by the sag gravity will cause there, and let
+            # the filter expect the sag at its last estimate
+            theta_ff = np.minimum(np.maximum(theta_des + plant.gravity_torque(theta_des) / k_des, act.theta_min_rad), act.theta_max_rad)
+            stiff = act.c_k0_nm_per_rad_psi * pressure[0] + act.c_k1_nm_per_rad_psi * pressure[1] + act.passive_k_nm_per_rad
+            sag = plant.gravity_torque(state[Q_HAT]) / np.where(stiff > 0.0, stiff, np.inf)
+        bank_step(bank.params, state, bank.scalars, pumps, bank.ad, bank.bd, q, noise[k], theta_des, k_des,
+                  theta_ff, sag, feedback_true, volts_in, out_u[k], out_pd[k])
+        out_qh[k] = state[Q_HAT]
         for _ in range(config.plant_substeps):
-            q, v = plant.step(q, v, p_next[0], p_next[1], sub_dt)
+            spring_parts(bank.params, pumps, q, STOP_STIFFNESS_NM_PER_RAD, STOP_DAMPING_NMS_PER_RAD, k_spring, b_spring, tau0)
+            q, v = plant.step_linear(q, v, k_spring, b_spring, tau0, sub_dt)
     tips = np.array([tip_position(chain, qk) for qk in out_q])
     stiffness = act.c_k0_nm_per_rad_psi * out_p[:, 0] + act.c_k1_nm_per_rad_psi * out_p[:, 1]
     return ChainRun(trajectory, t, out_q, out_v, out_qh, out_p, out_pd, out_u, tips, stiffness, chain.joint_names, config)

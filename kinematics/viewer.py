@@ -127,7 +127,8 @@ def frames_per_sweep(chain: Chain) -> int:
 
 
 def sweep_animation(chain: Chain, qs: np.ndarray) -> Animation:
-    """A meshcat animation of the link groups through configurations ``qs`` at :data:`FPS`.
+    """A meshcat animation of the link groups through configurations ``qs``, one per frame at
+    :data:`FPS`.
 
     A link's key is kept only where its pose changes on one side of it (linear interpolation
     between the kept keys gives the same motion), so links at rest cost two keys a stretch.
@@ -164,10 +165,13 @@ def _scene_bounds(chain: Chain, meshes: dict[str, tuple[LinkMesh, ...]], qs: np.
     return (lo + hi) / 2.0, float(np.linalg.norm(hi - lo) / 2.0)
 
 
-def scene_commands(laminate: Laminate, chain: Chain, animate: bool = True) -> list:
-    """The meshcat commands that draw ``laminate`` (and, with ``animate``, loop the sweep)."""
+def scene_commands(laminate: Laminate, chain: Chain, animate: bool = True, motion: np.ndarray | None = None,
+                   path_m: np.ndarray | None = None) -> list:
+    """The meshcat commands that draw ``laminate`` and, with ``animate``, loop an animation: the
+    joint sweep, or ``motion`` (configurations one per frame at :data:`FPS`) when given.
+    ``path_m`` (N x 3, m) is drawn as a line in the world, e.g. a desired tip path."""
     meshes = link_meshes(laminate, chain)
-    qs = sweep_configurations(chain, frames_per_sweep(chain))
+    qs = motion if motion is not None else sweep_configurations(chain, frames_per_sweep(chain))
     centre, radius = _scene_bounds(chain, meshes, qs)
     direction = CAMERA_DIRECTION / np.linalg.norm(CAMERA_DIRECTION)
     eye = direction * CAMERA_DISTANCE_RADII * max(radius, 1e-3)
@@ -188,9 +192,25 @@ def scene_commands(laminate: Laminate, chain: Chain, animate: bool = True) -> li
             path = _link_path(link).append(piece.name)
             commands.append(SetObject(_mesh_object(piece, path.lower()), path=path))
         commands.append(SetTransform(rest[link].homogeneous, _link_path(link)))
+    if path_m is not None:
+        commands.append(SetObject(_path_object(path_m), path=_ROOT.append(PATH_NAME)))
     if animate:
         commands.append(SetAnimation(sweep_animation(chain, qs), play=True, repetitions=math.inf))
     return commands
+
+
+PATH_NAME = "desired_path"
+PATH_COLOUR = 0x1F77B4
+
+
+def _path_object(path_m: np.ndarray) -> g.Line:
+    points = np.asarray(path_m, dtype=np.float32)
+    points = points[np.all(np.isfinite(points), axis=1)]
+    geometry = g.PointsGeometry(points.T)
+    material = g.LineBasicMaterial(color=PATH_COLOUR, linewidth=2)
+    obj = g.Line(geometry, material)
+    geometry.uuid, material.uuid, obj.uuid = _uuid(PATH_NAME + "#geometry"), _uuid(PATH_NAME + "#material"), _uuid(PATH_NAME)
+    return obj
 
 
 def _packed(command) -> bytes:
@@ -203,11 +223,14 @@ def _viewer_script() -> str:
     return (Path(server.VIEWER_ROOT) / "main.min.js").read_text(encoding="utf-8")
 
 
-def standalone_html(laminate: Laminate, chain: Chain | None = None) -> str:
-    """A self-contained HTML page that shows the laminate and plays the joint sweep."""
+def standalone_html(laminate: Laminate, chain: Chain | None = None, motion: np.ndarray | None = None,
+                    path_m: np.ndarray | None = None, title: str | None = None) -> str:
+    """A self-contained HTML page that shows the laminate and plays the joint sweep, or
+    ``motion`` (configurations at :data:`FPS`) with ``path_m`` drawn, when given."""
     chain = chain or chain_of(laminate)
-    blobs = ",\n".join(f'"{base64.b64encode(_packed(c)).decode("ascii")}"' for c in scene_commands(laminate, chain))
-    title = f"{laminate.design.name} - laminate viewer"
+    commands = scene_commands(laminate, chain, motion=motion, path_m=path_m)
+    blobs = ",\n".join(f'"{base64.b64encode(_packed(c)).decode("ascii")}"' for c in commands)
+    title = title or f"{laminate.design.name} - laminate viewer"
     return f"""<!DOCTYPE html>
 <!-- {stamp_line(laminate).replace("--", "- -")} -->
 <html>
@@ -316,6 +339,10 @@ class LiveViewer:
     @property
     def server_pid(self) -> int:
         return self.server.pid
+
+    def draw_path(self, path_m: np.ndarray) -> None:
+        """Draw a line through ``path_m`` (N x 3, m), e.g. a desired tip path."""
+        self.vis.window.send(SetObject(_path_object(path_m), path=_ROOT.append(PATH_NAME)))
 
     def show(self, q: np.ndarray) -> None:
         """Place every link at configuration ``q`` (rad)."""

@@ -15,6 +15,11 @@ joint regions, so they pass those joints on the parent side. (They keep the offs
 the base all the way out, so a branch further out reserves more lane width than it strictly
 needs; that is conservative, never too narrow.)
 
+Channel widths and bonds are the design's (``channels.width_mm``, ``channels.min_bond_mm``, the
+latter also the bond to the part edge); nothing is shrunk to fit: a joint or link too narrow for
+its lanes, or a base too small for its ports, is a DesignError naming them and the shortfall.
+The films' own limits (``Material.rules``) are checked afterwards by :mod:`laminate.rules`.
+
 On the base each bundle ends in a staircase fan-out to a row of port pads across the base,
 behind the joint the bundle crosses first: the innermost channel turns first, every channel
 turns one pitch deeper than the one inside it, then runs to its pad, so no two cross. Each pad
@@ -24,16 +29,15 @@ seven-segment strokes, marked by the pouch layer's ``mark`` process.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import shapely
+from shapely import affinity
 from shapely.geometry import LineString, MultiLineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import substring
 
-from laminate.errors import DesignError
 from laminate.joint_layout import JointLayout, joint_half_length_mm
 from laminate.linkage import FlatJoint, FlatLinkage, Vec
 from laminate.spec import Design
@@ -219,7 +223,7 @@ def plan_lanes(design: Design, linkage: FlatLinkage) -> LanePlan:
             offsets[name] = edge + w / 2.0 + index * pitch
             root_of[name] = root
 
-    fans = {root: _fan(design, linkage, root, orders[root] + [root], offsets) for root in roots}
+    fans = {root: _fan(design, linkage, root, orders[root] + [root]) for root in roots}
 
     outline_ring = _cw_ring(linkage.outline)
     walls: dict = {}
@@ -241,7 +245,13 @@ def plan_lanes(design: Design, linkage: FlatLinkage) -> LanePlan:
             end -= length
         if end < start:
             end += length
-        end = min(end + joint_half_length_mm(design, joint.spec) + pitch, start + length)
+        # past the joint's left end far enough that the curve crosses the line it leaves the
+        # wall on: an oblique axis moves that crossing along the wall by offset x cot(angle)
+        back = _wall_before(_cw_ring(wall) if wall is not linkage.outline else outline_ring, _left_end(joint))
+        cos = abs(back[0] * joint.axis[0] + back[1] * joint.axis[1])
+        sin = max(abs(back[0] * joint.axis[1] - back[1] * joint.axis[0]), 1e-3)
+        reach = joint_half_length_mm(design, joint.spec) + pitch + offsets[joint.name] * cos / sin
+        end = min(end + reach, start + length)
         walk = substring(doubled, start, end)
         curves[joint.name] = _offset(walk, offsets[joint.name])
 
@@ -282,9 +292,9 @@ def _offset(walk: LineString, distance: float) -> LineString:
     return curve
 
 
-def _fan(design: Design, linkage: FlatLinkage, root: str, feeds: list[str], offsets: dict[str, float]) -> _Fan:
+def _fan(design: Design, linkage: FlatLinkage, root: str, feeds: list[str]) -> _Fan:
     """Turn lines and the port row of the bundle leaving the base through ``root``."""
-    ch, ports = design.channels, design.ports
+    ch = design.channels
     w, b = ch.width_mm, ch.min_bond_mm
     pitch, edge = w + b, b
     r = port_radius_mm(design)
@@ -451,8 +461,8 @@ def _check_inside(design: Design, linkage: FlatLinkage, channels: list[Channel],
         if ok:
             continue
         out = shape.difference(inner)
-        coords = np.asarray(shapely.get_coordinates(out))
-        depth = float(np.max(shapely.distance(shapely.points(coords), inner))) if len(coords) else 0.0
+        clearance = float(shape.distance(linkage.outline.exterior)) if linkage.outline.covers(shape) else 0.0
+        depth = edge - clearance
         spot = out.representative_point()
         link = min(linkage.links, key=lambda l: l.polygon.distance(spot)).name
         raise design.error(
@@ -511,11 +521,6 @@ def _label(text: str, fan: _Fan, u0: float, v_mid: float) -> BaseGeometry:
     start_u = u0 if forward else u0 + length
     base = fan.point(start_u, v_mid)
     base = (base[0] - up[0] * LABEL_HEIGHT_MM / 2.0, base[1] - up[1] * LABEL_HEIGHT_MM / 2.0)
-    strokes = glyphs(text)
     matrix = [direction[0], up[0], direction[1], up[1], base[0], base[1]]
-    from shapely import affinity
+    return affinity.affine_transform(glyphs(text), matrix)
 
-    return affinity.affine_transform(strokes, matrix)
-
-
-__all__ = ["Channel", "LanePlan", "lane_orders", "plan_lanes", "route_channels", "glyphs", "port_radius_mm", "DesignError"]

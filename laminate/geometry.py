@@ -76,7 +76,7 @@ class Laminate:
     holes: tuple[Circle, ...]
     bridges: tuple[Polygon, ...]
     paths: tuple[Path, ...]
-    """every layer's paths in stacking order, then the release cut"""
+    """every layer's paths in stacking order, then the release cut; cut paths kerf-compensated"""
     material: dict[str, BaseGeometry]
     """per stack layer, the material left in the released part, mm^2 (holes, windows and the
     inflating regions already removed)"""

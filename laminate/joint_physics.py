@@ -35,6 +35,7 @@ a torque within the room available, and analyses its (rounded) proposal forward.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Literal, Sequence
@@ -413,6 +414,9 @@ def peak_torque_nm(pouch: PouchGeometry, pressure_pa: float, upto_rad: float | N
     return taus[i], phis[i]
 
 
+# The side analysis (root finds and a peak search) is a pure function of frozen values, and a
+# design often repeats one joint many times: compute it once per distinct pouch.
+@functools.lru_cache(maxsize=1024)
 def _side(side: Side, pouch: PouchGeometry, rated_pa: float) -> SideAnalysis:
     limits = angle_limits(pouch)
     c = stiffness_coefficient_m3(pouch, limits.limit_rad) * PA_PER_PSI

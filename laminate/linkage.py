@@ -217,7 +217,7 @@ def _chain_outline(design: Design) -> tuple[Polygon, list[tuple[str, Vec]], list
             )
         pieces.append(piece)
     _check_no_overlap(design, names, pieces)
-    outline = shapely.union_all(pieces)
+    outline = shapely.union_all(pieces, grid_size=1e-9)  # the clipped pieces meet with float gaps
     if not isinstance(outline, Polygon):
         raise design.error("the chain's links do not join into one outline", ("linkage", "chain"))
     outline = shapely.normalize(shapely.set_precision(outline, 1e-9))

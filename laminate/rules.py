@@ -20,7 +20,7 @@ from typing import Callable, Iterable, Literal
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Point, Polygon
+from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.geometry import Laminate, polygons
@@ -36,7 +36,7 @@ WARN_FRACTION = 0.1
 SENSOR_MIN_ON_LINK_MM = 2.0
 # Widths are resolved by bisection up to this many times the limit; wider features report the cap.
 WIDTH_CAP_FACTOR = 10.0
-WIDTH_ITERATIONS = 13
+WIDTH_ITERATIONS = 15
 # Area an opening may lose before a feature counts as narrower than the opening, mm^2 (a 10 um
 # square; buffer round-off on parts of a few thousand mm^2 is orders of magnitude smaller).
 LOST_AREA_TOL_MM2 = 1e-4
@@ -179,6 +179,13 @@ class _Context:
             for c in laminate.channels
         }
         self._links = shapely.STRtree([link.polygon for link in self.linkage.links])
+        self._bonds: tuple[RuleResult, RuleResult] | None = None
+
+    def bonds(self) -> tuple[RuleResult, RuleResult]:
+        """The ``min_bond`` and ``channel_clearance`` results, measured together once."""
+        if self._bonds is None:
+            self._bonds = _bond_rules(self)
+        return self._bonds
 
     def rules_of(self, layer: Layer) -> MaterialRules:
         return self.design.material_of(layer).rules
@@ -224,7 +231,7 @@ def _bisect(geoms, areas, out, cap, whole) -> np.ndarray:
         mid = (lo + hi) / 2.0
         ok = whole(geoms[todo], areas[todo], mid)
         lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
-    out[todo] = lo
+    out[todo] = (lo + hi) / 2.0  # the width lies in [lo, hi): report the middle
     return out
 
 
@@ -570,14 +577,11 @@ def _connected(ctx: _Context) -> RuleResult:
 
 
 def _bond_seal(ctx: _Context) -> RuleResult:
-    seal, chan = _bond_rules(ctx)
-    ctx._chan = chan  # type: ignore[attr-defined]
-    return seal
+    return ctx.bonds()[0]
 
 
 def _bond_chan(ctx: _Context) -> RuleResult:
-    chan = getattr(ctx, "_chan", None)
-    return chan if chan is not None else _bond_rules(ctx)[1]
+    return ctx.bonds()[1]
 
 
 _CHECKS: tuple[Callable[[_Context], RuleResult], ...] = (
@@ -594,4 +598,4 @@ _CHECKS: tuple[Callable[[_Context], RuleResult], ...] = (
     _alignment,
     _connected,
 )
-assert [f.__name__ for f in _CHECKS] and len(_CHECKS) == len(RULES)
+assert len(_CHECKS) == len(RULES)

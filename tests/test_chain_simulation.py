@@ -15,13 +15,14 @@ import numpy as np
 import pytest
 
 from kinematics.chain import build_chain
-from kinematics.chain_dynamics import ChainPlant, gravity_vector
+from kinematics.chain_dynamics import ChainActuators, ChainPlant, gravity_vector
 from kinematics.chain_tasks import TaskError, circle_task, points_task, sine_task, step_task, via_task
 from kinematics.control import HierarchicalController, pressure_pid_gains_for
 from kinematics.estimation import bayes_estimate, estimator_params_for
-from kinematics.joint_bank import ControllerBank, EstimatorBank, SensorBank
+from kinematics.joint_bank import Q_HAT, bank_step, make_bank
 from kinematics.pouch_model import JointParams, equilibrium_angle
-from kinematics.pump import TABLE2_PUMP
+from kinematics.pump import TABLE2_PUMP, discretize
+from kinematics.pump import step as pump_step
 from kinematics.sensors import DEFAULT_SENSORS, SensorState, measure
 from kinematics.simulate_chain import ChainSimConfig, chain_model, simulate_chain
 from laminate.examples import chain_design
@@ -153,29 +154,36 @@ def test_generated_20_joint_chain_runs(tmp_path):
 
 
 def test_bank_of_one_matches_the_single_joint_modules():
-    """The array code of the decentralised controllers is the single-joint maths, step by step."""
+    """The compiled per-joint loop is the single-joint maths (sensors (8), Algorithm 1, the
+    chapter 5 controller and the pump ZOH), step by step."""
     joint = JointParams()
     low = pressure_pid_gains_for(TABLE2_PUMP)
     scalar = HierarchicalController(joint, low_level=(low, low), dt_s=1e-3)
+    pump = discretize(TABLE2_PUMP, 1e-3)
     one = lambda x: np.array([x], dtype=float)  # noqa: E731
-    bank = ControllerBank(one(joint.c_k0_nm_per_rad_psi), one(joint.c_k1_nm_per_rad_psi), one(joint.theta_min_rad),
-                          one(joint.theta_max_rad), scalar.gains, low, 1e-3)
-    sensors = SensorBank.of([DEFAULT_SENSORS])
+    actuators = ChainActuators(one(joint.c_k0_nm_per_rad_psi), one(joint.c_k1_nm_per_rad_psi),
+                               one(joint.c_b0_nms_per_rad_psi), one(joint.c_b1_nms_per_rad_psi),
+                               one(joint.theta_min_rad), one(joint.theta_max_rad), one(0.0), one(0.0))
     estimator = estimator_params_for(DEFAULT_SENSORS)
-    estimators = EstimatorBank.of([estimator])
+    bank = make_bank(actuators, [DEFAULT_SENSORS], [estimator], scalar.gains, low, pump, one(1.0), open_loop=False)
+    state = bank.new_state()
+    pumps = np.zeros((3, 2))
+    scalar_pumps = [(0.0, 0.0, 0.0), (0.0, 0.0, 0.0)]
+    volts, demand = np.zeros((2, 1)), np.zeros((2, 1))
     rng = np.random.default_rng(0)
-    state, h0, h1 = SensorState(), np.zeros(1), np.zeros(1)
-    for k in range(300):
+    sensor_state = SensorState()
+    for k in range(400):
         theta = 0.8 * np.sin(0.02 * k)
-        p = np.array([0.2 + 0.01 * (k % 50), 1.1 - 0.005 * (k % 70)])
+        p0, p1 = scalar_pumps[0][2], scalar_pumps[1][2]
         noise = rng.normal(0, 0.03, 2)
-        state, vs0, vs1 = measure(DEFAULT_SENSORS, state, theta, (noise[0], noise[1]))
-        h0, h1, bvs0, bvs1 = sensors.measure(h0, h1, one(theta), noise[:, None])
-        assert (bvs0[0], bvs1[0]) == pytest.approx((vs0, vs1), abs=1e-12)
-        est = bayes_estimate(estimator, joint, p[0], p[1], vs0, vs1)
-        k_eq = one(joint.c_k0_nm_per_rad_psi * p[0] + joint.c_k1_nm_per_rad_psi * p[1])
-        bank_est = estimators.bayes(one(equilibrium_angle(joint, p[0], p[1])), k_eq, bvs0, bvs1)
-        assert bank_est[0] == pytest.approx(est, abs=1e-12)
-        volts = scalar.step(0.0, 0.5, 1.0, est, p[0], p[1])
-        bank_volts, _ = bank.step(one(0.5), one(1.0), one(est), p[:, None])
-        assert bank_volts[:, 0] == pytest.approx(volts, abs=1e-9)
+        sensor_state, vs0, vs1 = measure(DEFAULT_SENSORS, sensor_state, theta, (noise[0], noise[1]))
+        est = bayes_estimate(estimator, joint, p0, p1, vs0, vs1)
+        v0, v1 = scalar.step(0.0, 0.5, 1.0, est, p0, p1)
+        scalar_pumps = [pump_step(pump, *scalar_pumps[0][:3], v0), pump_step(pump, *scalar_pumps[1][:3], v1)]
+        bank_step(bank.params, state, bank.scalars, pumps, bank.ad, bank.bd, one(theta), noise[:, None], one(0.5),
+                  one(1.0), one(0.5), one(0.0), False, volts, volts, demand)
+        assert state[Q_HAT, 0] == pytest.approx(est, abs=1e-12)
+        assert volts[:, 0] == pytest.approx([v0, v1], abs=1e-9)
+        assert pumps[:, 0] == pytest.approx(scalar_pumps[0], rel=1e-9, abs=1e-12)
+        assert pumps[:, 1] == pytest.approx(scalar_pumps[1], rel=1e-9, abs=1e-12)
+    assert pumps[2].min() > 0.1  # the loop did pressurise both pouches

@@ -78,21 +78,51 @@ def test_bad_input_exits_2_with_a_message(tmp_path, args, message):
     assert not (tmp_path / "x").exists()
 
 
-def test_multi_joint_design_is_refused(tmp_path):
-    text = SINGLE.read_text()
-    import yaml
+ARM = REPO / "designs" / "manipulator_3dof.yaml"
 
-    data = yaml.safe_load(text)
-    links = data["linkage"]["chain"]["links"]
-    second = json.loads(json.dumps(links[0]))
-    second["name"] = links[0]["name"] + "2"
-    second["joint"]["name"] = links[0]["joint"]["name"] + "2"
-    links.append(second)
-    path = tmp_path / "two.yaml"
-    path.write_text(yaml.safe_dump(data))
-    res = CliRunner().invoke(app, ["simulate", str(path), "-o", str(tmp_path / "x")])
-    assert res.exit_code == 2
-    assert "multi-joint simulation not implemented yet" in res.stderr
+
+def test_chain_tip_circle_writes_metrics_plots_and_animation(tmp_path):
+    out = tmp_path / "sim"
+    res = CliRunner().invoke(app, ["simulate", str(ARM), "--task", "circle", "--duration", "4", "--json", "-o", str(out)])
+    assert res.exit_code == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert data["task"] == "circle" and data["controller"] == "gravity-compensated"
+    m = data["metrics"]
+    assert set(m["rms_angle_error_rad_per_joint"]) == {"j1", "j2", "j3"}
+    assert 0 < m["rms_tip_error_mm"] < 12.0
+    assert 0.0 <= m["min_voltage_v"] and m["max_voltage_v"] <= 12.0
+    assert data["params"]["joints"]["j1"]["sources"]["c_k0_nm_per_rad_psi"] == "geometry"
+    for name in data["outputs"]:
+        assert (out / name).is_file()
+    html = (out / "simulation.html").read_text()
+    assert "MeshCat.Viewer" in html and len(html) > 100_000
+    assert json.loads((out / "metrics.json").read_text())["metrics"] == m
+
+
+def test_chain_joint_tasks_and_points(tmp_path):
+    for args in (["--task", "sine", "--freq", "0.5", "--no-gravity", "--controller", "hierarchical"],
+                 ["--task", "via", "--via", "10,20,-10;0,30,10"],
+                 ["--task", "points", "--points", "100,20,60;95,25,65"]):
+        res = CliRunner().invoke(app, ["simulate", str(ARM), *args, "--duration", "2", "--json", "-o", str(tmp_path / args[1])])
+        assert res.exit_code == 0, (args, res.stderr)
+        m = json.loads(res.stdout)["metrics"]
+        assert m["rms_angle_error_rad"] < 0.3
+        assert ("rms_tip_error_mm" in m) == (args[1] == "points")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--controller", "angle"], "single-joint designs only"),
+    (["--task", "points", "--points", "1000,0,0;0,0,1000"], "out of reach"),
+    (["--task", "points"], "--points"),
+    (["--task", "via", "--via", "10,20"], "needs 3 numbers"),
+    (["--task", "via", "--via", "120,0,0"], "outside its limits"),
+])
+def test_chain_bad_tasks_exit_2(tmp_path, args, message):
+    res = CliRunner().invoke(app, ["simulate", str(ARM), *args, "--duration", "1", "-o", str(tmp_path / "x")])
+    assert res.exit_code == 2, res.stdout
+    assert message in res.stderr
+    assert "Traceback" not in res.stderr + res.stdout
+    assert not (tmp_path / "x").exists()
 
 
 def test_bad_input_in_a_subprocess_has_no_traceback(tmp_path):

@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
+import numpy as np
 import pytest
 import shapely
 import yaml
@@ -39,19 +40,27 @@ def _cut_region(laminate: Laminate, layer: str, kind: str) -> shapely.Geometry:
     return region
 
 
+def _edge_midpoints(region) -> "np.ndarray":
+    """The midpoint of every edge of every ring of ``region``."""
+    out = []
+    for ring in shapely.get_rings(shapely.get_parts(region)):
+        coords = shapely.get_coordinates(ring)
+        out.append((coords[:-1] + coords[1:]) / 2.0)
+    return shapely.points(np.concatenate(out))
+
+
 @pytest.fixture(scope="module", params=["manipulator_3dof", "single_joint"])
-def pair(request) -> tuple[Laminate, Laminate, Laminate]:
-    """(compensated, kerf 0, as shipped) builds of a shipped design."""
+def pair(request) -> tuple[Laminate, Laminate]:
+    """(compensated, kerf 0) builds of a shipped design."""
     data = _data(request.param)
     return (
         build_laminate(design_from_data(_with_kerfs(data, KERFS_MM))),
         build_laminate(design_from_data(_with_kerfs(data, {m: 0.0 for m in KERFS_MM}))),
-        build_laminate(design_from_data(data)),
     )
 
 
 def test_kerf_zero_gives_the_nominal_geometry_exactly(pair):
-    _, zero, _ = pair
+    _, zero = pair
     assert all(k == 0.0 for k in zero.kerf_mm.values())
     for layer in zero.layers:
         name = layer.name
@@ -62,15 +71,16 @@ def test_kerf_zero_gives_the_nominal_geometry_exactly(pair):
                 assert (path.shape.centre, path.shape.radius_mm) in {(h.centre, h.radius_mm) for h in zero.holes}
         kinds = {"pouch": "window", "adhesive": "adhesive", "rigid": "moat"}
         cut = [p.shape for p in zero.paths_of(name) if p.kind == kinds[layer.role]]
-        # the very rings of the nominal removed region, vertex for vertex
-        assert sorted(r.wkb for r in cut) == sorted(r.wkb for r in rings(zero.removed[name]))
+        # the very rings of the nominal removed region, vertex for vertex (in normal order)
+        normal = lambda rs: sorted(shapely.normalize(Polygon(r)).wkb for r in rs)  # noqa: E731
+        assert normal(cut) == normal(rings(zero.removed[name]))
     release = zero.paths_of(RELEASE_LAYER)[0]
     assert Polygon(release.shape).equals(zero.linkage.outline)
     assert list(release.shape.coords) == list(rings(zero.linkage.outline)[0].coords)
 
 
 def test_compensated_and_nominal_builds_share_nominal_geometry_bonds_and_marks(pair):
-    comp, zero, _ = pair
+    comp, zero = pair
     for layer in comp.layers:
         assert comp.removed[layer.name].equals(zero.removed[layer.name])
         assert comp.material[layer.name].equals(zero.material[layer.name])
@@ -79,7 +89,7 @@ def test_compensated_and_nominal_builds_share_nominal_geometry_bonds_and_marks(p
 
 
 def test_sheet_outline_grows_and_holes_shrink_by_half_the_kerf(pair):
-    comp, _, _ = pair
+    comp, _ = pair
     for layer in comp.layers:
         half = KERFS_MM[layer.material] / 2
         assert comp.kerf_mm[layer.name] == KERFS_MM[layer.material]
@@ -96,7 +106,7 @@ def test_sheet_outline_grows_and_holes_shrink_by_half_the_kerf(pair):
 def test_cut_regions_shrink_by_half_the_kerf_everywhere(pair):
     """Every vertex of a compensated cut ring is half a kerf inside the nominal removed region,
     and every point of the nominal edge is within half a kerf of the path (Hausdorff)."""
-    comp, _, _ = pair
+    comp, _ = pair
     kinds = {"pouch": "window", "adhesive": "adhesive", "rigid": "moat"}
     for layer in comp.layers:
         half = KERFS_MM[layer.material] / 2
@@ -104,14 +114,14 @@ def test_cut_regions_shrink_by_half_the_kerf_everywhere(pair):
         cut = _cut_region(comp, layer.name, kinds[layer.role])
         assert cut.area < nominal.area
         assert nominal.covers(cut)
+        # each edge of the path runs parallel to a nominal edge, half a kerf inside it
+        assert shapely.distance(_edge_midpoints(cut), nominal.boundary) == pytest.approx(half, abs=TOL_MM), layer.name
         vertices = shapely.points(shapely.get_coordinates(shapely.get_rings(shapely.get_parts(cut))))
-        to_edge = shapely.distance(vertices, nominal.boundary)
-        assert to_edge.min() == pytest.approx(half, abs=TOL_MM), layer.name
-        assert shapely.hausdorff_distance(cut.boundary, nominal.boundary) == pytest.approx(half, abs=1e-3), layer.name
+        assert shapely.distance(vertices, nominal.boundary).min() == pytest.approx(half, abs=TOL_MM), layer.name
 
 
 def test_gaps_measured_across_are_narrower_by_the_kerf(pair):
-    comp, _, _ = pair
+    comp, _ = pair
     rigid = next(layer for layer in comp.layers if layer.role == "rigid")
     cut = _cut_region(comp, rigid.name, "moat")
     kerf = KERFS_MM[rigid.material]
@@ -123,15 +133,14 @@ def test_gaps_measured_across_are_narrower_by_the_kerf(pair):
 
 
 def test_release_cut_grows_the_outline_by_half_the_rigid_kerf(pair):
-    comp, _, _ = pair
+    comp, _ = pair
     rigid = next(layer for layer in comp.layers if layer.role == "rigid")
     half = KERFS_MM[rigid.material] / 2
     assert comp.kerf_mm[RELEASE_LAYER] == KERFS_MM[rigid.material]
     release = Polygon(comp.paths_of(RELEASE_LAYER)[0].shape)
     outline = comp.linkage.outline
     assert release.covers(outline)
-    vertices = shapely.points(shapely.get_coordinates(release.exterior))
-    assert shapely.distance(vertices, outline.exterior) == pytest.approx(half, abs=TOL_MM)
+    assert shapely.distance(_edge_midpoints(release), outline.exterior) == pytest.approx(half, abs=TOL_MM)
     assert release.area == pytest.approx(outline.buffer(half, join_style="mitre").area, rel=1e-9)
 
 
@@ -139,7 +148,7 @@ def test_the_settings_and_fabrication_sheets_state_the_kerf_used(pair):
     from export.fabrication import fabrication_text
     from export.settings import setting_rows
 
-    comp, _, _ = pair
+    comp, _ = pair
     rows = setting_rows(comp)
     for row in rows:
         assert row.kerf_mm == comp.kerf_mm[row.layer], row

@@ -1,7 +1,10 @@
-"""``laminate simulate``: simulate a design's joint under a controller and a task.
+"""``laminate simulate``: simulate a design under a controller and a task.
 
-One-joint designs run the single-joint simulator (:func:`simulate_single_joint`, which a
-multi-joint version can call per joint); designs with more joints are not supported yet.
+A one-joint design with a joint task (step, sine) runs the single-joint simulator of thesis
+chapters 2-5 (:func:`simulate_single_joint`: Table 2 plant, no gravity). Everything else (any
+number of joints, tip tasks, gravity) runs the whole-chain simulator
+(:mod:`kinematics.chain_job`): every joint's pouch pair, pumps, sensors, estimator and
+decentralised controller driving the Pinocchio chain.
 """
 
 from __future__ import annotations
@@ -25,11 +28,19 @@ class ControllerChoice(str, Enum):
     angle = "angle"
     hierarchical = "hierarchical"
     preview = "preview"
+    gravity_compensated = "gravity-compensated"
 
 
 class TaskChoice(str, Enum):
     step = "step"
     sine = "sine"
+    circle = "circle"
+    points = "points"
+    via = "via"
+
+
+SINGLE_JOINT_CONTROLLERS = {"open-loop", "angle", "hierarchical", "preview"}
+CHAIN_CONTROLLERS = {"open-loop", "hierarchical", "gravity-compensated"}
 
 
 class FeedbackChoice(str, Enum):
@@ -54,6 +65,22 @@ def parse_voltages(text: str) -> tuple[float, float]:
         if not (math.isfinite(x) and 0.0 <= x <= 12.0):
             raise ValueError(f"--voltage values must lie in [0, 12] V (the pump supply), got {text!r}")
     return v
+
+
+def parse_rows(text: str, width: int | None, what: str) -> tuple[tuple[float, ...], ...]:
+    """``"a,b,c;d,e,f"`` -> rows of floats (each of ``width`` values when given)."""
+    rows = []
+    for chunk in (c for c in text.split(";") if c.strip()):
+        try:
+            row = tuple(float(x) for x in chunk.split(","))
+        except ValueError:
+            raise ValueError(f"{what}: {chunk.strip()!r} is not a comma-separated list of numbers") from None
+        if width is not None and len(row) != width:
+            raise ValueError(f"{what}: each entry needs {width} numbers, {chunk.strip()!r} has {len(row)}")
+        if not all(math.isfinite(x) for x in row):
+            raise ValueError(f"{what}: values must be finite, got {chunk.strip()!r}")
+        rows.append(row)
+    return tuple(rows)
 
 
 def simulate_single_joint(design: Any, joint: Any, task: Any, out_dir: Path) -> dict[str, Any]:
@@ -106,73 +133,151 @@ def simulate_single_joint(design: Any, joint: Any, task: Any, out_dir: Path) -> 
 @app.command()
 def simulate(
     design_file: Path = typer.Argument(..., metavar="DESIGN", help="design YAML file"),
-    controller: ControllerChoice = typer.Option(ControllerChoice.hierarchical, "--controller", help="controller to run"),
-    task: TaskChoice = typer.Option(TaskChoice.step, "--task", help="step to [angle, stiffness] or sine tracking"),
-    freq: float = typer.Option(1.0, "--freq", metavar="HZ", help="sine frequency, Hz"),
+    controller: Optional[ControllerChoice] = typer.Option(
+        None, "--controller",
+        help="controller (default: hierarchical for a single joint, gravity-compensated for a chain)"),
+    task: TaskChoice = typer.Option(TaskChoice.step, "--task", help="joint step or sine, tip circle or points, joint via points"),
+    freq: Optional[float] = typer.Option(None, "--freq", metavar="HZ", help="sine or circle frequency, Hz (default 1, circle 0.25)"),
     amplitude: Optional[float] = typer.Option(
-        None, "--amplitude", metavar="DEG", help="sine amplitude (default 30) or step angle (default 60), degrees"),
-    stiffness: float = typer.Option(1.0, "--stiffness", metavar="NM_PER_RAD", help="desired joint stiffness, N m/rad"),
-    duration: float = typer.Option(6.0, "--duration", metavar="S", help="simulated time, s"),
+        None, "--amplitude", metavar="DEG",
+        help="sine amplitude or step angle, degrees (single joint: 30 / 60; chain: 15 / 20 per joint)"),
+    stiffness: Optional[float] = typer.Option(
+        None, "--stiffness", metavar="NM_PER_RAD",
+        help="desired joint stiffness, N m/rad (default 1 for a single joint; a chain: 60 % of each joint's maximum)"),
+    duration: float = typer.Option(6.0, "--duration", metavar="S", help="simulated time, s (tip tasks add a 2 s lead-in)"),
     voltage: str = typer.Option("5,5", "--voltage", metavar="V0,V1", help="open-loop pump voltages, V"),
+    radius: Optional[float] = typer.Option(None, "--radius", metavar="MM", help="tip circle radius, mm (default 8 % of the reach)"),
+    points: str = typer.Option("", "--points", metavar="X,Y,Z;...", help="tip path points, mm in the fabrication frame"),
+    via: str = typer.Option("", "--via", metavar="A,B,..;...", help="joint via points, one angle per joint, degrees"),
+    gravity: bool = typer.Option(True, "--gravity/--no-gravity", help="chain: gravity along -z of the fabrication frame"),
+    view: bool = typer.Option(False, "--view", help="chain: play the motion in the live viewer instead of writing simulation.html"),
     feedback: Optional[FeedbackChoice] = typer.Option(
-        None, "--feedback", help="angle fed back (default: estimate (15) for 'angle', ground truth otherwise)"),
+        None, "--feedback", help="single joint: angle fed back (default: estimate (15) for 'angle', ground truth otherwise)"),
     seed: int = typer.Option(0, "--seed", help="noise seed"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON on stdout"),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="output folder (default out/<design>/simulation)"),
 ) -> None:
-    """Simulate a joint: pump-channels, pouches, sensors, estimators and a controller at 1 kHz."""
-    from kinematics.joint_tasks import DEFAULT_AMPLITUDE_RAD, STEP_TARGET_RAD, JointTask, check_task
-    from kinematics.pouch_model import joint_params_from_spec
-    from kinematics.joint_tasks import Plant
-
+    """Simulate a design: pump-channels, pouches, sensors, estimators and controllers at 1 kHz."""
     with design_errors():
         design = load_design(design_file)
     try:
         volts = parse_voltages(voltage)
     except ValueError as err:
         raise fail(str(err)) from None
-    joints = design.joints
-    if len(joints) != 1:
-        raise fail(f"{design_file}: design {design.name!r} has {len(joints)} joints; "
-                   "multi-joint simulation not implemented yet (single-joint designs only)")
     if not (math.isfinite(duration) and 0.0 < duration <= MAX_DURATION_S):
         raise fail(f"--duration must be in (0, {MAX_DURATION_S:g}] s, got {duration:g}")
-    if not (math.isfinite(freq) and 0.0 < freq <= 50.0):
+    if freq is not None and not (math.isfinite(freq) and 0.0 < freq <= 50.0):
         raise fail(f"--freq must be in (0, 50] Hz, got {freq:g}")
-    if not (math.isfinite(stiffness) and stiffness > 0.0):
+    if stiffness is not None and not (math.isfinite(stiffness) and stiffness > 0.0):
         raise fail(f"--stiffness must be positive, got {stiffness:g}")
     if amplitude is not None and not math.isfinite(amplitude):
         raise fail("--amplitude must be a number of degrees")
-    angle_rad = math.radians(amplitude) if amplitude is not None else None
-    try:
-        spec = JointTask(
-            controller=controller.value,  # type: ignore[arg-type]
-            task=task.value,  # type: ignore[arg-type]
-            freq_hz=freq,
-            amplitude_rad=angle_rad if (angle_rad is not None and task == TaskChoice.sine) else DEFAULT_AMPLITUDE_RAD,
-            step_angle_rad=angle_rad if (angle_rad is not None and task == TaskChoice.step) else STEP_TARGET_RAD,
-            stiffness_nm_per_rad=stiffness,
-            duration_s=duration,
-            voltages_v=volts,
-            feedback=feedback.value if feedback is not None else None,  # type: ignore[arg-type]
-            seed=seed,
-        )
-        check_task(Plant(joint=joint_params_from_spec(joints[0])), spec)
-    except ValueError as err:
-        raise fail(str(err)) from None
+    if radius is not None and not (math.isfinite(radius) and radius > 0.0):
+        raise fail(f"--radius must be positive, got {radius:g}")
+    joints = design.joints
+    single = (len(joints) == 1 and task in (TaskChoice.step, TaskChoice.sine)
+              and (controller is None or controller.value in SINGLE_JOINT_CONTROLLERS))
     target = out if out is not None else Path("out") / design.name / "simulation"
-    with atomic_output_dir(target) as tmp:
-        payload = simulate_single_joint(design, joints[0], spec, tmp)
+    if single:
+        payload = _single_joint(design, joints[0], controller, task, freq, amplitude, stiffness, duration, volts,
+                                feedback, seed, target)
+    else:
+        payload = _chain(design, design_file, controller, task, freq, amplitude, stiffness, duration, volts, radius,
+                         points, via, gravity, view, seed, target, quiet=as_json)
     if as_json:
         typer.echo(json.dumps(payload, indent=2))
         return
-    table = Table(title=f"{design.name}/{joints[0].name}: {spec.controller}, {spec.task}")
+    table = Table(title=f"{design.name}: {payload['controller']}, {payload['task']}")
     table.add_column("metric")
     table.add_column("value", justify="right")
     for key, value in payload["metrics"].items():
-        if value is None:
+        if value is None or isinstance(value, dict):
             continue
         text = ", ".join(f"{v:.4g}" for v in value) if isinstance(value, list) else f"{value:.4g}"
         table.add_row(key, text)
     console.print(table)
     console.print(f"[green]wrote[/] {target}")
+
+
+def _single_joint(design, joint, controller, task, freq, amplitude, stiffness, duration, volts, feedback, seed, target):
+    from kinematics.joint_tasks import DEFAULT_AMPLITUDE_RAD, STEP_TARGET_RAD, JointTask, Plant, check_task
+    from kinematics.pouch_model import joint_params_from_spec
+
+    angle_rad = math.radians(amplitude) if amplitude is not None else None
+    try:
+        spec = JointTask(
+            controller=(controller.value if controller is not None else "hierarchical"),  # type: ignore[arg-type]
+            task=task.value,  # type: ignore[arg-type]
+            freq_hz=freq if freq is not None else 1.0,
+            amplitude_rad=angle_rad if (angle_rad is not None and task == TaskChoice.sine) else DEFAULT_AMPLITUDE_RAD,
+            step_angle_rad=angle_rad if (angle_rad is not None and task == TaskChoice.step) else STEP_TARGET_RAD,
+            stiffness_nm_per_rad=stiffness if stiffness is not None else 1.0,
+            duration_s=duration,
+            voltages_v=volts,
+            feedback=feedback.value if feedback is not None else None,  # type: ignore[arg-type]
+            seed=seed,
+        )
+        check_task(Plant(joint=joint_params_from_spec(joint)), spec)
+    except ValueError as err:
+        raise fail(str(err)) from None
+    with atomic_output_dir(target) as tmp:
+        return simulate_single_joint(design, joint, spec, tmp)
+
+
+def _chain(design, design_file, controller, task, freq, amplitude, stiffness, duration, volts, radius, points, via,
+           gravity, view, seed, target, quiet):
+    from kinematics.chain_job import ChainJob, animation_frames, run_chain_job
+    from kinematics.chain_tasks import TaskError
+    from laminate.geometry import build_laminate
+
+    name = controller.value if controller is not None else "gravity-compensated"
+    if name not in CHAIN_CONTROLLERS:
+        raise fail(f"--controller {name} runs on single-joint designs only; for {design.name!r} "
+                   f"({len(design.joints)} joint(s), task {task.value}) use one of: {', '.join(sorted(CHAIN_CONTROLLERS))}")
+    try:
+        job = ChainJob(
+            task=task.value,  # type: ignore[arg-type]
+            controller=name,
+            duration_s=duration,
+            freq_hz=freq if freq is not None else (0.25 if task == TaskChoice.circle else 1.0),
+            amplitude_deg=amplitude,
+            stiffness_nm_per_rad=stiffness,
+            radius_mm=radius,
+            points_mm=parse_rows(points, 3, "--points"),  # type: ignore[arg-type]
+            via_deg=parse_rows(via, len(design.joints), "--via"),
+            gravity=gravity,
+            voltages_v=volts,
+            seed=seed,
+        )
+    except ValueError as err:
+        raise fail(str(err)) from None
+    with design_errors():
+        laminate = build_laminate(design)
+    try:
+        with atomic_output_dir(target) as tmp:
+            payload, run = run_chain_job(laminate, job, tmp, write_html=not view)
+    except TaskError as err:
+        raise fail(f"{design_file}: {err}") from None
+    if view:
+        _play_live(laminate, run, quiet)
+    return payload
+
+
+def _play_live(laminate, run, quiet: bool) -> None:
+    """Play the run in the live viewer (127.0.0.1) until it ends, or Ctrl-C."""
+    import time
+
+    from kinematics.chain_job import animation_frames
+    from kinematics.viewer import FPS, LiveViewer
+
+    with LiveViewer(laminate) as viewer:
+        if not quiet:
+            console.print(f"viewer: {viewer.url} (Ctrl-C to stop)")
+        if run.trajectory.tip_m is not None:
+            viewer.draw_path(run.trajectory.tip_m)
+        try:
+            for q in animation_frames(run):
+                viewer.show(q)
+                time.sleep(1.0 / FPS)
+        except KeyboardInterrupt:
+            pass

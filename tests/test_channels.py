@@ -1,0 +1,267 @@
+"""Channel routing: every pouch reaches its own port and nothing else, with the bonds the design
+asks for, on generated chains of 1 to 20 joints, heading changes, oblique axes, a tree and the
+shipped designs; routes that cannot fit are located errors."""
+
+from __future__ import annotations
+
+import copy
+import itertools
+from typing import Any
+
+import pytest
+import shapely
+from shapely.geometry import Point, Polygon
+
+from conftest import design_for, laminate_for
+from laminate.channels import FACE_LETTERS, glyphs, lane_orders
+from laminate.errors import DesignError
+from laminate.examples import chain_data, chain_design
+from laminate.geometry import Laminate, build_laminate, face_of_layer, rings
+from laminate.joint_layout import WINDOW_CLEARANCE_MM
+from laminate.rules import narrowest_widths
+from laminate.spec import design_from_data
+
+TOL_MM = 1e-6
+
+
+def systems(laminate: Laminate) -> dict[str, Polygon]:
+    """joint -> its pouch interior united with its channel and port pad."""
+    return {
+        c.joint: shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
+        for c in laminate.channels
+    }
+
+
+def check_routing(laminate: Laminate) -> None:
+    """The routing invariants, measured with shapely on the built laminate."""
+    design = laminate.design
+    linkage = laminate.linkage
+    bond = design.channels.min_bond_mm
+    width = design.channels.width_mm
+    regions = systems(laminate)
+    assert sorted(regions) == sorted(j.name for j in linkage.joints), "one channel per pouch"
+    ports = {c.joint: Point(c.port_centre) for c in laminate.channels}
+    base = linkage.link(linkage.base).polygon
+    for c in laminate.channels:
+        region = regions[c.joint]
+        # the pouch interior united with its channel is one region that reaches its port ...
+        assert isinstance(region, Polygon), c.joint
+        assert region.covers(ports[c.joint]), c.joint
+        # ... and no other port, and no other pouch's region
+        assert [j for j, p in ports.items() if region.covers(p)] == [c.joint]
+        for other, other_region in regions.items():
+            if other != c.joint:
+                assert not region.intersects(other_region), (c.joint, other)
+        # the port pad sits on the base link, an edge bond inside the outline
+        assert base.buffer(TOL_MM).covers(c.port), c.joint
+        # the channel is as wide as the design says, all along
+        assert narrowest_widths([c.polygon], 4 * width)[0] == pytest.approx(width, abs=2e-3), c.joint
+    # no two channels intersect, and every bond between two open regions is at least min_bond
+    for (a, ra), (b, rb) in itertools.combinations(sorted(regions.items()), 2):
+        assert ra.distance(rb) >= bond - TOL_MM, (a, b, ra.distance(rb))
+    edge = linkage.outline.exterior
+    windows = [pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre") for pad in laminate.sensor_pads.values()]
+    for c in laminate.channels:
+        channel = shapely.union_all([c.polygon, c.port])
+        assert channel.distance(edge) >= bond - TOL_MM, (c.joint, "edge")
+        assert linkage.outline.covers(channel), c.joint
+        for window in windows:
+            assert channel.distance(window) >= bond - TOL_MM, (c.joint, "window")
+        for other, layout in laminate.layouts.items():
+            if other != c.joint:
+                assert channel.distance(layout.pouch_interior) >= bond - TOL_MM, (c.joint, other)
+    # the pouch itself keeps its bond to everything it is not joined to
+    for name, layout in laminate.layouts.items():
+        for window in windows:
+            assert layout.pouch_interior.distance(window) >= bond - TOL_MM, name
+        assert layout.pouch_interior.distance(edge) >= bond - TOL_MM, name
+
+
+@pytest.mark.parametrize("n", range(1, 21))
+def test_routing_invariants_on_generated_chains(n):
+    laminate = build_laminate(chain_design(n))
+    check_routing(laminate)
+    # a channel crosses every joint between its pouch and the base, inside the outline over the gap
+    for c in laminate.channels:
+        for joint in laminate.linkage.path_to_base(laminate.linkage.joint(c.joint).parent):
+            assert c.polygon.intersects(joint.gap.intersection(laminate.linkage.outline)), (c.joint, joint.name)
+        # and no other joint's gap
+        crossed = {j.name for j in laminate.linkage.path_to_base(laminate.linkage.joint(c.joint).parent)}
+        for joint in laminate.linkage.joints:
+            if joint.name not in crossed and joint.name != c.joint:
+                assert not c.polygon.intersects(joint.gap), (c.joint, joint.name)
+
+
+@pytest.mark.parametrize("axis_deg", [70.0, 110.0])
+def test_routing_invariants_with_axes_oblique_either_way(axis_deg):
+    """Wide bundles at oblique axes leave the wall far from the joint's chord end, on either side."""
+    data = chain_data(12)
+    for link in data["linkage"]["chain"]["links"]:
+        if "axis_deg" in link["joint"]:
+            link["joint"]["axis_deg"] = axis_deg
+    check_routing(build_laminate(design_from_data(data)))
+
+
+@pytest.mark.parametrize("key", ["manipulator_3dof", "single_joint", "outline_oblique", "outline_three"])
+def test_routing_invariants_on_shipped_and_outline_designs(key):
+    check_routing(laminate_for(key))
+
+
+def _turning_chain(n: int, at: int, heading_deg: float) -> dict[str, Any]:
+    data = chain_data(n)
+    link = data["linkage"]["chain"]["links"][at]
+    link["heading_deg"] = heading_deg
+    link["joint"].pop("axis_deg", None)  # the bisector default of a turning chain
+    data["name"] = f"turning_{n}"
+    return data
+
+
+@pytest.mark.parametrize(("n", "at", "heading_deg"), [(4, 2, 30.0), (4, 2, -30.0), (5, 1, 25.0), (5, 1, -25.0)])
+def test_routing_follows_heading_changes(n, at, heading_deg):
+    """Turning left makes the wall concave at the joint, turning right convex: both keep the bond."""
+    laminate = build_laminate(design_from_data(_turning_chain(n, at, heading_deg)))
+    check_routing(laminate)
+
+
+def _tree_data() -> dict[str, Any]:
+    """A T: the base stem, a hub with two arms (a link with two child joints)."""
+    joint = lambda name, a, b: {  # noqa: E731
+        "name": name, "gap_mm": 1.0, "pouch": {"length_mm": 8, "width_mm": 9}, "axis": {"from_mm": a, "to_mm": b},
+    }
+    return {
+        "name": "tree",
+        "linkage": {"outline": {
+            "points_mm": [[0, -20], [60, -20], [60, -80], [100, -80], [100, 80], [60, 80], [60, 20], [0, 20]],
+            "links": [
+                {"name": "base", "at_mm": [10, 0]}, {"name": "hub", "at_mm": [70, 0]},
+                {"name": "up", "at_mm": [80, 60]}, {"name": "down", "at_mm": [80, -60]},
+            ],
+            "base": "base",
+            "joints": [joint("j0", [30, -20], [30, 20]), joint("ju", [60, 30], [100, 30]), joint("jd", [60, -30], [100, -30])],
+        }},
+    }
+
+
+def test_routing_through_a_link_with_two_children():
+    laminate = build_laminate(design_from_data(_tree_data()))
+    check_routing(laminate)
+    orders = lane_orders(laminate.linkage)
+    assert sorted(orders["j0"]) == ["jd", "ju"]  # both arms' channels cross the first joint
+    assert [c.joint for c in laminate.channels if c.joint != "j0"]  # and reach their own pouches
+
+
+def test_lanes_at_each_joint_are_the_channels_passing_it():
+    laminate = laminate_for("chain_8")
+    orders = lane_orders(laminate.linkage)
+    for joint in laminate.linkage.joints:
+        assert len(laminate.layouts[joint.name].lane_s) == len(orders[joint.name]), joint.name
+        lanes = laminate.layouts[joint.name].lane_s
+        pitch = laminate.design.channels.width_mm + laminate.design.channels.min_bond_mm
+        # crossings along an oblique axis are further apart than the pitch, never closer
+        assert all(b - a >= pitch - TOL_MM for a, b in zip(lanes, lanes[1:])), joint.name
+
+
+def test_routing_is_deterministic():
+    first = build_laminate(chain_design(7))
+    second = build_laminate(chain_design(7))
+    assert [c.centreline.wkb for c in first.channels] == [c.centreline.wkb for c in second.channels]
+
+
+def test_every_port_is_labelled_with_its_number_and_face_on_its_own_layer():
+    laminate = laminate_for("manipulator_3dof")
+    design = laminate.design
+    regions = list(systems(laminate).values())
+    base = laminate.linkage.link(laminate.linkage.base).polygon
+    for layer in (l for l in design.layers if l.role == "pouch"):
+        face = face_of_layer(design, layer.name)
+        labels = [p for p in laminate.paths_of(layer.name, "mark") if p.kind == "label"]
+        assert sorted({p.owner for p in labels}) == sorted(c.joint for c in laminate.channels)
+        for c in laminate.channels:
+            mine = [Polygon(p.shape) for p in labels if p.owner == c.joint]
+            expected = glyphs(c.label_text(face))
+            # the same glyph outlines, moved into place: the same rings, closed and valid
+            assert sorted(round(m.area, 9) for m in mine) == sorted(round(Polygon(r).area, 9) for r in rings(expected))
+            assert all(m.is_valid and m.exterior.is_closed for m in mine)
+            strokes = shapely.union_all(mine)
+            assert c.label_text(face) == f"{c.number}{FACE_LETTERS[face]}"
+            assert base.covers(strokes)
+            assert strokes.distance(Point(c.port_centre)) < 2 * (design.ports.tube_od_mm + design.ports.pad_margin_mm) + 1.0
+            for region in regions:  # a mark never scores a channel or a pouch
+                assert strokes.distance(region) > 0.1
+    numbers = [c.number for c in laminate.channels]
+    assert numbers == list(range(1, len(numbers) + 1))
+
+
+def test_fabrication_sheet_lists_which_label_is_which_joint_and_face():
+    from export.fabrication import fabrication_text
+
+    laminate = laminate_for("manipulator_3dof")
+    text = fabrication_text(laminate)
+    for c in laminate.channels:
+        for face in ("top", "bottom"):
+            assert f"| {c.label_text(face)} | {c.joint} | {face} |" in text
+
+
+def _narrow_chain() -> dict[str, Any]:
+    data = chain_data(3)
+    for link in data["linkage"]["chain"]["links"]:
+        link.pop("width_mm", None)
+        link["joint"].pop("axis_deg", None)
+    data["linkage"]["chain"]["base"]["width_mm"] = 28.0
+    return data
+
+
+def test_channels_that_cannot_fit_name_the_joint_link_and_missing_width():
+    data = _narrow_chain()
+    with pytest.raises(DesignError) as err:
+        build_laminate(design_from_data(data, "narrow.yaml"))
+    text = str(err.value)
+    # j1 carries two passing channels: 23.5 mm of pouch group + 2 x 2 mm lanes + 1 + 1 mm bonds
+    assert "narrow.yaml" in text and "linkage.chain.links[0].joint" in text
+    assert "joint 'j1' is too narrow" in text
+    assert "links 'base' and 'link1'" in text
+    assert "the 2 channel(s) passing to j3, j2" in text
+    assert "1.50 mm missing" in text
+    # the same chain with one pitch more room fits: the error was the lanes, not the pouch
+    wider = copy.deepcopy(data)
+    wider["linkage"]["chain"]["base"]["width_mm"] = 29.5
+    check_routing(build_laminate(design_from_data(wider)))
+
+
+def test_channel_width_is_never_shrunk_to_fit():
+    data = _narrow_chain()
+    data["linkage"]["chain"]["base"]["width_mm"] = 29.5
+    data["channels"] = {"width_mm": 1.2}
+    with pytest.raises(DesignError, match=r"joint 'j1' is too narrow.*0\.40 mm missing"):
+        build_laminate(design_from_data(data))
+
+
+def test_a_base_too_short_for_the_ports_is_a_located_error():
+    data = chain_data(6)
+    data["linkage"]["chain"]["base"]["length_mm"] = 20.0
+    with pytest.raises(DesignError) as err:
+        build_laminate(design_from_data(data))
+    text = str(err.value)
+    assert "base link 'base' has no room for the 6 channel(s) leaving through joint 'j1'" in text
+    assert "mm of length and 0.00 mm of width missing" in text
+
+
+def test_a_link_too_narrow_between_joints_names_the_channel_link_and_shortfall():
+    """A notch from the far side of a link leaves the wall-side channel 0.5 mm short of its bond."""
+    joint = lambda name, x: {  # noqa: E731
+        "name": name, "gap_mm": 1.0, "pouch": {"length_mm": 8, "width_mm": 9}, "axis": {"from_mm": [x, 0], "to_mm": [x, 36]},
+    }
+    data = {
+        "name": "notched_mid",
+        "linkage": {"outline": {
+            "points_mm": [[0, 0], [60, 0], [60, 33.5], [64, 33.5], [64, 0], [130, 0], [130, 36], [0, 36]],
+            "links": [{"name": "base", "at_mm": [10, 18]}, {"name": "mid", "at_mm": [75, 18]}, {"name": "tip", "at_mm": [120, 18]}],
+            "base": "base",
+            "joints": [joint("j1", 40), joint("j2", 90)],
+        }},
+    }
+    with pytest.raises(DesignError) as err:
+        build_laminate(design_from_data(data))
+    text = str(err.value)
+    assert "the channel of joint 'j2' does not fit in link 'mid'" in text
+    assert "0.50 mm too close to the edge" in text

@@ -1,0 +1,237 @@
+"""Design-rule check: the shipped designs pass; a deliberately bad design for each rule fails that
+rule and only that rule; ``laminate check`` reports every rule and ``laminate build`` refuses
+to write cut files unless told to, then marks the violations."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any, Callable
+
+import pytest
+import shapely
+import yaml
+from shapely import affinity
+from typer.testing import CliRunner
+
+from laminate.cli import app
+from laminate.geometry import Circle, Laminate, build_laminate
+from laminate.rules import RULES, narrowest_widths, run_rules
+from laminate.spec import design_from_data
+
+DESIGNS = Path(__file__).resolve().parents[1] / "designs"
+
+
+def _single() -> dict[str, Any]:
+    return yaml.safe_load((DESIGNS / "single_joint.yaml").read_text())
+
+
+def _joint(data: dict[str, Any]) -> dict[str, Any]:
+    return data["linkage"]["chain"]["links"][0]["joint"]
+
+
+def _notched() -> dict[str, Any]:
+    """A two-link outline whose driven link is notched from one edge to leave a 0.3 mm web."""
+    return {
+        "name": "notched",
+        "linkage": {"outline": {
+            "points_mm": [[0, 0], [80, 0], [80, 35.7], [82, 35.7], [82, 0], [90, 0], [90, 36], [0, 36]],
+            "links": [{"name": "base", "at_mm": [10, 18]}, {"name": "arm", "at_mm": [70, 18]}],
+            "base": "base",
+            "joints": [{"name": "hinge", "gap_mm": 1.2, "pouch": {"length_mm": 8, "width_mm": 9},
+                        "axis": {"from_mm": [45, 0], "to_mm": [45, 36]}}],
+        }},
+    }
+
+
+def _edit(change: Callable[[dict[str, Any]], Any]) -> dict[str, Any]:
+    data = _single()
+    change(data)
+    return data
+
+
+# Designs the spec can express: each breaks one rule by a clear margin.
+BAD_DESIGNS: dict[str, dict[str, Any]] = {
+    "min_cut_feature": _edit(lambda d: _joint(d).update(gap_mm=0.2)),  # a 0.2 mm gap, 0.3 needed
+    "min_web": _notched(),  # 0.3 mm of material left where 0.5 is needed
+    "min_bond": _edit(lambda d: (_joint(d)["pouch"].update(seal_margin_mm=0.5), d.update(sensor={"spacing_mm": 0.7}))),
+    "min_channel_width": _edit(lambda d: d.update(channels={"width_mm": 0.4})),
+    "channel_clearance": _edit(lambda d: d.update(channels={"min_bond_mm": 0.6})),
+    "hole_edge_clearance": _edit(lambda d: d.update(fixtures={"frame_margin_mm": 3.4})),
+    "sensor_in_joint": _edit(lambda d: d.update(sensor={"length_mm": 3.0})),  # 0.75 mm on each link
+    "bridges": _edit(lambda d: d.update(fixtures={"bridge_width_mm": 0.3})),
+}
+
+
+def _shipped() -> Laminate:
+    return build_laminate(design_from_data(_single()))
+
+
+# Rules the geometry builder always satisfies: break the built geometry itself.
+def _pouch_off_its_links() -> Laminate:
+    lam = _shipped()
+    name, layout = next(iter(lam.layouts.items()))
+    moved = affinity.translate(layout.pouch_footprint, xoff=40.0)  # past the far end of the arm
+    return dataclasses.replace(lam, layouts={name: dataclasses.replace(layout, pouch_footprint=moved)})
+
+
+def _glued_pouch() -> Laminate:
+    lam = _shipped()
+    adhesive = next(layer.name for layer in lam.layers if layer.role == "adhesive")
+    glued = shapely.union_all([lam.material[adhesive], *(l.pouch_interior for l in lam.layouts.values())])
+    return dataclasses.replace(lam, material={**lam.material, adhesive: glued})
+
+
+def _symmetric_holes() -> Laminate:
+    lam = _shipped()
+    minx, miny, maxx, maxy = lam.sheet.bounds
+    r = lam.holes[0].radius_mm
+    inset = lam.design.fixtures.frame_margin_mm / 2
+    corners = [(minx + inset, miny + inset), (maxx - inset, miny + inset), (minx + inset, maxy - inset), (maxx - inset, maxy - inset)]
+    return dataclasses.replace(lam, holes=tuple(Circle(c, r) for c in corners))
+
+
+def _pouch_without_channel() -> Laminate:
+    lam = build_laminate(design_from_data(yaml.safe_load((DESIGNS / "manipulator_3dof.yaml").read_text())))
+    return dataclasses.replace(lam, channels=lam.channels[1:])
+
+
+BAD_LAMINATES: dict[str, Callable[[], Laminate]] = {
+    "pouch_within_link": _pouch_off_its_links,
+    "adhesive_clear_of_pouches": _glued_pouch,
+    "alignment_asymmetry": _symmetric_holes,
+    "channels_connected": _pouch_without_channel,
+}
+
+
+def test_every_rule_has_a_bad_case():
+    assert set(BAD_DESIGNS) | set(BAD_LAMINATES) == set(RULES)
+
+
+@pytest.mark.parametrize("name", ["single_joint", "manipulator_3dof"])
+def test_shipped_designs_pass_every_rule(name):
+    results = run_rules(build_laminate(design_from_data(yaml.safe_load((DESIGNS / f"{name}.yaml").read_text()))))
+    assert [r.rule for r in results] == list(RULES)
+    assert [r.rule for r in results if r.status == "fail"] == []
+    for r in results:
+        assert r.value is not None and r.limit is not None and r.where, r
+
+
+@pytest.mark.parametrize("rule", sorted(BAD_DESIGNS))
+def test_a_bad_design_fails_its_rule_and_only_that_rule(rule):
+    results = run_rules(build_laminate(design_from_data(copy.deepcopy(BAD_DESIGNS[rule]))))
+    failed = [r for r in results if r.status == "fail"]
+    assert [r.rule for r in failed] == [rule], [(r.rule, r.value, r.limit, r.where) for r in failed]
+    (result,) = failed
+    assert result.value < result.limit
+    assert result.markers, "a failure is marked for the preview"
+
+
+@pytest.mark.parametrize("rule", sorted(BAD_LAMINATES))
+def test_bad_geometry_fails_its_rule_and_only_that_rule(rule):
+    results = run_rules(BAD_LAMINATES[rule]())
+    failed = [r for r in results if r.status == "fail"]
+    assert [r.rule for r in failed] == [rule], [(r.rule, r.value, r.limit, r.where) for r in failed]
+
+
+def test_measured_values_are_the_designs_own_dimensions():
+    by_rule = {r.rule: r for r in run_rules(_shipped())}
+    design = design_from_data(_single())
+    joint = _joint(_single())
+    assert by_rule["min_cut_feature"].value == pytest.approx(min(joint["gap_mm"], design.fixtures.moat_mm), abs=1e-3)
+    assert by_rule["channel_clearance"].value == pytest.approx(design.channels.min_bond_mm, abs=1e-6)
+    assert by_rule["min_channel_width"].value == pytest.approx(design.channels.width_mm, abs=1e-3)
+    # the hole sits at half the frame margin from the sheet edge
+    radius = design.fixtures.alignment_hole_diameter_mm / 2
+    assert by_rule["hole_edge_clearance"].value == pytest.approx(design.fixtures.frame_margin_mm / 2 - radius)
+    bad = {r.rule: r for r in run_rules(build_laminate(design_from_data(copy.deepcopy(BAD_DESIGNS["min_web"]))))}
+    assert bad["min_web"].value == pytest.approx(0.3, abs=1e-3)
+    assert "link 'arm'" in bad["min_web"].where
+
+
+def test_narrowest_width_of_known_shapes():
+    strip = shapely.box(0, 0, 20, 1.5)
+    dumbbell = shapely.union_all([shapely.box(0, 0, 5, 5), shapely.box(5, 2, 10, 2.7), shapely.box(10, 0, 15, 5)])
+    widths = narrowest_widths([strip, dumbbell], cap=4.0)
+    assert widths == pytest.approx([1.5, 0.7], abs=1e-3)
+
+
+# --- command line ---------------------------------------------------------------------------
+
+
+def _write(tmp_path: Path, data: dict[str, Any], name: str) -> Path:
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def test_check_prints_every_rule_and_exits_2_on_a_failure(tmp_path):
+    runner = CliRunner()
+    good = runner.invoke(app, ["check", str(DESIGNS / "single_joint.yaml"), "--json"])
+    assert good.exit_code == 0, good.output
+    report = json.loads(good.stdout)
+    assert report["ok"] is True
+    assert [r["rule"] for r in report["rules"]] == list(RULES)
+    for r in report["rules"]:
+        assert set(r) == {"rule", "status", "value", "limit", "where", "message"}
+        assert r["status"] in ("pass", "warn")
+    bad_file = _write(tmp_path, BAD_DESIGNS["min_cut_feature"], "thin_gap")
+    bad = runner.invoke(app, ["check", str(bad_file), "--json"])
+    assert bad.exit_code == 2
+    report = json.loads(bad.stdout)
+    assert report["ok"] is False
+    failed = [r for r in report["rules"] if r["status"] == "fail"]
+    assert [r["rule"] for r in failed] == ["min_cut_feature"]
+    assert failed[0]["value"] == pytest.approx(0.2, abs=1e-3) and failed[0]["limit"] == pytest.approx(0.3)
+    assert "fr4" in failed[0]["where"] or "adhesive" in failed[0]["where"]
+    table = runner.invoke(app, ["check", str(bad_file)])
+    assert table.exit_code == 2
+    for rule in RULES:
+        assert rule[:12] in table.output
+    assert "fail" in table.output and "min_cut_feature" in table.output
+
+
+def test_build_refuses_a_failing_design_and_writes_nothing(tmp_path):
+    bad_file = _write(tmp_path, BAD_DESIGNS["channel_clearance"], "tight")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["build", str(bad_file), "-o", str(out)])
+    assert result.exit_code == 2
+    assert "channel_clearance" in result.output and "nothing written" in result.output
+    assert not out.exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
+
+
+def test_build_with_allow_drc_errors_marks_violations_on_a_drc_layer(tmp_path):
+    bad_file = _write(tmp_path, BAD_DESIGNS["channel_clearance"], "tight")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["build", str(bad_file), "-o", str(out), "--allow-drc-errors"])
+    assert result.exit_code == 0, result.output
+    assert (out / "cut" / "01_pouch_top.dxf").is_file()
+    svg = (out / "preview.svg").read_text()
+    assert 'id="DRC"' in svg and "channel_clearance" in svg
+    good = tmp_path / "good"
+    assert CliRunner().invoke(app, ["build", str(DESIGNS / "single_joint.yaml"), "-o", str(good)]).exit_code == 0
+    assert 'id="DRC"' not in (good / "preview.svg").read_text()
+
+
+def test_a_design_can_relax_a_materials_limit():
+    """The limits are the stack's per-material values: a design that measured its film overrides one."""
+    data = copy.deepcopy(BAD_DESIGNS["channel_clearance"])
+    data["materials"] = {"tpu": {"rules": {"min_bond_mm": 0.55}}}
+    design = design_from_data(data)
+    tpu = design.material_library["tpu"]
+    assert tpu.rules.min_bond_mm == 0.55
+    assert tpu.rules.min_web_mm == design_from_data(_single()).material_library["tpu"].rules.min_web_mm
+    results = {r.rule: r for r in run_rules(build_laminate(design))}
+    assert results["channel_clearance"].status in ("pass", "warn")
+    assert results["channel_clearance"].limit == pytest.approx(0.55)
+
+
+@pytest.mark.parametrize("key", ["chain_1", "chain_3", "chain_8", "outline_oblique", "outline_three"])
+def test_generated_and_outline_designs_pass(key):
+    from conftest import laminate_for
+
+    failed = [(r.rule, r.value, r.limit, r.where) for r in run_rules(laminate_for(key)) if r.status == "fail"]
+    assert failed == []
