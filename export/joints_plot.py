@@ -1,4 +1,6 @@
-"""``OUT/joints.png``: torque against joint angle at several pressures, one panel per joint.
+"""``OUT/joints.png``: torque against joint angle at several pressures, one panel per distinct joint
+design (joints whose pouch geometry, model and rated pressure are the same share a panel titled
+with all their names: a 100-joint chain of one joint design gets one panel, not a hundred).
 
 Each pouch works on its own side (top pouch: positive angles and torques; bottom pouch: negative),
 from the flat joint to its binding angle limit, by the pouch model of :mod:`laminate.joint_physics`.
@@ -9,7 +11,10 @@ Output is byte-identical across runs: Agg, the default style, fixed size and DPI
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
+import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -23,6 +28,8 @@ from laminate.joint_physics import (
     FLAT_CLAMP_CONTRACTION,
     NMM_PER_NM,
     PA_PER_KPA,
+    JointAnalysis,
+    JointGeometry,
     SideAnalysis,
     analyse_joint,
     joint_torque_curve,
@@ -40,6 +47,41 @@ PRESSURE_FRACTIONS = (0.25, 0.5, 0.75, 1.0)
 DPI = 120
 PANEL_SIZE_IN = (6.4, 3.2)
 SAMPLES_PER_SIDE = 160
+TITLE_WIDTH_CHARS = 80
+"""A panel title wraps at this many characters (about the panel's width at 9 pt)."""
+TITLE_LINE_IN = 0.16
+"""Extra panel height per wrapped title line, inches (one 9 pt line and its leading)."""
+_NUMBERED = re.compile(r"^(.*?)(\d+)$")
+
+
+def joint_names_text(names: list[str]) -> str:
+    """``names`` joined by commas, runs of three or more consecutively numbered names with one
+    prefix (``j1, j2, j3``) written as a range (``j1–j3``)."""
+    numbered = [_NUMBERED.match(name) for name in names]
+    parts: list[str] = []
+    i = 0
+    while i < len(names):
+        j = i
+        if numbered[i]:
+            prefix, first = numbered[i].group(1), int(numbered[i].group(2))
+            while j + 1 < len(names) and numbered[j + 1] and numbered[j + 1].group(1) == prefix \
+                    and int(numbered[j + 1].group(2)) == first + j + 1 - i:
+                j += 1
+        parts.append(f"{names[i]}–{names[j]}" if j - i >= 2 else names[i])
+        i = j + 1 if j - i >= 2 else i + 1
+    return ", ".join(parts)
+
+
+def joint_groups(design: Design) -> list[tuple[list[str], JointAnalysis]]:
+    """The design's joints grouped by what their panel draws (the pouch geometry, model and rated
+    pressure, i.e. the :class:`JointGeometry` without its name), in order of first appearance:
+    (names, the analysis of the first)."""
+    groups: dict[JointGeometry, tuple[list[str], JointAnalysis]] = {}
+    for joint in design.joints:
+        analysis = analyse_joint(design, joint)
+        key = dataclasses.replace(analysis.geometry, name="")
+        groups.setdefault(key, ([], analysis))[0].append(joint.name)
+    return list(groups.values())
 
 
 def _side_curves(ax, side: SideAnalysis, rated_pa: float, sign: float, colours: list) -> None:  # type: ignore[no-untyped-def]
@@ -68,27 +110,32 @@ def _side_curves(ax, side: SideAnalysis, rated_pa: float, sign: float, colours: 
 
 
 def write_joints_png(design: Design, path: Path, footer: str | None = None) -> None:
-    """Write the torque-angle plot of every joint of ``design`` to ``path`` (PNG); ``footer``
-    is a line of small print under it (the build's stamp)."""
-    analyses = [analyse_joint(design, joint) for joint in design.joints]
+    """Write the torque-angle plot of every distinct joint design of ``design`` to ``path`` (PNG);
+    ``footer`` is a line of small print under it (the build's stamp)."""
+    groups = joint_groups(design)
+    titles = []
+    for names, analysis in groups:
+        geom = analysis.geometry
+        titles.append(textwrap.fill(
+            f"{joint_names_text(names)}: {geom.model.replace('_', ' ')}, pouch {geom.top.length_m * 1e3:g} x "
+            f"{geom.top.width_m * 1e3:g} mm, gap {geom.top.gap_m * 1e3:g} mm, h {geom.top.offset_m * 1e3:.3g} mm",
+            TITLE_WIDTH_CHARS,
+        ))
+    heights = [PANEL_SIZE_IN[1] + TITLE_LINE_IN * title.count("\n") for title in titles]
+    height_in = sum(heights)
     with matplotlib.style.context("default"):
-        fig = Figure(figsize=(PANEL_SIZE_IN[0], PANEL_SIZE_IN[1] * len(analyses)), dpi=DPI)
+        fig = Figure(figsize=(PANEL_SIZE_IN[0], height_in), dpi=DPI)
         FigureCanvasAgg(fig)
-        axes = fig.subplots(len(analyses), 1, squeeze=False)[:, 0]
+        axes = fig.subplots(len(groups), 1, squeeze=False, gridspec_kw={"height_ratios": heights})[:, 0]
         cmap = matplotlib.colormaps["viridis"]
         colours = [cmap(0.15 + 0.7 * i / max(1, len(PRESSURE_FRACTIONS) - 1)) for i in range(len(PRESSURE_FRACTIONS))]
-        for ax, analysis in zip(axes, analyses):
+        for ax, (_names, analysis), title in zip(axes, groups, titles):
             rated = analysis.geometry.rated_pressure_pa
             _side_curves(ax, analysis.top, rated, +1.0, colours)
             _side_curves(ax, analysis.bottom, rated, -1.0, colours)
             ax.axhline(0.0, color="0.6", lw=0.6)
             ax.axvline(0.0, color="0.6", lw=0.6)
-            geom = analysis.geometry
-            ax.set_title(
-                f"{geom.name}: {geom.model.replace('_', ' ')}, pouch {geom.top.length_m * 1e3:g} x "
-                f"{geom.top.width_m * 1e3:g} mm, gap {geom.top.gap_m * 1e3:g} mm, h {geom.top.offset_m * 1e3:.3g} mm",
-                fontsize=9,
-            )
+            ax.set_title(title, fontsize=9)
             ax.set_xlabel("joint angle (deg; + toward the top face)", fontsize=8)
             ax.set_ylabel("pouch torque (N mm)", fontsize=8)
             ax.tick_params(labelsize=7)
@@ -96,7 +143,6 @@ def write_joints_png(design: Design, path: Path, footer: str | None = None) -> N
             ax.legend(fontsize=7, loc="lower right", frameon=False)  # the quadrant no pouch uses
         note = f"top pouch > 0, bottom pouch < 0; tension clamped at {FLAT_CLAMP_CONTRACTION:.0%} contraction near 0°"
         lines = [note] if footer is None else [note, footer]
-        height_in = PANEL_SIZE_IN[1] * len(analyses)
         fig.text(0.01, 0.04 / height_in, "\n".join(lines), fontsize=6, color="0.4", va="bottom")
         fig.tight_layout(rect=(0, (0.08 + 0.1 * len(lines)) / height_in, 1, 1))
         save_figure(fig, Path(path), dpi=DPI)

@@ -6,6 +6,8 @@ from pathlib import Path
 from typing import Iterable
 
 import matplotlib.patches as mpatches
+import numpy as np
+from matplotlib import rcParams
 from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
 
@@ -20,13 +22,26 @@ DRC_COLOUR = "#ff00ff"
 
 
 def draw_paths(ax: Axes, paths: Iterable[LaserPath], colour: str, style: str, width: float) -> None:
+    """One collection for the polylines and one for the circles: a big design has thousands of
+    paths, and an artist per path is most of the preview's time."""
+    from matplotlib.collections import LineCollection, PatchCollection
+
+    lines, circles = [], []
     for path in paths:
         shape = path.shape
         if isinstance(shape, Circle):
-            ax.add_patch(mpatches.Circle(shape.centre, shape.radius_mm, fill=False, ec=colour, ls=style, lw=width))
+            circles.append(mpatches.Circle(shape.centre, shape.radius_mm))
         else:
-            x, y = shape.xy
-            ax.plot(x, y, color=colour, ls=style, lw=width)
+            lines.append(np.asarray(shape.coords)[:, :2])
+    if circles:
+        ax.add_collection(PatchCollection(circles, facecolor="none", edgecolor=colour, linestyle=style, linewidth=width), autolim=False)
+    if lines:
+        # the caps and joins and the z-order of the lines ax.plot drew
+        capstyle = rcParams["lines.solid_capstyle"] if style == "-" else rcParams["lines.dash_capstyle"]
+        joinstyle = rcParams["lines.solid_joinstyle"] if style == "-" else rcParams["lines.dash_joinstyle"]
+        ax.add_collection(LineCollection(
+            lines, colors=colour, linestyles=style, linewidths=width, capstyle=capstyle, joinstyle=joinstyle, zorder=2,
+        ), autolim=False)
 
 
 def draw_drc(ax: Axes, laminate: Laminate) -> list[Line2D]:

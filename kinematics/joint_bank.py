@@ -109,16 +109,45 @@ def make_bank(
     return JointBank(p, scalars, np.array(pump.ad), np.array(pump.bd), noise)
 
 
+# The gravity feedforward plans on at most this fraction of each pouch's full pressure, leaving
+# the rest to the feedback loops.
+FEEDFORWARD_HEADROOM = 0.9
+
+
 @numba.njit(cache=True)
-def bank_step(params, state, scalars, pumps, ad, bd, q, noise, theta_des, k_des, theta_ff, sag_rad,
+def gravity_feedforward(theta_des, k_des, hold_nm, theta_min, theta_max, k0_max, k1_max):  # pragma: no cover
+    """(angle, stiffness) for the feedforward (22)-(23) so the pouch springs hold ``hold_nm`` at
+    ``theta_des``: the springs k0, k1 must satisfy k0 (theta_max - theta) + k1 (theta_min -
+    theta) = hold and k0 + k1 = k. That puts k0 = (hold + k a) / span and k1 = (k b - hold) /
+    span (a = theta - theta_min, b = theta_max - theta), and each must lie in [0, k_max] of its
+    pouch: an interval of stiffness. The desired stiffness is clipped into it, trading stiffness
+    for angle when gravity asks more than the pouches can give at that stiffness (its middle,
+    when nothing fits). The angle is then theta + hold / k. With ``hold_nm`` 0 this is
+    ``(theta_des, k_des)``, i.e. (22)-(23) exactly."""
+    if hold_nm == 0.0:
+        return theta_des, k_des
+    span = theta_max - theta_min
+    a = max(theta_des - theta_min, 1e-9)
+    b = max(theta_max - theta_des, 1e-9)
+    lo = max(max(-hold_nm / a, hold_nm / b), 0.0)
+    hi = min((k0_max * span - hold_nm) / a, (k1_max * span + hold_nm) / b)
+    k = min(max(k_des, lo), hi) if lo <= hi else 0.5 * (lo + hi)
+    k = max(k, 1e-12)
+    return theta_des + hold_nm / k, k
+
+
+@numba.njit(cache=True)
+def bank_step(params, state, scalars, pumps, ad, bd, q, noise, theta_des, k_des, hold_nm, sag_rad,
               feedback_true, volts_in, volts, demand):  # pragma: no cover - compiled
     """One control period of every joint: sense, estimate, control, and advance the pumps.
 
     ``pumps`` (3 x 2n: motor torque N m, speed rad/s, pouch pressure psi; columns 0..n-1 top,
     n..2n-1 bottom) is advanced in place over the period with the voltages computed here
     (``volts`` 2 x n, out) or, in open loop, ``volts_in``. ``sag_rad`` is subtracted from the
-    filter's prediction (the model's gravity sag; zeros without compensation). ``theta_ff`` is
-    the angle the feedforward (22)-(23) aims at. ``demand`` (2 x n, out) the pressure demand.
+    filter's prediction (the model's gravity sag; zeros without compensation). ``hold_nm`` is
+    the torque each joint must hold at its target (the model's gravity torque there; zeros
+    without compensation): see :func:`gravity_feedforward`. ``demand`` (2 x n, out) the
+    pressure demand.
     """
     n = q.shape[0]
     dt, alpha_th, alpha_d, p_max, ff_v, kp_v, ki_v, started, open_loop = (
@@ -151,13 +180,16 @@ def bank_step(params, state, scalars, pumps, ad, bd, q, noise, theta_des, k_des,
             volts[0, i] = min(max(volts_in[0, i], V_MIN_V), V_MAX_V)
             volts[1, i] = min(max(volts_in[1, i], V_MIN_V), V_MAX_V)
         else:
+            theta_ff, k_use = gravity_feedforward(theta_des[i], k_des[i], hold_nm[i], params[TH_MIN, i], params[TH_MAX, i],
+                                                  params[C0, i] * p_max * FEEDFORWARD_HEADROOM,
+                                                  params[C1, i] * p_max * FEEDFORWARD_HEADROOM)
             seen = q[i] if feedback_true else q_hat
             if started > 0.5:
                 state[THETA_FILT, i] += alpha_th * (seen - state[THETA_FILT, i])
             else:
                 state[THETA_FILT, i] = seen
             e_th = theta_des[i] - state[THETA_FILT, i]
-            e_k = k_des[i] - k_eq
+            e_k = k_use - k_eq
             if started > 0.5:
                 state[DE_TH, i] += alpha_d * ((e_th - state[E_TH, i]) / dt - state[DE_TH, i])
                 state[DE_K, i] += alpha_d * ((e_k - state[E_K, i]) / dt - state[DE_K, i])
@@ -169,8 +201,8 @@ def bank_step(params, state, scalars, pumps, ad, bd, q, noise, theta_des, k_des,
             u_th = params[KP_TH, i] * e_th + params[KD_TH, i] * state[DE_TH, i] + params[KI_TH, i] * state[INT_TH, i]
             u_k = params[KP_K, i] * e_k + params[KD_K, i] * state[DE_K, i] + params[KI_K, i] * state[INT_K, i]
             span = params[TH_MAX, i] - params[TH_MIN, i]
-            d0 = k_des[i] * (theta_ff[i] - params[TH_MIN, i]) / (params[C0, i] * span) + u_th + u_k
-            d1 = k_des[i] * (params[TH_MAX, i] - theta_ff[i]) / (params[C1, i] * span) - u_th + u_k
+            d0 = k_use * (theta_ff - params[TH_MIN, i]) / (params[C0, i] * span) + u_th + u_k
+            d1 = k_use * (params[TH_MAX, i] - theta_ff) / (params[C1, i] * span) - u_th + u_k
             d0 = min(max(d0, 0.0), p_max)
             d1 = min(max(d1, 0.0), p_max)
             demand[0, i] = d0

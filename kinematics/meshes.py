@@ -13,6 +13,7 @@ like the film under it.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import manifold3d
@@ -67,8 +68,8 @@ def solid_mesh(solid: Solid) -> trimesh.Trimesh:
     return trimesh.util.concatenate(parts) if len(parts) > 1 else parts[0]
 
 
-def _to_link(mesh: trimesh.Trimesh, placement: pin.SE3) -> trimesh.Trimesh:
-    mesh = mesh.copy()
+def _into_link(mesh: trimesh.Trimesh, placement: pin.SE3) -> trimesh.Trimesh:
+    """``mesh`` (fabrication frame, made for this call) moved in place into the link frame."""
     mesh.apply_transform(placement.inverse().homogeneous)
     return mesh
 
@@ -102,7 +103,7 @@ def pouch_lenses(laminate: Laminate, chain: Chain) -> list[LinkMesh]:
                 mesh.apply_translation([0.0, 0.0, z])
                 mesh.apply_transform(joint_world.homogeneous)
                 out.append(LinkMesh(
-                    link, f"pouch_{joint.name}_{face}", _to_link(mesh, chain.link_placements[link]),
+                    link, f"pouch_{joint.name}_{face}", _into_link(mesh, chain.link_placements[link]),
                     POUCH_LENS_COLOUR, "lens", OPACITY["lens"],
                 ))
     return out
@@ -115,12 +116,28 @@ def link_meshes(laminate: Laminate, chain: Chain, lenses: bool = True) -> dict[s
         placement = chain.link_placements[link]
         for solid in solids:
             out[link].append(LinkMesh(
-                link, solid.name, _to_link(solid_mesh(solid), placement), solid.colour, solid.role, OPACITY[solid.role]
+                link, solid.name, _into_link(solid_mesh(solid), placement), solid.colour, solid.role, OPACITY[solid.role]
             ))
     if lenses:
         for piece in pouch_lenses(laminate, chain):
             out[piece.link].append(piece)
     return {name: tuple(pieces) for name, pieces in out.items()}
+
+
+_MESHES: dict[int, tuple[weakref.ref, Chain, dict[str, tuple[LinkMesh, ...]]]] = {}
+
+
+def meshes_of(laminate: Laminate, chain: Chain) -> dict[str, tuple[LinkMesh, ...]]:
+    """:func:`link_meshes` of ``laminate`` with its lenses, made once per laminate and chain object,
+    so the build's steps (URDF meshes, viewer) share them; dropped when the laminate is. The
+    meshes are shared: read them, do not modify them."""
+    key = id(laminate)
+    hit = _MESHES.get(key)
+    if hit is not None and hit[0]() is laminate and hit[1] is chain:
+        return hit[2]
+    meshes = link_meshes(laminate, chain)
+    _MESHES[key] = (weakref.ref(laminate, lambda _ref: _MESHES.pop(key, None)), chain, meshes)
+    return meshes
 
 
 def link_body_mesh(pieces: tuple[LinkMesh, ...]) -> trimesh.Trimesh:

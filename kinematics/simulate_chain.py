@@ -11,12 +11,14 @@ the period. Pressures in psi; everything else SI.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
-from kinematics.chain import Chain
+import pinocchio as pin
+
+from kinematics.chain import Chain, chain_of
 from kinematics.chain_dynamics import (
     PASSIVE_DAMPING_NMS_PER_RAD,
     PASSIVE_STIFFNESS_NM_PER_RAD,
@@ -31,7 +33,7 @@ from kinematics.control import HierarchicalGains, PressurePIDGains, pressure_pid
 from kinematics.estimation import estimator_params_for
 from kinematics.joint_bank import Q_HAT, bank_step, make_bank, spring_parts
 from kinematics.kinematics_api import tip_position
-from kinematics.pouch_model import TABLE2_JOINT
+from kinematics.pouch_model import TABLE2_JOINT, JointParams
 from kinematics.pump import TABLE2_PUMP, PumpChannelParams, discretize
 from kinematics.sensors import DEFAULT_SENSORS, DualSensorParams
 from laminate.geometry import Laminate
@@ -45,6 +47,12 @@ TABLE2_C_NM_PER_RAD_PSI = TABLE2_JOINT.c_k0_nm_per_rad_psi
 # Default desired stiffness: this fraction of the most the weaker pouch gives at full pressure,
 # which leaves (22)-(23) room to reach either limit.
 DEFAULT_STIFFNESS_FRACTION = 0.6
+# The chain's controllers feed back each joint's Bayes estimate, whose sensor noise the thesis's
+# chapter 5 (fed the true angle) never saw; differentiated at 1 kHz it drives the pumps bang-bang
+# between 0 and 12 V. Low-passing the estimate (20 ms) and the error derivative (40 ms) cuts the
+# time the pumps spend saturated from ~50 % to under 1 % on the 3-DOF tip circle and the RMS tip
+# error from 7.8 mm to 2.6 mm (swept on that task; see the issue 7 note).
+CHAIN_GAINS = HierarchicalGains(angle_filter_s=0.02, derivative_filter_s=0.04)
 
 
 @dataclass(frozen=True)
@@ -60,7 +68,7 @@ class ChainSimConfig:
     seed: int = 0
     feedback: Literal["filter", "true"] = "filter"
     """what the controller sees: each joint's Bayes-filter estimate, or the true angle"""
-    gains: HierarchicalGains = field(default_factory=HierarchicalGains)
+    gains: HierarchicalGains = CHAIN_GAINS
 
 
 @dataclass(frozen=True)
@@ -181,15 +189,15 @@ def simulate_chain(model: ChainModel, trajectory: ChainTrajectory, config: Chain
     for k in range(steps):
         out_q[k], out_v[k], out_p[k] = q, v, pressure
         theta_des, k_des = trajectory.q_rad[k], trajectory.k_nm_per_rad[k]
-        theta_ff, sag = theta_des, no_sag
+        hold, sag = no_sag, no_sag
         if compensate:
-            # aim the feedforward past the target by the sag gravity will cause there, and let
-            # the filter expect the sag at its last estimate
-            theta_ff = np.minimum(np.maximum(theta_des + plant.gravity_torque(theta_des) / k_des, act.theta_min_rad), act.theta_max_rad)
+            # hold the model's gravity torque at the target, and let the filter expect the sag
+            # gravity causes at its last estimate
+            hold = plant.gravity_torque(theta_des)
             stiff = act.c_k0_nm_per_rad_psi * pressure[0] + act.c_k1_nm_per_rad_psi * pressure[1] + act.passive_k_nm_per_rad
             sag = plant.gravity_torque(state[Q_HAT]) / np.where(stiff > 0.0, stiff, np.inf)
         bank_step(bank.params, state, bank.scalars, pumps, bank.ad, bank.bd, q, noise[k], theta_des, k_des,
-                  theta_ff, sag, feedback_true, volts_in, out_u[k], out_pd[k])
+                  hold, sag, feedback_true, volts_in, out_u[k], out_pd[k])
         out_qh[k] = state[Q_HAT]
         for _ in range(config.plant_substeps):
             spring_parts(bank.params, pumps, q, STOP_STIFFNESS_NM_PER_RAD, STOP_DAMPING_NMS_PER_RAD, k_spring, b_spring, tau0)
@@ -197,3 +205,30 @@ def simulate_chain(model: ChainModel, trajectory: ChainTrajectory, config: Chain
     tips = np.array([tip_position(chain, qk) for qk in out_q])
     stiffness = act.c_k0_nm_per_rad_psi * out_p[:, 0] + act.c_k1_nm_per_rad_psi * out_p[:, 1]
     return ChainRun(trajectory, t, out_q, out_v, out_qh, out_p, out_pd, out_u, tips, stiffness, chain.joint_names, config)
+
+
+def single_joint_defaults(laminate: Laminate) -> JointParams:
+    """What the design's geometry says about its one joint, for the single-joint simulator to
+    fall back on where the joint has no identified values: c_k and the angle limits from the
+    pouch model (:mod:`laminate.joint_physics`), damping from its default, and the driven link's
+    inertia about the axis from the chain's real layers."""
+    chain = chain_of(laminate)
+    model = chain_model(laminate, chain)
+    a = model.actuators
+    data = chain.model.createData()
+    inertia = float(pin.crba(chain.model, data, chain.neutral())[0, 0])
+    name = chain.joint_names[0]
+    source = {"geometry": "pouch geometry (laminate.joint_physics)", "default": "default (Table 2 damping)",
+              "identified": "design identified"}
+    sources = {
+        "c_k0": source[model.sources[name]["c_k0_nm_per_rad_psi"]],
+        "c_k1": source[model.sources[name]["c_k1_nm_per_rad_psi"]],
+        "c_b0": source[model.sources[name]["c_b0_nms_per_rad_psi"]],
+        "c_b1": source[model.sources[name]["c_b1_nms_per_rad_psi"]],
+        "theta_min": source[model.sources[name]["theta_min_rad"]],
+        "theta_max": source[model.sources[name]["theta_max_rad"]],
+        "J_pm": "link inertia about the joint axis from the layers (kinematics.inertia)",
+    }
+    return JointParams(float(a.c_k0_nm_per_rad_psi[0]), float(a.c_k1_nm_per_rad_psi[0]), float(a.c_b0_nms_per_rad_psi[0]),
+                       float(a.c_b1_nms_per_rad_psi[0]), float(a.theta_min_rad[0]), float(a.theta_max_rad[0]), inertia,
+                       sources=sources)

@@ -22,7 +22,7 @@ import pinocchio as pin
 
 from export.stamp import stamp_line
 from kinematics.chain import Chain, chain_of
-from kinematics.meshes import link_body_mesh, link_meshes
+from kinematics.meshes import link_body_mesh, meshes_of
 from laminate.geometry import Laminate
 
 ROBOT_DIR = "robot"
@@ -123,9 +123,9 @@ def write_urdf(laminate: Laminate, chain: Chain, folder: Path) -> Path:
     """Write ``folder/robot.urdf`` and ``folder/meshes/<link>.stl``; return the URDF's path."""
     folder = Path(folder)
     (folder / MESH_DIR).mkdir(parents=True, exist_ok=True)
-    meshes = link_meshes(laminate, chain, lenses=False)
     colours = {}
-    for link, pieces in meshes.items():
+    for link, all_pieces in meshes_of(laminate, chain).items():
+        pieces = tuple(p for p in all_pieces if p.role != "lens")  # the lenses are for the eye only
         link_body_mesh(pieces).export(folder / MESH_DIR / f"{link}.stl", file_type="stl")
         rigid = [p for p in pieces if p.role == "rigid"]
         colours[link] = (rigid or pieces)[0].colour

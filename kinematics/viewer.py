@@ -1,7 +1,7 @@
 """meshcat views of the laminate robot: a live viewer and a standalone HTML file.
 
 Both draw the same scene (:func:`scene_commands`): every link's layer meshes
-(:func:`kinematics.meshes.link_meshes`) coloured by material, under ``/meshcat/laminate/<link>``,
+(:func:`kinematics.meshes.link_meshes`, shared with the URDF step) coloured by material, under ``/meshcat/laminate/<link>``,
 each link group placed by forward kinematics.
 
 - :func:`standalone_html` / :func:`write_viewer_html` (``OUT/viewer.html``): one file that needs no
@@ -31,17 +31,18 @@ import uuid
 from pathlib import Path
 
 import numpy as np
+import msgpack
 import pinocchio as pin
 import umsgpack
 from meshcat import geometry as g
-from meshcat.animation import Animation, AnimationClip
+from meshcat.animation import Animation, AnimationClip, AnimationTrack
 from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
 from meshcat.path import Path as ScenePath
 
 from export.stamp import stamp_line
 from kinematics.chain import Chain, chain_of
 from kinematics.kinematics_api import link_placements
-from kinematics.meshes import LinkMesh, link_meshes
+from kinematics.meshes import LinkMesh, meshes_of
 from laminate.geometry import Laminate
 
 LOOPBACK = "127.0.0.1"
@@ -133,20 +134,37 @@ def sweep_animation(chain: Chain, qs: np.ndarray) -> Animation:
     A link's key is kept only where its pose changes on one side of it (linear interpolation
     between the kept keys gives the same motion), so links at rest cost two keys a stretch.
     """
-    poses = [link_placements(chain, q) for q in qs]
+    poses = _link_xyzquats(chain, qs)
     animation = Animation(default_framerate=FPS)
-    for link in chain.link_names:
-        # (x, y, z, qx, qy, qz, qw): three.js's quaternion order is x, y, z, w, as pin's coeffs
-        keys = np.array([pin.SE3ToXYZQUAT(p[link]) for p in poses])
+    for k, link in enumerate(chain.link_names):
+        keys = poses[:, k, :]
         moving = np.any(keys[1:] != keys[:-1], axis=1)
         keep = np.ones(len(keys), dtype=bool)
         keep[1:-1] = moving[:-1] | moving[1:]
+        frames = np.flatnonzero(keep).tolist()
+        kept = keys[keep]
+        # tracks built whole (AnimationClip.set_property inserts key by key, with a bisect each)
         clip = AnimationClip(fps=FPS)
-        for i in np.flatnonzero(keep):
-            clip.set_property(int(i), "position", "vector3", [float(v) for v in keys[i, :3]])
-            clip.set_property(int(i), "quaternion", "quaternion", [float(v) for v in keys[i, 3:]])
+        clip.tracks["position"] = AnimationTrack("position", "vector3", frames, kept[:, :3].tolist())
+        clip.tracks["quaternion"] = AnimationTrack("quaternion", "quaternion", list(frames), kept[:, 3:].tolist())
         animation.clips[_link_path(link)] = clip
     return animation
+
+
+def _link_xyzquats(chain: Chain, qs: np.ndarray) -> np.ndarray:
+    """Every link's world placement at each configuration of ``qs`` as (x, y, z, qx, qy, qz, qw)
+    (m; three.js's quaternion order is x, y, z, w, as pin's coeffs): frames x links x 7. The same
+    numbers as :func:`link_placements`, without a dict of SE3 copies per frame."""
+    model = chain.model
+    data = chain.scratch_data()
+    ids = [chain.frame_id(name) for name in chain.link_names]
+    out = np.empty((len(qs), len(ids), 7))
+    for f, q in enumerate(qs):
+        pin.framesForwardKinematics(model, data, np.asarray(q, dtype=float))
+        oMf = data.oMf
+        for k, i in enumerate(ids):
+            out[f, k] = pin.SE3ToXYZQUAT(oMf[i])
+    return out
 
 
 def _scene_bounds(chain: Chain, meshes: dict[str, tuple[LinkMesh, ...]], qs: np.ndarray) -> tuple[np.ndarray, float]:
@@ -170,7 +188,7 @@ def scene_commands(laminate: Laminate, chain: Chain, animate: bool = True, motio
     """The meshcat commands that draw ``laminate`` and, with ``animate``, loop an animation: the
     joint sweep, or ``motion`` (configurations one per frame at :data:`FPS`) when given.
     ``path_m`` (N x 3, m) is drawn as a line in the world, e.g. a desired tip path."""
-    meshes = link_meshes(laminate, chain)
+    meshes = meshes_of(laminate, chain)
     qs = motion if motion is not None else sweep_configurations(chain, frames_per_sweep(chain))
     centre, radius = _scene_bounds(chain, meshes, qs)
     direction = CAMERA_DIRECTION / np.linalg.norm(CAMERA_DIRECTION)
@@ -213,8 +231,17 @@ def _path_object(path_m: np.ndarray) -> g.Line:
     return obj
 
 
+def _ext(obj):
+    # meshcat lowers numpy arrays to umsgpack.Ext (typed-array extension types)
+    if isinstance(obj, umsgpack.Ext):
+        return msgpack.ExtType(obj.type, obj.data)
+    raise TypeError(f"cannot pack {type(obj).__name__}")
+
+
 def _packed(command) -> bytes:
-    return umsgpack.packb(command.lower())
+    """The command as meshcat's own (umsgpack) bytes, packed by the C ``msgpack`` (~20x faster on
+    a long chain's animation keys): str as str, bytes as bin, floats as doubles, dicts in order."""
+    return msgpack.packb(command.lower(), default=_ext, use_bin_type=True)
 
 
 def _viewer_script() -> str:

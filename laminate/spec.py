@@ -22,6 +22,8 @@ Name = str
 NAME_PATTERN = r"^[A-Za-z][A-Za-z0-9_\-]*$"
 Point = tuple[float, float]
 
+# Pinocchio names its world body "universe"; a link or joint called that would clash with it.
+RESERVED_NAMES = frozenset({"universe"})
 # 1/8 in (3.175 mm) dowel pins with a slip fit: 0.075 mm diametral clearance, to be tuned with
 # the kerf of the cutter (kerf compensation makes the hole nominal).
 ALIGNMENT_HOLE_DIAMETER_MM = 3.25
@@ -321,6 +323,8 @@ class Design(Strict):
             for name, loc in named:
                 if name in seen:
                     problems.append((f"duplicate {kind} name {name!r}", loc))
+                if name in RESERVED_NAMES:
+                    problems.append((f"{kind} name {name!r} is reserved (the robot model's world frame); choose another", loc))
                 seen.add(name)
         link_names = self.link_names
         outline = self.linkage.outline

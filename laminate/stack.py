@@ -24,7 +24,7 @@ LayerRole = Literal["pouch", "adhesive", "rigid"]
 class Strict(BaseModel):
     """Base of every spec model: unknown keys are errors and values are immutable."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class LaserSetting(Strict):

@@ -12,13 +12,23 @@ from laminate.errors import DesignError, Problem
 FieldPath = tuple[str | int, ...]
 
 
+class _DuplicateKey(Exception):
+    def __init__(self, key: str, line: int, first: int, path: FieldPath):
+        self.key, self.line, self.first, self.path = key, line, first, path
+
+
 def _record_lines(node: yaml.Node, path: FieldPath, lines: dict[FieldPath, int]) -> None:
     lines.setdefault(path, node.start_mark.line + 1)
     if isinstance(node, yaml.MappingNode):
+        seen: dict[str, int] = {}
         for key_node, value_node in node.value:
             if isinstance(key_node, yaml.ScalarNode):
+                line = key_node.start_mark.line + 1
+                if key_node.value in seen:  # PyYAML would silently keep the last one
+                    raise _DuplicateKey(key_node.value, line, seen[key_node.value], path)
+                seen[key_node.value] = line
                 child = path + (key_node.value,)
-                lines[child] = key_node.start_mark.line + 1
+                lines[child] = line
                 _record_lines(value_node, child, lines)
     elif isinstance(node, yaml.SequenceNode):
         for index, item in enumerate(node.value):
@@ -42,6 +52,10 @@ def load_yaml(path: Path) -> tuple[Any, dict[FieldPath, int]]:
         lines: dict[FieldPath, int] = {}
         _record_lines(node, (), lines)
         data = loader.construct_document(node)
+    except _DuplicateKey as dup:
+        problem = Problem(f"duplicate key {dup.key!r} (first given on line {dup.first})",
+                          field=format_loc(dup.path + (dup.key,)), line=dup.line)
+        raise DesignError(problem, str(path)) from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None) or getattr(err, "context_mark", None)
         problem = getattr(err, "problem", None) or str(err)

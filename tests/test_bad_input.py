@@ -269,3 +269,21 @@ def test_unmakeable_designs_fail_the_design_rules(name, command, tmp_path, monke
     assert "Traceback" not in result.output
     assert says in result.output.replace("\n", " ")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["design.yaml"]
+
+
+@pytest.mark.parametrize("text, line, message", [
+    ("name: d\nname: e\n", 2, "duplicate key 'name' (first given on line 1)"),
+    ("name: d\nlinkage:\n  chain:\n    base: {name: universe, length_mm: 40, width_mm: 32}\n"
+     "    links: [{name: a, length_mm: 40, joint: {name: j, gap_mm: 1, pouch: {length_mm: 8, width_mm: 9}}}]\n",
+     4, "reserved"),
+    ("name: d\nlinkage:\n  chain:\n    base: {length_mm: 40, width_mm: 32}\n"
+     "    links: [{name: a, length_mm: 40, joint: {name: j, gap_mm: .nan, pouch: {length_mm: 8, width_mm: 9}}}]\n",
+     5, "finite number"),
+])
+def test_duplicate_keys_reserved_names_and_nan_are_refused(tmp_path, text, line, message):
+    path = tmp_path / "d.yaml"
+    path.write_text(text)
+    res = CliRunner().invoke(app, ["build", str(path), "-o", str(tmp_path / "out")])
+    assert res.exit_code == 2
+    assert f"{path}:{line}:" in res.stderr and message in res.stderr
+    assert not (tmp_path / "out").exists()

@@ -1,7 +1,7 @@
 """Issue 7: the whole chain driven by its pouch motors.
 
-Bounds stated here (and in the README): tip tracking of the shipped 3-DOF design on a tip circle
-within 3 mm RMS with gravity off and 12 mm RMS with gravity on and compensated; a run at a 10x
+Bounds stated here (and in the README): tip tracking of the shipped 3-DOF design on a 0.25 Hz tip
+circle within 1.5 mm RMS with gravity off and 5 mm RMS with gravity on and compensated; a run at a 10x
 finer plant step agrees within 0.5 mm at the tip; energy drift of the unforced, undamped chain
 under 2 % of its kinetic-energy swing over 0.2 s at 0.1 ms, first order in the step.
 """
@@ -111,10 +111,10 @@ def test_tip_circle_tracks_within_bounds_and_agrees_with_a_finer_step(arm):
     k = model.default_stiffness()
     traj = circle_task(chain, 4.0, 1e-3, None, 0.25, k)
     off = simulate_chain(model, traj, ChainSimConfig(gravity=False))
-    assert off.metrics()["rms_tip_error_mm"] < 3.0
+    assert off.metrics()["rms_tip_error_mm"] < 1.5
     on = simulate_chain(model, traj, ChainSimConfig(controller="gravity-compensated"))
     fine = simulate_chain(model, traj, ChainSimConfig(controller="gravity-compensated", plant_substeps=10))
-    assert on.metrics()["rms_tip_error_mm"] < 12.0
+    assert on.metrics()["rms_tip_error_mm"] < 5.0
     assert np.max(np.linalg.norm(on.tip_m - fine.tip_m, axis=1)) < 0.5e-3
     plain = simulate_chain(model, traj, ChainSimConfig(controller="hierarchical"))
     assert plain.metrics()["rms_tip_error_mm"] > on.metrics()["rms_tip_error_mm"]  # compensation helps
@@ -181,7 +181,7 @@ def test_bank_of_one_matches_the_single_joint_modules():
         v0, v1 = scalar.step(0.0, 0.5, 1.0, est, p0, p1)
         scalar_pumps = [pump_step(pump, *scalar_pumps[0][:3], v0), pump_step(pump, *scalar_pumps[1][:3], v1)]
         bank_step(bank.params, state, bank.scalars, pumps, bank.ad, bank.bd, one(theta), noise[:, None], one(0.5),
-                  one(1.0), one(0.5), one(0.0), False, volts, volts, demand)
+                  one(1.0), one(0.0), one(0.0), False, volts, volts, demand)
         assert state[Q_HAT, 0] == pytest.approx(est, abs=1e-12)
         assert volts[:, 0] == pytest.approx([v0, v1], abs=1e-9)
         assert pumps[:, 0] == pytest.approx(scalar_pumps[0], rel=1e-9, abs=1e-12)

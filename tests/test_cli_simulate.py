@@ -89,7 +89,7 @@ def test_chain_tip_circle_writes_metrics_plots_and_animation(tmp_path):
     assert data["task"] == "circle" and data["controller"] == "gravity-compensated"
     m = data["metrics"]
     assert set(m["rms_angle_error_rad_per_joint"]) == {"j1", "j2", "j3"}
-    assert 0 < m["rms_tip_error_mm"] < 12.0
+    assert 0 < m["rms_tip_error_mm"] < 5.0
     assert 0.0 <= m["min_voltage_v"] and m["max_voltage_v"] <= 12.0
     assert data["params"]["joints"]["j1"]["sources"]["c_k0_nm_per_rad_psi"] == "geometry"
     for name in data["outputs"]:
@@ -146,3 +146,19 @@ def test_reproduce_quick_writes_the_report(tmp_path):
     results = json.loads((out / "results.json").read_text())
     errs = [r["values"]["rms_angle_error_rad"] for r in results["table3"]]
     assert errs == sorted(errs)
+
+
+def test_single_joint_without_identified_values_uses_its_geometry(tmp_path):
+    import yaml
+
+    data = yaml.safe_load(SINGLE.read_text())
+    del data["linkage"]["chain"]["links"][0]["joint"]["identified"]
+    path = tmp_path / "bare.yaml"
+    path.write_text(yaml.safe_dump(data))
+    res = CliRunner().invoke(app, ["simulate", str(path), "--task", "step", "--amplitude", "30", "--stiffness", "0.005",
+                                   "--duration", "2", "--json", "-o", str(tmp_path / "o")])
+    assert res.exit_code == 0, res.stderr
+    params = json.loads(res.stdout)["params"]
+    assert "pouch geometry" in params["sources"]["c_k0"] and "layers" in params["sources"]["J_pm"]
+    assert params["c_k0"] < 0.05  # mm-scale pouches are far weaker than Table 2's 0.5
+    assert 1e-9 < params["J_pm"] < 1e-5  # a gram-scale link, not Table 2's 1e-3 kg m^2

@@ -83,6 +83,15 @@ def parse_rows(text: str, width: int | None, what: str) -> tuple[tuple[float, ..
     return tuple(rows)
 
 
+def _geometry_defaults(design: Any) -> Any:
+    """The joint parameters the design's geometry gives, for values it does not identify."""
+    from kinematics.simulate_chain import single_joint_defaults
+    from laminate.geometry import build_laminate
+
+    with design_errors():
+        return single_joint_defaults(build_laminate(design))
+
+
 def simulate_single_joint(design: Any, joint: Any, task: Any, out_dir: Path) -> dict[str, Any]:
     """Run ``task`` (a :class:`kinematics.joint_tasks.JointTask`) on one design joint.
 
@@ -94,7 +103,7 @@ def simulate_single_joint(design: Any, joint: Any, task: Any, out_dir: Path) -> 
     from kinematics.joint_tasks import Plant, plant_params, run_joint_task
     from kinematics.pouch_model import joint_params_from_spec
 
-    plant = Plant(joint=joint_params_from_spec(joint))
+    plant = Plant(joint=joint_params_from_spec(joint, _geometry_defaults(design)))
     result = run_joint_task(plant, task)
     run = result.run
     label = (f"{task.task} to {math.degrees(task.step_angle_rad):.0f} deg" if task.task == "step"
@@ -217,7 +226,7 @@ def _single_joint(design, joint, controller, task, freq, amplitude, stiffness, d
             feedback=feedback.value if feedback is not None else None,  # type: ignore[arg-type]
             seed=seed,
         )
-        check_task(Plant(joint=joint_params_from_spec(joint)), spec)
+        check_task(Plant(joint=joint_params_from_spec(joint, _geometry_defaults(design))), spec)
     except ValueError as err:
         raise fail(str(err)) from None
     with atomic_output_dir(target) as tmp:
