@@ -27,30 +27,31 @@ def _best_of(n: int, fn: Callable[[], object]) -> float:
     return best
 
 
-def bench_single_joint_hierarchical() -> dict[str, float]:
-    """10 s of the chapter 5 controller at 1 kHz on the Table 2 plant (sensors and both estimators on)."""
-    from kinematics.control import HierarchicalController
+def _single_joint_bench(make_controller: Callable[[object], object]) -> dict[str, float]:
+    """10 s of a 1 Hz, 30 degree sine at 1 kHz on the Table 2 plant (sensors and both estimators on)."""
     from kinematics.pouch_model import TABLE2_JOINT
     from kinematics.simulate_joint import SimConfig, initial_state_for_reference, simulate_joint, sine_reference
 
     sim_s = 10.0
     ref = sine_reference(sim_s, 1.0, 0.5236)
     cfg = SimConfig(**initial_state_for_reference(TABLE2_JOINT, 0.0, 1.0))
-    wall = _best_of(3, lambda: simulate_joint(HierarchicalController(TABLE2_JOINT), ref, config=cfg))
+    wall = _best_of(3, lambda: simulate_joint(make_controller(ref), ref, config=cfg))
     return {"simulated_s": sim_s, "wall_s": wall, "realtime_factor": sim_s / wall, "steps": ref.t_s.size - 1}
+
+
+def bench_single_joint_hierarchical() -> dict[str, float]:
+    """The chapter 5 controller."""
+    from kinematics.control import HierarchicalController
+    from kinematics.pouch_model import TABLE2_JOINT
+
+    return _single_joint_bench(lambda ref: HierarchicalController(TABLE2_JOINT))
 
 
 def bench_single_joint_preview() -> dict[str, float]:
-    """10 s of the preview inverse-dynamics controller (feedforward precomputed in the run)."""
+    """The preview inverse-dynamics controller (feedforward precomputed in the run)."""
     from kinematics.advanced_control import PreviewInverseController
-    from kinematics.pouch_model import TABLE2_JOINT
-    from kinematics.simulate_joint import SimConfig, initial_state_for_reference, simulate_joint, sine_reference
 
-    sim_s = 10.0
-    ref = sine_reference(sim_s, 1.0, 0.5236)
-    cfg = SimConfig(**initial_state_for_reference(TABLE2_JOINT, 0.0, 1.0))
-    wall = _best_of(3, lambda: simulate_joint(PreviewInverseController(ref), ref, config=cfg))
-    return {"simulated_s": sim_s, "wall_s": wall, "realtime_factor": sim_s / wall, "steps": ref.t_s.size - 1}
+    return _single_joint_bench(PreviewInverseController)
 
 
 def bench_reproduction() -> dict[str, float]:
@@ -69,7 +70,7 @@ def bench_reproduction() -> dict[str, float]:
 TARGET_STEP_OVER_ABA = 10.0
 
 
-def _chain_bench(laminate, label: str) -> dict[str, float]:
+def _chain_bench(laminate) -> dict[str, float]:
     """10 s at 1 kHz of the gravity-compensated hierarchical controllers on a sine task."""
     import numpy as np
     import pinocchio as pin
@@ -103,7 +104,7 @@ def bench_chain_3dof() -> dict[str, float]:
     from laminate.spec import load_design
 
     root = Path(__file__).resolve().parents[1]
-    return _chain_bench(build_laminate(load_design(root / "designs" / "manipulator_3dof.yaml")), "3dof")
+    return _chain_bench(build_laminate(load_design(root / "designs" / "manipulator_3dof.yaml")))
 
 
 def bench_chain_20() -> dict[str, float]:
@@ -111,7 +112,7 @@ def bench_chain_20() -> dict[str, float]:
     from laminate.examples import chain_design
     from laminate.geometry import build_laminate
 
-    return _chain_bench(build_laminate(chain_design(20)), "chain20")
+    return _chain_bench(build_laminate(chain_design(20)))
 
 
 SECTIONS: dict[str, Callable[[], dict[str, float]]] = {

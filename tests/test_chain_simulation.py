@@ -3,7 +3,7 @@
 Bounds stated here (and in the README): tip tracking of the shipped 3-DOF design on a 0.25 Hz tip
 circle within 1.5 mm RMS with gravity off and 5 mm RMS with gravity on and compensated; a run at a 10x
 finer plant step agrees within 0.5 mm at the tip; energy drift of the unforced, undamped chain
-under 2 % of its kinetic-energy swing over 0.2 s at 0.1 ms, first order in the step.
+under 1 % of its kinetic-energy swing over 0.2 s at 0.1 ms (0.26 % measured), first order in the step.
 """
 
 from __future__ import annotations
@@ -102,7 +102,7 @@ def test_energy_of_the_free_chain_is_conserved_to_first_order(arm):
     chain, model = arm
     coarse = _energy_drift(chain, model, 1e-4)
     fine = _energy_drift(chain, model, 1e-5)
-    assert coarse < 0.02
+    assert coarse < 0.01
     assert fine < coarse / 5  # first order in the step
 
 
