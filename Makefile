@@ -15,7 +15,7 @@ $(VENV)/.installed: $(BIN)/activate pyproject.toml
 
 demo: $(VENV)/.installed
 	$(BIN)/laminate build designs/manipulator_3dof.yaml -o out/manipulator_3dof
-	$(BIN)/laminate simulate designs/manipulator_3dof.yaml --task circle -o out/manipulator_3dof/simulation
+	$(BIN)/laminate simulate designs/manipulator_3dof.yaml --task circle -o out/manipulator_3dof_simulation
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest

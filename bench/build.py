@@ -50,7 +50,6 @@ def time_build(n_joints: int) -> dict[str, float]:
         t1 = time.perf_counter()
         laminate = build_laminate(design)
         times["geometry"] = time.perf_counter() - t1
-        times.update(stage_times(design, times["geometry"]))
         t_drc = time.perf_counter()
         results = run_rules(laminate)  # the preview reuses these for the same laminate
         times["drc"] = time.perf_counter() - t_drc
@@ -60,6 +59,7 @@ def time_build(n_joints: int) -> dict[str, float]:
             write_outputs(laminate, Path(folder))
         times["files"] = time.perf_counter() - t2
         times["total"] = time.perf_counter() - t0
+        times.update(stage_times(design, times["geometry"]))  # not part of the build: outside "total"
         best = {k: min(v, best.get(k, float("inf"))) for k, v in times.items()}
     return best
 

@@ -92,8 +92,10 @@ def add_paths(doc: Drawing, paths: Iterable[LaserPath], layer_name) -> None:
             centre = (round(shape.centre[0], COORD_DIGITS), round(shape.centre[1], COORD_DIGITS))
             msp.add_circle(centre, round(shape.radius_mm, COORD_DIGITS), dxfattribs=attribs)
         else:
-            points = [(round(x, COORD_DIGITS), round(y, COORD_DIGITS)) for x, y in list(shape.coords)[:-1]]
-            msp.add_lwpolyline(points, close=True, dxfattribs=attribs)
+            # (x, y, start width, end width, bulge); set at once: ezdxf's append_points copies the
+            # whole vertex array for every point it adds (quadratic in the points of a path)
+            points = [(round(x, COORD_DIGITS), round(y, COORD_DIGITS), 0.0, 0.0, 0.0) for x, y in list(shape.coords)[:-1]]
+            msp.add_lwpolyline((), close=True, dxfattribs=attribs).lwpoints.set(points)
 
 
 def _save(doc: Drawing, path: Path) -> None:

@@ -50,6 +50,8 @@ class ChainJob:
     points_mm: tuple[tuple[float, float, float], ...] = ()
     via_deg: tuple[tuple[float, ...], ...] = ()
     gravity: bool = True
+    gravity_direction: tuple[float, float, float] = (0.0, 0.0, -1.0)
+    """in the fabrication frame (z out of the top face): (0, 0, -1) is the laminate lying top-up"""
     voltages_v: tuple[float, float] = (6.0, 6.0)
     seed: int = 0
     plant_substeps: int = 1
@@ -119,7 +121,7 @@ def run_chain_job(laminate: Laminate, job: ChainJob, out_dir: Path, write_html: 
     model = chain_model(laminate, chain)
     trajectory = make_trajectory(chain, model, job)
     config = ChainSimConfig(dt_s=job.dt_s, plant_substeps=job.plant_substeps, gravity=job.gravity,
-                            controller=job.controller, voltages_v=job.voltages_v, seed=job.seed)  # type: ignore[arg-type]
+                            gravity_direction=job.gravity_direction, controller=job.controller, voltages_v=job.voltages_v, seed=job.seed)  # type: ignore[arg-type]
     run = simulate_chain(model, trajectory, config)
     design = laminate.design.name
     title = f"{design}: {job.controller}, {trajectory.label}, gravity {'on' if job.gravity else 'off'}"

@@ -16,6 +16,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from kinematics.chain import Chain
+from kinematics.inertia import M_PER_MM
 from kinematics.kinematics_api import frame_jacobian, solve_ik, tip_position
 
 # Inverse kinematics runs at this rate along a tip path; cubic splines fill in the control rate.
@@ -30,11 +31,15 @@ CENTRE_FRACTION_OF_RANGE = 0.3
 DEFAULT_SETTLE_S = 2.0
 # Fraction of the tip's reach (distance from the first joint) used as the default circle radius.
 DEFAULT_CIRCLE_RADIUS_FRACTION = 0.08
-M_PER_MM = 1e-3
 
 
 class TaskError(ValueError):
-    """A task the chain cannot do (unreachable tip point, bad via points)."""
+    """A task the chain cannot do (unreachable tip point, bad via points). ``index`` is the
+    sample of the tip path that failed, where there is one."""
+
+    def __init__(self, message: str, index: int | None = None):
+        super().__init__(message)
+        self.index = index
 
 
 @dataclass(frozen=True)
@@ -149,8 +154,7 @@ def points_path(t: np.ndarray, points_m: np.ndarray) -> np.ndarray:
         inside = (t >= bounds[i]) & (t <= bounds[i + 1])
         span = max(bounds[i + 1] - bounds[i], 1e-12)
         s = (t[inside] - bounds[i]) / span
-        blend = 10 * s**3 - 15 * s**4 + 6 * s**5  # minimum jerk, rest to rest
-        out[inside] = pts[i] + blend[:, None] * (pts[i + 1] - pts[i])
+        out[inside] = pts[i] + _min_jerk(s)[:, None] * (pts[i + 1] - pts[i])
     return out
 
 
@@ -175,7 +179,8 @@ def tip_task(chain: Chain, t: np.ndarray, tip_m: np.ndarray, k: np.ndarray, labe
             x, y, z = tip_m[i] / M_PER_MM
             raise TaskError(
                 f"tip point at t = {t[i] + settle_s:.3f} s, ({x:.2f}, {y:.2f}, {z:.2f}) mm, is out of reach within the joint "
-                f"limits: the closest the chain gets is {result.error_m / M_PER_MM:.3f} mm away"
+                f"limits: the closest the chain gets is {result.error_m / M_PER_MM:.3f} mm away",
+                int(i),
             )
         solved[row] = q_prev = result.q
     q_path = CubicSpline(t[index], solved, axis=0)(t) if index.size > 3 else np.repeat(solved[:1], t.size, axis=0)
@@ -188,10 +193,32 @@ def tip_task(chain: Chain, t: np.ndarray, tip_m: np.ndarray, k: np.ndarray, labe
     return ChainTrajectory(t_all, q, _constant_k(t_all, k), tips, label, float(lead.size * dt))
 
 
+# A default circle that leaves the workspace is shrunk by half this many times before giving up.
+CIRCLE_SHRINK_TRIES = 4
+
+
 def circle_task(chain: Chain, duration_s: float, dt_s: float, radius_m: float | None, freq_hz: float, k: np.ndarray) -> ChainTrajectory:
-    """``duration_s`` of tip circles after the lead-in."""
+    """``duration_s`` of tip circles after the lead-in. With no radius given, the default (a
+    fraction of the reach) is halved until the circle lies in the workspace."""
     t = time_grid(duration_s, dt_s)
-    return tip_task(chain, t, circle_path(chain, t, radius_m, freq_hz), k, f"tip circle {freq_hz:g} Hz")
+    jac = frame_jacobian(chain, task_centre(chain), chain.end_effector_frame)[:3]
+    singular = np.linalg.svd(jac, compute_uv=False)
+    if singular.size < 2 or singular[1] < 1e-6 * max(singular[0], 1e-12):
+        raise TaskError(
+            "the tip can move in only one direction here, so it cannot trace a circle: a circle needs at least two joints "
+            "whose axes move the tip in different directions; use --task sine or --task step"
+        )
+    radius = radius_m if radius_m is not None else DEFAULT_CIRCLE_RADIUS_FRACTION * reach_m(chain)
+    for attempt in range(CIRCLE_SHRINK_TRIES + 1 if radius_m is None else 1):
+        try:
+            return tip_task(chain, t, circle_path(chain, t, radius, freq_hz), k,
+                            f"tip circle {radius / M_PER_MM:.2f} mm, {freq_hz:g} Hz")
+        except TaskError as err:
+            if radius_m is not None:
+                raise TaskError(f"{err}; try a smaller --radius than {radius_m / M_PER_MM:g} mm", err.index) from None
+            last = err
+            radius /= 2.0
+    raise TaskError(f"{last}; even a {radius * 2 / M_PER_MM:.2f} mm circle leaves the workspace: give a --radius", last.index)
 
 
 def points_task(chain: Chain, duration_s: float, dt_s: float, points_m: np.ndarray, k: np.ndarray) -> ChainTrajectory:
@@ -200,4 +227,14 @@ def points_task(chain: Chain, duration_s: float, dt_s: float, points_m: np.ndarr
     t = time_grid(duration_s, dt_s)
     start = tip_position(chain, task_centre(chain))
     pts = np.vstack([start, np.atleast_2d(points_m)])
-    return tip_task(chain, t, points_path(t, pts), k, f"tip path through {len(pts) - 1} point(s)")
+    path = points_path(t, pts)
+    try:
+        return tip_task(chain, t, path, k, f"tip path through {len(pts) - 1} point(s)")
+    except TaskError as err:
+        if err.index is None:
+            raise
+        lengths = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        ends = np.cumsum(lengths) / lengths.sum() * t[-1]
+        segment = min(int(np.searchsorted(ends, t[err.index] - 1e-12)), len(lengths) - 1)
+        x, y, z = pts[1 + segment] / M_PER_MM
+        raise TaskError(f"{err} (on the way to point {segment + 1}, ({x:g}, {y:g}, {z:g}) mm)", err.index) from None

@@ -4,7 +4,8 @@ inverse (17), and the chapter 4 feedforward (14) (model.md sections 2 and 4).
 Units. Everything is SI (rad, s, N m, kg m^2) **except pressure, which is in psi throughout
 the ``kinematics`` package**: the thesis identifies every pressure map in psi (``A_p`` in
 psi/V, ``c_k`` in N m/(rad psi), ``k_p`` in psi/(N m)), so keeping psi avoids a conversion
-constant in every equation. Every pressure name ends in ``_psi``; :data:`PA_PER_PSI` converts.
+constant in every equation. Every pressure name ends in ``_psi``;
+:data:`laminate.joint_physics.PA_PER_PSI` converts.
 
 Pouch 0 is the top pouch, pouch 1 the bottom. Spring 0 rests at ``theta_max``, spring 1 at
 ``theta_min``, so inflating pouch 0 drives the joint toward ``theta_max`` (positive angles).
@@ -18,14 +19,24 @@ from typing import Any, Mapping
 
 import numpy as np
 
-PA_PER_PSI = 6894.757293168  # exact: 1 psi = 0.45359237 kgf / (0.0254 m)^2
-
 # Eq (7): least-squares voltage-to-pressure map fitted on the thesis hardware, psi per volt.
 THESIS_A_P_PSI_PER_V: tuple[tuple[float, float], tuple[float, float]] = ((0.2, 0.04), (0.04, 0.4))
 
 # Smallest equivalent stiffness (N m/rad) for which theta_eq (1) is defined; below it both
 # pouches are empty, the springs vanish and the equilibrium angle is 0/0.
 MIN_STIFFNESS_NM_PER_RAD = 1e-9
+
+# End stops. The links collide at the joint's angle limits; both simulators model that as a stiff
+# spring-damper acting only beyond a limit and resting on it. These are the values of the chain
+# simulator's gram-scale links (kinematics.chain_dynamics).
+STOP_STIFFNESS_NM_PER_RAD = 0.5
+STOP_DAMPING_NMS_PER_RAD = 1e-4
+# A stop must be much stiffer than the pouch springs it stops, and the Table 2 joint reaches
+# k_eq ~ 2.4 N m/rad at 12 V, five times the stop above. **Assumption**: the stop is at least this
+# many times the current k_eq (then an overshoot at speed v penetrates ~ v sqrt(J / k_stop), about
+# 2 deg at 10 rad/s on the Table 2 joint), and its damping scales with its stiffness, keeping the
+# chain stop's relaxation time b/k = 0.2 ms (the contact material does not change with the load).
+STOP_TO_POUCH_STIFFNESS_RATIO = 100.0
 
 
 @dataclass(frozen=True)
@@ -169,13 +180,33 @@ def spring_torque(p: JointParams, theta_rad: float, p0_psi: float, p1_psi: float
     return -k0 * (theta_rad - p.theta_max_rad) - k1 * (theta_rad - p.theta_min_rad)
 
 
+def end_stop(p: JointParams, theta_rad: float, k_eq_nm_per_rad: float) -> tuple[float, float, float]:
+    """The end stop at ``theta_rad``: (stiffness N m/rad, damping N m s/rad, rest angle rad).
+
+    Beyond ``theta_max`` (``theta_min``) a spring-damper resting on that limit, its stiffness the
+    larger of :data:`STOP_STIFFNESS_NM_PER_RAD` and :data:`STOP_TO_POUCH_STIFFNESS_RATIO` times the
+    pouches' ``k_eq_nm_per_rad``; inside the limits (or on one) ``(0, 0, 0)``.
+    """
+    if theta_rad > p.theta_max_rad:
+        rest = p.theta_max_rad
+    elif theta_rad < p.theta_min_rad:
+        rest = p.theta_min_rad
+    else:
+        return 0.0, 0.0, 0.0
+    k = max(STOP_STIFFNESS_NM_PER_RAD, STOP_TO_POUCH_STIFFNESS_RATIO * k_eq_nm_per_rad)
+    return k, STOP_DAMPING_NMS_PER_RAD * (k / STOP_STIFFNESS_NM_PER_RAD), rest
+
+
 def joint_acceleration(
     p: JointParams, theta_rad: float, omega_rad_s: float, p0_psi: float, p1_psi: float,
     external_torque_nm: float = 0.0,
 ) -> float:
-    """Eq (4) solved for theta'', rad/s^2 (gravity neglected, as in thesis 2.1)."""
+    """Eq (4) with the end stops (:func:`end_stop`) solved for theta'', rad/s^2 (gravity neglected,
+    as in thesis 2.1)."""
     b = equivalent_damping(p, p0_psi, p1_psi)
-    return (spring_torque(p, theta_rad, p0_psi, p1_psi) - b * omega_rad_s + external_torque_nm) / p.inertia_kg_m2
+    ks, bs, rest = end_stop(p, theta_rad, equivalent_stiffness(p, p0_psi, p1_psi))
+    stop = -ks * (theta_rad - rest) - bs * omega_rad_s
+    return (spring_torque(p, theta_rad, p0_psi, p1_psi) - b * omega_rad_s + stop + external_torque_nm) / p.inertia_kg_m2
 
 
 # --- inverses of the static model -----------------------------------------------------------

@@ -12,8 +12,12 @@ the state (sensors, pressures), computes voltages, and they are held (zero-order
   oscillator solved in closed form (:func:`joint_step_exact`). Unconditionally stable, and
   second-order accurate in the pressure variation.
 
-No end stops are modelled: the springs' rest angles are the limits, and the equilibrium (1) is
-always inside them. Units as in :mod:`kinematics.pouch_model` (SI, pressure in psi).
+End stops. The equilibrium (1) is always inside the limits (the springs' rest angles are the
+limits), but the barely damped link swings past it, so the links collide at the limits: the stiff
+spring-damper stop of :func:`kinematics.pouch_model.end_stop` (the chain simulator's stop, scaled
+to the pouch stiffness). A sub-step that starts beyond a limit adds the stop's stiffness, damping
+and rest angle to (4) over the whole sub-step, which keeps the step exact and linear. Units as in
+:mod:`kinematics.pouch_model` (SI, pressure in psi).
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ import numpy as np
 
 from kinematics.control import JointController
 from kinematics.estimation import EstimatorParams, estimator_params_for
-from kinematics.pouch_model import MIN_STIFFNESS_NM_PER_RAD, TABLE2_JOINT, JointParams, equilibrium_angle
+from kinematics.pouch_model import MIN_STIFFNESS_NM_PER_RAD, TABLE2_JOINT, JointParams, end_stop, equilibrium_angle
 from kinematics.pump import TABLE2_PUMP, V_MAX_V, V_MIN_V, PumpChannelParams, discretize, steady_state, steady_state_voltage
 from kinematics.sensors import DEFAULT_SENSORS, DualSensorParams, draw_noise
 
@@ -81,13 +85,16 @@ def joint_step_exact(theta_rad: float, omega_rad_s: float, k0_nm_per_rad: float,
                      b_nms_per_rad: float, joint: JointParams, h_s: float, torque_nm: float = 0.0) -> tuple[float, float]:
     """Exact solution of J th'' = -k0 (th - th_max) - k1 (th - th_min) - b th' + torque over h.
 
-    Coefficients are constant over the step. Uses exp(A h) = e^{m h} [C I + S (A - m I)] for the
-    2x2 companion matrix (m = -c/2; C, S = cos/sin or cosh/sinh of the half-discriminant).
+    Coefficients are constant over the step; if ``theta_rad`` is beyond a limit the end stop
+    (:func:`kinematics.pouch_model.end_stop`) acts over the whole step. Uses
+    exp(A h) = e^{m h} [C I + S (A - m I)] for the 2x2 companion matrix (m = -c/2; C, S = cos/sin
+    or cosh/sinh of the half-discriminant).
     """
     inv_j = 1.0 / joint.inertia_kg_m2
-    a = (k0_nm_per_rad + k1_nm_per_rad) * inv_j
-    c = b_nms_per_rad * inv_j
-    u = (k0_nm_per_rad * joint.theta_max_rad + k1_nm_per_rad * joint.theta_min_rad + torque_nm) * inv_j
+    ks, bs, rest = end_stop(joint, theta_rad, k0_nm_per_rad + k1_nm_per_rad)
+    a = (k0_nm_per_rad + k1_nm_per_rad + ks) * inv_j
+    c = (b_nms_per_rad + bs) * inv_j
+    u = (k0_nm_per_rad * joint.theta_max_rad + k1_nm_per_rad * joint.theta_min_rad + ks * rest + torque_nm) * inv_j
     if a * h_s * h_s < 1e-14:
         # (near) zero stiffness: th'' = -c th' + u (free link with damping and constant torque)
         ch = c * h_s
@@ -248,6 +255,7 @@ def simulate_joint(
     torque = config.external_torque_nm
     ctrl_step = controller.step
     step_joint = joint_step_exact
+    stop = end_stop
     kmin = MIN_STIFFNESS_NM_PER_RAD
     nan = math.nan
     inv_j = 1.0 / joint.inertia_kg_m2
@@ -322,12 +330,20 @@ def simulate_joint(
             pa1 = 0.5 * (q1 + pp1)
             k0s = ck0 * pa0
             k1s = ck1 * pa1
-            a = (k0s + k1s) * inv_j
+            bsum = cb0 * pa0 + cb1 * pa1
+            usum = k0s * th_max + k1s * th_min + torque
+            if theta > th_max or theta < th_min:  # the links collide: the end stop for this sub-step
+                ks, bs, rest = stop(joint, theta, k0s + k1s)
+                a = (k0s + k1s + ks) * inv_j
+                bsum += bs
+                usum += ks * rest
+            else:
+                a = (k0s + k1s) * inv_j
             if a * h2 < 1e-14:
-                theta, omega = step_joint(theta, omega, k0s, k1s, cb0 * pa0 + cb1 * pa1, joint, h, torque)
+                theta, omega = step_joint(theta, omega, k0s, k1s, bsum, joint, h, torque)
                 continue
-            half_c = 0.5 * (cb0 * pa0 + cb1 * pa1) * inv_j
-            th_eq_s = (k0s * th_max + k1s * th_min + torque) * inv_j / a
+            half_c = 0.5 * bsum * inv_j
+            th_eq_s = usum * inv_j / a
             y = theta - th_eq_s
             d2 = half_c * half_c - a
             xx = d2 * h2

@@ -174,10 +174,14 @@ def _scene_bounds(chain: Chain, meshes: dict[str, tuple[LinkMesh, ...]], qs: np.
         lo = np.min([p.mesh.bounds[0] for p in pieces], axis=0)
         hi = np.max([p.mesh.bounds[1] for p in pieces], axis=0)
         corners[link] = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    box = np.stack([corners[link].T for link in chain.link_names])  # links x 4 x 8
+    ids = [chain.frame_id(name) for name in chain.link_names]
+    data = chain.scratch_data()
     points = []
     for q in qs[:: max(1, len(qs) // 200)]:
-        for link, pose in link_placements(chain, q).items():
-            points.append((pose.homogeneous @ corners[link].T).T[:, :3])
+        pin.framesForwardKinematics(chain.model, data, np.asarray(q, dtype=float))
+        world = np.matmul(np.stack([data.oMf[i].homogeneous for i in ids]), box)  # one product per link
+        points.append(world.transpose(0, 2, 1)[:, :, :3].reshape(-1, 3))
     points = np.concatenate(points)
     lo, hi = points.min(axis=0), points.max(axis=0)
     return (lo + hi) / 2.0, float(np.linalg.norm(hi - lo) / 2.0)

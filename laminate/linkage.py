@@ -29,6 +29,8 @@ Vec = tuple[float, float]
 # Axes more oblique than this to an adjacent link make sliver links and gaps far wider than
 # designed along the link; 20 degrees keeps the gap's length along the link under 3x its width.
 MIN_AXIS_TO_LINK_DEG = 20.0
+# How far outside its link an end-effector point may lie (rounding in a hand-typed point), mm.
+END_EFFECTOR_TOLERANCE_MM = 1e-3
 # Area below which an overlap of two pieces counts as float noise, mm^2.
 AREA_TOLERANCE_MM2 = 1e-6
 
@@ -335,6 +337,14 @@ def build_linkage(design: Design) -> FlatLinkage:
         tip = _far_point(by_name[tip_link], joints[-1] if joints else None)
     if design.end_effector is not None:
         tip, tip_link = design.end_effector.at_mm, design.end_effector.link
+        link_polygon = by_name[tip_link]
+        off = link_polygon.distance(Point(tip))
+        if off > END_EFFECTOR_TOLERANCE_MM:
+            raise design.error(
+                f"end effector {tuple(tip)} mm is {off:.2f} mm outside its link {tip_link!r}; "
+                "give a point on the link (its edge counts)",
+                ("end_effector", "at_mm"),
+            )
     return FlatLinkage(
         outline=outline,
         links=tuple(links),

@@ -287,3 +287,15 @@ def test_duplicate_keys_reserved_names_and_nan_are_refused(tmp_path, text, line,
     assert res.exit_code == 2
     assert f"{path}:{line}:" in res.stderr and message in res.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_end_effector_off_its_link_is_refused(tmp_path):
+    data = yaml.safe_load((DESIGNS / "manipulator_3dof.yaml").read_text())
+    data["end_effector"] = {"link": "link3", "at_mm": [500.0, 500.0]}
+    path = tmp_path / "ee.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    res = CliRunner().invoke(app, ["check", str(path)])
+    assert res.exit_code == 2
+    assert "end_effector.at_mm" in res.stderr and "outside its link 'link3'" in res.stderr
+    line = next(i for i, text in enumerate(path.read_text().splitlines(), start=1) if text.strip().startswith("at_mm"))
+    assert f"{path}:{line}:" in res.stderr

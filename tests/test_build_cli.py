@@ -254,3 +254,41 @@ def test_successful_rebuild_replaces_the_old_folder(tmp_path):
     assert manifest["design"] == "manipulator_3dof"
     assert set(manifest["files"]) | {"manifest.json"} == set(tree_bytes(target))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"], "no old or temporary folder left"
+
+
+def test_parallel_and_sequential_builds_write_the_same_bytes(tmp_path):
+    from laminate.geometry import build_laminate
+    from laminate.pipeline import build_steps, write_outputs
+    from laminate.spec import load_design
+
+    laminate = build_laminate(load_design(DESIGNS / "manipulator_3dof.yaml"))
+    (tmp_path / "par").mkdir()
+    (tmp_path / "seq").mkdir()
+    labels: list[str] = []
+    write_outputs(laminate, tmp_path / "par", labels.append, parallel=True)
+    write_outputs(laminate, tmp_path / "seq", parallel=False)
+    assert tree_bytes(tmp_path / "par") == tree_bytes(tmp_path / "seq")
+    assert sorted(labels) == sorted([label for label, _ in build_steps()] + ["manifest"])
+
+
+@pytest.mark.parametrize("error", [RuntimeError, "design"])
+def test_a_failure_in_the_worker_process_fails_the_build(tmp_path, monkeypatch, error):
+    import laminate.pipeline as pipeline
+    from laminate.errors import DesignError, Problem
+
+    source = DESIGNS / "single_joint.yaml"
+    real_steps = pipeline.build_steps
+
+    def failing(laminate, folder):
+        if error == "design":
+            raise DesignError(Problem("injected failure in the viewer", field="linkage"), str(source))
+        raise error("injected failure in the viewer")
+
+    monkeypatch.setattr(pipeline, "build_steps", lambda: [real_steps()[0], ("viewer", failing)])
+    target = tmp_path / "out"
+    result = runner.invoke(app, ["build", str(source), "-o", str(target)])
+    assert result.exit_code == (2 if error == "design" else 1), result.output
+    if error == "design":
+        assert "injected failure in the viewer" in result.stderr
+    assert not target.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

@@ -187,3 +187,26 @@ def test_bank_of_one_matches_the_single_joint_modules():
         assert pumps[:, 0] == pytest.approx(scalar_pumps[0], rel=1e-9, abs=1e-12)
         assert pumps[:, 1] == pytest.approx(scalar_pumps[1], rel=1e-9, abs=1e-12)
     assert pumps[2].min() > 0.1  # the loop did pressurise both pouches
+
+
+def test_default_circle_fits_an_oblique_chain_and_a_single_joint_refuses_one():
+    from laminate.examples import chain_data
+    from laminate.spec import design_from_data
+
+    data = chain_data(3)
+    links = data["linkage"]["chain"]["links"]
+    links[0]["heading_deg"], links[1]["heading_deg"] = -25.0, 40.0
+    links[1]["joint"]["axis_deg"], links[2]["joint"]["axis_deg"] = 70.0, 110.0
+    for link in links:
+        link["length_mm"] = 40.0
+    laminate = build_laminate(design_from_data(data))
+    chain = build_chain(laminate)
+    model = chain_model(laminate, chain)
+    traj = circle_task(chain, 2.0, 1e-3, None, 0.25, model.default_stiffness())
+    assert traj.tip_m is not None and np.all(np.isfinite(traj.q_rad))
+    single = build_laminate(load_design(DESIGNS / "single_joint.yaml"))
+    one = build_chain(single)
+    with pytest.raises(TaskError, match="only one direction"):
+        circle_task(one, 2.0, 1e-3, None, 0.25, np.ones(1))
+    with pytest.raises(TaskError, match="smaller --radius"):
+        circle_task(chain, 2.0, 1e-3, 1.0, 0.25, model.default_stiffness())

@@ -59,7 +59,7 @@ def test_default_output_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     res = CliRunner().invoke(app, ["simulate", str(SINGLE), "--duration", "0.5"])
     assert res.exit_code == 0, res.stderr
-    assert (tmp_path / "out" / "single_joint" / "simulation" / "metrics.json").is_file()
+    assert (tmp_path / "out" / "single_joint_simulation" / "metrics.json").is_file()
 
 
 @pytest.mark.parametrize("args, message", [

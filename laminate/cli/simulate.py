@@ -158,13 +158,15 @@ def simulate(
     radius: Optional[float] = typer.Option(None, "--radius", metavar="MM", help="tip circle radius, mm (default 8 % of the reach)"),
     points: str = typer.Option("", "--points", metavar="X,Y,Z;...", help="tip path points, mm in the fabrication frame"),
     via: str = typer.Option("", "--via", metavar="A,B,..;...", help="joint via points, one angle per joint, degrees"),
-    gravity: bool = typer.Option(True, "--gravity/--no-gravity", help="chain: gravity along -z of the fabrication frame"),
+    gravity: bool = typer.Option(True, "--gravity/--no-gravity", help="chain: gravity on or off"),
+    gravity_dir: str = typer.Option("0,0,-1", "--gravity-dir", metavar="X,Y,Z",
+                                    help="chain: gravity's direction in the fabrication frame (z out of the top face)"),
     view: bool = typer.Option(False, "--view", help="chain: play the motion in the live viewer instead of writing simulation.html"),
     feedback: Optional[FeedbackChoice] = typer.Option(
         None, "--feedback", help="single joint: angle fed back (default: estimate (15) for 'angle', ground truth otherwise)"),
     seed: int = typer.Option(0, "--seed", help="noise seed"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON on stdout"),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="output folder (default out/<design>/simulation)"),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="output folder (default out/<design>_simulation)"),
 ) -> None:
     """Simulate a design: pump-channels, pouches, sensors, estimators and controllers at 1 kHz."""
     with design_errors():
@@ -186,13 +188,14 @@ def simulate(
     joints = design.joints
     single = (len(joints) == 1 and task in (TaskChoice.step, TaskChoice.sine)
               and (controller is None or controller.value in SINGLE_JOINT_CONTROLLERS))
-    target = out if out is not None else Path("out") / design.name / "simulation"
+    # beside the build folder, not in it: a rebuild replaces out/<design>/ whole
+    target = out if out is not None else Path("out") / f"{design.name}_simulation"
     if single:
         payload = _single_joint(design, joints[0], controller, task, freq, amplitude, stiffness, duration, volts,
                                 feedback, seed, target)
     else:
         payload = _chain(design, design_file, controller, task, freq, amplitude, stiffness, duration, volts, radius,
-                         points, via, gravity, view, seed, target, quiet=as_json)
+                         points, via, gravity, gravity_dir, view, seed, target, quiet=as_json)
     if as_json:
         typer.echo(json.dumps(payload, indent=2))
         return
@@ -234,7 +237,7 @@ def _single_joint(design, joint, controller, task, freq, amplitude, stiffness, d
 
 
 def _chain(design, design_file, controller, task, freq, amplitude, stiffness, duration, volts, radius, points, via,
-           gravity, view, seed, target, quiet):
+           gravity, gravity_dir, view, seed, target, quiet):
     from kinematics.chain_job import ChainJob, animation_frames, run_chain_job
     from kinematics.chain_tasks import TaskError
     from laminate.geometry import build_laminate
@@ -255,6 +258,7 @@ def _chain(design, design_file, controller, task, freq, amplitude, stiffness, du
             points_mm=parse_rows(points, 3, "--points"),  # type: ignore[arg-type]
             via_deg=parse_rows(via, len(design.joints), "--via"),
             gravity=gravity,
+            gravity_direction=_direction(gravity_dir),
             voltages_v=volts,
             seed=seed,
         )
@@ -270,6 +274,14 @@ def _chain(design, design_file, controller, task, freq, amplitude, stiffness, du
     if view:
         _play_live(laminate, run, quiet)
     return payload
+
+
+def _direction(text: str) -> tuple[float, float, float]:
+    rows = parse_rows(text, 3, "--gravity-dir")
+    if len(rows) != 1 or not any(rows[0]):
+        raise ValueError(f"--gravity-dir must be one non-zero vector X,Y,Z, got {text!r}")
+    x, y, z = rows[0]
+    return (x, y, z)
 
 
 def _play_live(laminate, run, quiet: bool) -> None:
