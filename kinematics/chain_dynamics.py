@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from kinematics.chain import Chain
+from kinematics.pouch_model import STOP_DAMPING_NMS_PER_RAD, STOP_STIFFNESS_NM_PER_RAD
 
 STANDARD_GRAVITY_M_S2 = 9.80665
 # The fabrication frame has z out of the top face; by default the laminate lies flat, top up.
@@ -36,10 +37,8 @@ DEFAULT_GRAVITY_DIRECTION = (0.0, 0.0, -1.0)
 # lets a chain at zero pressure come to rest in a few seconds instead of swinging forever.
 PASSIVE_STIFFNESS_NM_PER_RAD = 1e-4
 PASSIVE_DAMPING_NMS_PER_RAD = 2e-6
-# The links collide at the joint's angle limits: a stiff spring-damper stop (the implicit step
-# keeps it stable however stiff).
-STOP_STIFFNESS_NM_PER_RAD = 0.5
-STOP_DAMPING_NMS_PER_RAD = 1e-4
+# The links collide at the joint's angle limits: a stiff spring-damper stop, the same one the
+# single-joint simulator uses (the implicit step keeps it stable however stiff).
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ def _figure(rows: int, cols: int = 1, size: tuple[float, float] = (8.0, 5.0)) ->
 def _save(fig: Figure, path: Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, metadata={"Software": None})  # no version string: same bytes on any matplotlib
     return path
 
 

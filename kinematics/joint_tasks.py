@@ -121,17 +121,24 @@ class TaskResult:
     controller_gains: dict[str, Any]
 
 
+# the command-line option that sets the reference angle of both tasks (``laminate simulate``)
+AMPLITUDE_OPTION = "--amplitude"
+
+
 def check_task(plant: Plant, task: JointTask) -> None:
-    """Raise ValueError when the reference leaves the joint's angle range."""
+    """Raise ValueError, naming ``--amplitude``, when the reference leaves the joint's angle range."""
     j = plant.joint
     if task.task == "sine":
         lo, hi = -abs(task.amplitude_rad), abs(task.amplitude_rad)
+        what = (f"sine amplitude {math.degrees(hi):g} deg gives the reference [{math.degrees(lo):.1f}, "
+                f"{math.degrees(hi):.1f}] deg, which")
     else:
         lo = hi = task.step_angle_rad
+        what = f"step angle {math.degrees(hi):g} deg"
     if not (j.theta_min_rad < lo and hi < j.theta_max_rad):
         raise ValueError(
-            f"reference [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg must lie strictly inside the joint "
-            f"limits ({math.degrees(j.theta_min_rad):.1f}, {math.degrees(j.theta_max_rad):.1f}) deg"
+            f"{AMPLITUDE_OPTION}: the {what} must lie strictly inside the joint limits "
+            f"({math.degrees(j.theta_min_rad):.1f}, {math.degrees(j.theta_max_rad):.1f}) deg"
         )
 
 

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from kinematics.advanced_control import FloorResult, PreviewInverseController, voltage_limited_floor
-from kinematics.control import AngleGains, HierarchicalGains
+from kinematics.control import AngleGains, HierarchicalGains, pressure_pid_gains_for
 from kinematics.estimation import bayes_estimate, calibrate_estimator
 from kinematics.joint_tasks import (
     DEFAULT_AMPLITUDE_RAD,
@@ -36,8 +36,13 @@ from kinematics.joint_tasks import (
     plant_params,
     run_joint_task,
 )
-from kinematics.pouch_model import equilibrium_angle
-from kinematics.pump import PumpChannelParams, dc_gain_psi_per_v, frequency_response, modes
+from kinematics.pouch_model import (
+    STOP_STIFFNESS_NM_PER_RAD,
+    STOP_TO_POUCH_STIFFNESS_RATIO,
+    THESIS_A_P_PSI_PER_V,
+    equilibrium_angle,
+)
+from kinematics.pump import V_MAX_V, V_MIN_V, PumpChannelParams, dc_gain_psi_per_v, frequency_response, modes
 from kinematics.simulate_joint import JointRun, SimConfig, run_metrics, simulate_joint, sine_reference, step_reference
 
 # --- what the thesis reports ----------------------------------------------------------------
@@ -51,6 +56,10 @@ THESIS_TABLE3: dict[float, tuple[float, float]] = {  # Hz -> (RMS angle rad, RMS
 THESIS_CH4_RMS_DEG: dict[float, float] = {0.1: 6.5, 2.0: 6.7}  # thesis 4.1.2, hardware
 THESIS_FILTER_RMS_DEG = 0.87  # thesis 3.2.2, hardware
 THESIS_FILTER_IMPROVEMENT = 0.18  # "approximately 18 % less RMS error" than (15)
+
+# A step run counts as settled only if it then stays inside the settling band for at least this
+# long before the run ends (s): a swinging link passes through the band without settling.
+SETTLED_HOLD_S = 0.5
 
 # Pressure transducer noise for the hardware-like experiments (ch. 3, 4), psi: the 15 psi
 # Honeywell ABP sensor (thesis 2.2) read by the ATmega2560's 10-bit ADC over 10-90 % of its span
@@ -143,7 +152,7 @@ class Reproduction:
     runs: dict[str, JointRun]  # named runs for the plots
     floors: dict[float, FloorResult]
     calibration: dict[str, float]
-    timings_s: dict[str, float]
+    timings_s: dict[str, float]  # wall-clock compute time per experiment (bench/simulate.py); never written
 
     def table3_angle(self, name: str) -> list[float]:
         return [r.values[name] for r in self.table3]  # type: ignore[misc]
@@ -262,7 +271,9 @@ def run_reproduction(plant: Plant = Plant(), settings: ReproduceSettings = Repro
         if ctl == "preview":
             runs["step_preview"] = res.run
         m = res.metrics
-        note = "unstable: the term is what damps the link" if gains.kd_theta_psi_s_per_rad == 0 else ""
+        settled = _settled(m["settling_time_s"], s.step_duration_s)
+        note = ("" if gains.kd_theta_psi_s_per_rad != 0 else
+                "settles without it too" if settled else "does not settle: the term is what damps the link")
         step_rows.append(Row(name, {
             "settling_time_s": m["settling_time_s"],
             "overshoot_rad": float(np.max(res.run.theta_rad) - STEP_TARGET_RAD),
@@ -400,7 +411,8 @@ def write_figures(rep: Reproduction, out: Path) -> dict[str, str]:
             runs = [("chapter 5", rep.runs[f"ch5_{f:g}Hz"]), ("preview inverse", rep.runs[f"preview_{f:g}Hz"])]
             if f in rep.floors:
                 runs.append(("floor (optimal V)", rep.floors[f].run))
-            figs[f"beyond_{f:g}"] = jp.plot_comparison(runs, out / f"beyond_{f:g}Hz.png", f"{f:g} Hz sine, 30 deg, 1 N m/rad").name
+            figs[f"beyond_{f:g}"] = jp.plot_comparison(runs, out / f"beyond_{f:g}Hz.png", f"{f:g} Hz sine, {math.degrees(rep.settings.amplitude_rad):g} deg, "
+                                                  f"{rep.settings.stiffness_nm_per_rad:g} N m/rad").name
     if "step_preview" in rep.runs:
         figs["step_cmp"] = jp.plot_comparison([("chapter 5", rep.runs["step"]), ("preview inverse", rep.runs["step_preview"])],
                                               out / "step_comparison.png", "Step to [pi/3, 1]").name
@@ -416,7 +428,187 @@ def _rows_md(rows: list[Row], cols: list[tuple[str, str]], thesis_cols: list[tup
     return "\n".join(lines)
 
 
+# Below this an RMS angle error (rad) is called "near zero" in the report: 1e-3 rad = 0.06 deg,
+# under the sensors' hysteresis (0.01 rad) and far under any thesis figure.
+NEGLIGIBLE_ANGLE_RAD = 1e-3
+# Below this an RMS stiffness error (N m/rad) is called "near zero": a thousandth of k_des = 1.
+NEGLIGIBLE_STIFFNESS_NM_PER_RAD = 1e-3
+PUMP_SYMBOLS = ("R_m", "L_m", "J_m", "K_t", "K_v", "b_m", "R_f", "C_f", "k_p")  # per channel in the params
+# A damping ratio under this makes the link "lightly damped" in the report's reading of it.
+LIGHT_DAMPING_RATIO = 0.1
+
+
+def _hz(label: str) -> float:
+    """The frequency of a row labelled ``"<f> Hz"``."""
+    return float(label.split()[0])
+
+
+def _pct(x: float) -> str:
+    return _fmt(100.0 * x, 2)
+
+
+def _less_or_more(reduction: float) -> str:
+    """``'N % less'`` for a positive reduction of an RMS error, ``'N % more'`` for a negative one."""
+    return f"{_pct(abs(reduction))} % {'less' if reduction >= 0 else 'more'}"
+
+
+def _settled(settling_time_s: float, duration_s: float) -> bool:
+    """Whether a step run settled: inside its band for the last :data:`SETTLED_HOLD_S` at least."""
+    return settling_time_s <= duration_s - SETTLED_HOLD_S
+
+
+def _estimation_text(rep: Reproduction) -> str:
+    """The estimator comparison, said the way the numbers fall."""
+    s = rep.settings
+    red = rep.estimator[1].values["reduction"]
+    red_w = rep.estimator[2].values["reduction"]
+    thesis = THESIS_FILTER_IMPROVEMENT
+    if red > 0:
+        first = (f"The filter beats (15), as in the thesis, by {_pct(red)} %: "
+                 + (f"more than the thesis's {_pct(thesis)} %, since on the simulated plant the motion model (5) is exact "
+                    "but for link dynamics" if red > thesis else f"less than the thesis's {_pct(thesis)} %"))
+    else:
+        first = f"Here the filter does not beat (15) (it has {_pct(-red)} % more error), unlike the thesis"
+    change = "shrinks" if red_w < red else "grows"
+    side = "below" if red_w < thesis else "above"
+    second = (f"; with a {s.c0_model_error:.0%} error in c0 (S_W re-calibrated) the reduction {change} to "
+              f"{_pct(red_w)} %, {side} the hardware's {_pct(thesis)} %.")
+    return "\n\n" + first + second + "\n"
+
+
+def _dynamic_estimation_text(rep: Reproduction) -> str:
+    """Where, over the chapter 5 sines, the static-model filter wins or loses against (15)."""
+    loses = [r.label for r in rep.table3 if r.values["filter_estimate_deg"] > r.values["det_estimate_deg"]]
+    wins = [r.label for r in rep.table3 if r.label not in loses]
+    if not loses:
+        text = "The filter beats (15) at every frequency here"
+    elif not wins:
+        text = "The filter loses to (15) at every frequency here"
+    else:
+        text = f"The filter beats (15) at {', '.join(wins)} and loses at {', '.join(loses)}"
+    return (f"\n\n{text}. As the frequency rises the link's inertia moves it away from theta(P) by about J theta''/k, "
+            "which the static prediction does not see. A filter that predicts with the link dynamics (a Kalman filter on "
+            "(4)) should not have this problem; it is left for later.\n")
+
+
+def _ch4_text(rep: Reproduction, limit_deg: float) -> tuple[str, str]:
+    """(text before the gain sweep, text after it), said the way the numbers fall."""
+    kp0 = AngleGains().kp_psi_per_rad
+    sweep = [(float(r.label.split()[2]), r.values["rms_deg"]) for r in rep.ch4_kp]
+    at_default = next((e for k, e in sweep if k == kp0), None)
+    higher = [e for k, e in sweep if k > kp0]
+    if at_default is not None and higher and max(higher) > at_default:
+        before = ("\n\nWhy kp is so small: proportional angle feedback through the lagging pump acts as *negative* damping "
+                  "on the lightly damped link mode, and larger gains make the error grow. Gain sweep:\n")
+    else:
+        before = "\n\nGain sweep:\n"
+    after = []
+    peak = max(r.values["max_abs_deg"] for r in rep.ch4 + rep.ch4_kp)
+    if peak >= limit_deg:
+        after.append(f"A max angle at or past {limit_deg:g} deg means the link swings into its end stops (the links "
+                     f"collide at the joint limits; the stop yields up to {_fmt(peak - limit_deg, 2)} deg here).")
+    compared = [(r, r.thesis["rms_deg"]) for r in rep.ch4 if r.thesis.get("rms_deg") is not None]
+    thesis = ", ".join(f"{v:g} deg at {f:g} Hz" for f, v in THESIS_CH4_RMS_DEG.items())
+    if not compared:
+        after.append("None of these frequencies has a thesis figure to compare with.")
+    elif all(r.values["rms_deg"] > th for r, th in compared):
+        after.append(f"The thesis's hardware result ({thesis}) is not reached on the Table 2 plant with this law: the static "
+                     "inverse (17) ignores the pump dynamics (over-driving near the pump's gain peak and lagging at 2 Hz) and "
+                     "nothing damps the link. Chapter 4's assumptions 1-2 (quasi-static pump and link) are what Table 2 "
+                     "violates.")
+    else:
+        met = sorted({r.label.split(",")[0] for r, th in compared if r.values["rms_deg"] <= th})
+        after.append(f"The thesis's hardware result ({thesis}) is matched or beaten at {', '.join(met)}.")
+    return before, "\n\n" + " ".join(after) + "\n"
+
+
+def _table3_text(rep: Reproduction) -> str:
+    s = rep.settings
+    t3 = rep.table3
+    p = rep.params
+    trend_ok = all(a.values["rms_angle_error_rad"] < b.values["rms_angle_error_rad"] for a, b in zip(t3, t3[1:]))
+    parts = [f"Sine amplitude {math.degrees(s.amplitude_rad):g} deg about 0, k_des = {s.stiffness_nm_per_rad:g} N m/rad, "
+             f"start in the steady state of the first set-point, RMS over t >= {s.settle_s:g} s ({s.periods} periods). "
+             f"The trend **{'holds' if trend_ok else 'does not hold'}**"]
+    f0, f1 = _hz(t3[0].label), _hz(t3[-1].label)
+    e0, e1 = t3[0].values["rms_angle_error_rad"], t3[-1].values["rms_angle_error_rad"]
+    if len(t3) > 1 and f1 > f0 and e0 > 0:
+        octaves = math.log2(f1 / f0)
+        th = [(r, r.thesis["rms_angle_error_rad"]) for r in t3 if r.thesis.get("rms_angle_error_rad") is not None]
+        thesis_rate = ""
+        if len(th) > 1:
+            tf0, tf1 = _hz(th[0][0].label), _hz(th[-1][0].label)
+            thesis_rate = f" (thesis: {_fmt((th[-1][1] / th[0][1]) ** (1 / math.log2(tf1 / tf0)))}x)"
+        parts[-1] += f": the angle error grows {_fmt((e1 / e0) ** (1 / octaves))}x per octave{thesis_rate}"
+    parts[-1] += "."
+    compared = [(r.values["rms_angle_error_rad"], r.thesis["rms_angle_error_rad"]) for r in t3
+                if r.thesis.get("rms_angle_error_rad") is not None]
+    if compared and all(ours < 0.5 * th for ours, th in compared):
+        parts.append("Our absolute errors are much lower than the thesis's because its gains are unknown and ours make the "
+                     "pressure loop fast (it has to be, to damp the link).")
+    elif compared and all(ours > th for ours, th in compared):
+        parts.append("Our absolute errors are higher than the thesis's.")
+    elif compared:
+        parts.append("Our absolute errors are of the thesis's order.")
+    k_err = max(r.values["rms_stiffness_error"] for r in t3)
+    symmetric = p["c_k0"] == p["c_k1"] and not any(isinstance(p[k], list) for k in PUMP_SYMBOLS)
+    if k_err < NEGLIGIBLE_STIFFNESS_NM_PER_RAD:
+        why = (": with c0 = c1, identical linear channels and the antagonistic gain structure (25), the angle feedback "
+               "cancels in k_eq = c0 P0 + c1 P1" if symmetric else "")
+        parts.append(f"Our stiffness error is near zero (at most {_fmt(k_err)} N m/rad){why}; the thesis's stiffness errors "
+                     "must come from something its text does not describe (voltage saturation, unequal channels).")
+    else:
+        parts.append(f"Our stiffness error reaches {_fmt(k_err)} N m/rad.")
+    return "\n\n" + " ".join(parts) + "\n"
+
+
+def _robust_text(rep: Reproduction) -> tuple[str, str]:
+    s = rep.settings
+    nominal = {r.label: r.values["preview_angle"] for r in rep.beyond}
+    near_zero = all(v < NEGLIGIBLE_ANGLE_RAD for v in nominal.values())
+    head = (f"\n\nThe preview controller's near-zero error holds on the nominal plant, the model it inverts. "
+            if near_zero else "\n\nOn the nominal plant, the model it inverts, the preview controller's error is as above. ")
+    head += (f"With every identified value {s.model_error:.0%} off (c0 up, c1 down, link inertia and damping up, b_m up, "
+             "k_p down; both controllers designed on the nominal values, same gains):\n")
+    rows = rep.robust
+    better = all(r.values["preview_angle"] < 0.5 * r.values["ch5_angle"] for r in rows)
+    lost = all(r.values["preview_angle"] > 10.0 * nominal.get(r.label, math.inf) for r in rows)
+    if better and lost:
+        tail = ("\n\nModel error costs the preview controller most of its margin, but it still tracks better than chapter 5 "
+                "(less than half its error): the feedback only has to correct the model's error, not the whole lag.\n")
+    elif better:
+        tail = "\n\nWith model error the preview controller still tracks better than chapter 5 (less than half its error).\n"
+    else:
+        tail = "\n\nWith model error the preview controller loses its advantage over chapter 5; see the numbers.\n"
+    return head, tail
+
+
+def _voltage_margin(rows: list[Row], lo_key: str, hi_key: str) -> bool:
+    """Whether every row's voltages stayed strictly inside the supply range."""
+    return all(r.values[lo_key] > V_MIN_V + 1e-6 and r.values[hi_key] < V_MAX_V - 1e-6 for r in rows)
+
+
+def _floor_text(rep: Reproduction) -> str:
+    s = rep.settings
+    if not rep.floor:
+        return "\n"
+    inside = _voltage_margin(rep.floor, "floor_min_voltage_v", "floor_max_voltage_v")
+    worst = max(r.values["floor_angle"] for r in rep.floor)
+    freqs = ", ".join(r.label for r in rep.floor)
+    text = "\n\nThe floor is an upper bound on the true optimum (a local solution on a coarse grid). "
+    if worst < NEGLIGIBLE_ANGLE_RAD and inside:
+        text += (f"It is near zero (at most {_fmt(worst)} rad) with the voltages strictly inside [{V_MIN_V:g}, {V_MAX_V:g}] V: "
+                 f"the plant can follow a {math.degrees(s.amplitude_rad):g} deg sine at {freqs}. Whatever error a "
+                 "controller shows here is the controller's, not the actuator's.\n")
+    elif worst < NEGLIGIBLE_ANGLE_RAD:
+        text += f"It is near zero (at most {_fmt(worst)} rad), but only with a pump at its voltage limit.\n"
+    else:
+        text += f"It reaches {_fmt(worst)} rad: at {freqs} the voltage limits (or the local solve) cost accuracy.\n"
+    return text
+
+
 def report_markdown(rep: Reproduction, figs: dict[str, str]) -> str:
+    """The report, every claim in it conditional on the numbers of ``rep``."""
     s = rep.settings
     p = rep.params
     md = modes_from_params(p)
@@ -424,8 +616,14 @@ def report_markdown(rep: Reproduction, figs: dict[str, str]) -> str:
     trend_ok = all(a.values["rms_angle_error_rad"] < b.values["rms_angle_error_rad"] for a, b in zip(t3, t3[1:]))
     det = rep.estimator[0].values["rms_deg"]
     fil = rep.estimator[1].values["rms_deg"]
+    amp_deg = math.degrees(s.amplitude_rad)
+    limit_deg = math.degrees(min(abs(p["theta_min"]), abs(p["theta_max"])))
+    # "then beaten": the preview controller under both chapter 5 and the thesis at every frequency
+    beaten = bool(rep.beyond) and all(
+        r.values["preview_angle"] < min(r.values["ch5_angle"], r.thesis.get("rms_angle_error_rad") or math.inf)
+        for r in rep.beyond)
     parts: list[str] = []
-    parts.append("# Single pouch-motor joint: the thesis reproduced in simulation, then beaten\n")
+    parts.append(f"# Single pouch-motor joint: the thesis reproduced in simulation{', then beaten' if beaten else ''}\n")
     parts.append(
         "Generated by `laminate reproduce` (`kinematics/reproduce.py`). Plant: thesis Table 2 with the assumptions "
         "listed at the end; every number below is computed, none is copied. Thesis values are quoted beside ours. "
@@ -433,26 +631,36 @@ def report_markdown(rep: Reproduction, figs: dict[str, str]) -> str:
     parts.append("## Summary\n")
     b1 = next((r for r in rep.beyond if r.label == "1 Hz"), None)
     b2 = next((r for r in rep.beyond if r.label == "2 Hz"), None)
+    step = rep.step[0]
+    settle = (f"settles in {_fmt(step.values['settling_time_s'])} s (2 deg band)"
+              if _settled(step.values["settling_time_s"], s.step_duration_s)
+              else f"does not settle within {s.step_duration_s:g} s (2 deg band)")
+    red_w = rep.estimator[2].values["reduction"]
     summary = [
         f"- Table 3 trend (error grows with frequency): **{'holds' if trend_ok else 'does NOT hold'}**; our chapter 5 errors are "
         f"{_fmt(t3[0].values['rms_angle_error_rad'])}-{_fmt(t3[-1].values['rms_angle_error_rad'])} rad against the thesis's "
         f"{_fmt(t3[0].thesis['rms_angle_error_rad'])}-{_fmt(t3[-1].thesis['rms_angle_error_rad'])} rad (gains and amplitude are not in the thesis; see below).",
-        f"- Step to [pi/3, 1]: settles in {_fmt(rep.step[0].values['settling_time_s'])} s (2 deg band), final error "
-        f"{_fmt(rep.step[0].values['final_error_rad'])} rad.",
+        f"- Step to [pi/3, 1]: {settle}, final error {_fmt(step.values['final_error_rad'])} rad.",
         f"- Estimation: Algorithm 1 {_fmt(fil)} deg RMS vs (15) {_fmt(det)} deg "
-        f"({_fmt(100 * (1 - fil / det), 2)} % less; thesis 0.87 deg, ~18 % less). With a 10 % error in c0 the filter's gain drops to "
-        f"{_fmt(100 * rep.estimator[2].values['reduction'], 2)} %.",
+        f"({_less_or_more(1 - fil / det)}; thesis {THESIS_FILTER_RMS_DEG:g} deg, ~{_pct(THESIS_FILTER_IMPROVEMENT)} % less). With a {s.c0_model_error:.0%} error in c0 the filter's "
+        f"error is {_less_or_more(red_w)} than (15)'s.",
     ]
     if b1 and b2:
+        sat = max(b1.values["preview_saturated_fraction"], b2.values["preview_saturated_fraction"])
         summary.append(
             f"- Beyond: the preview inverse-dynamics controller tracks 1 Hz / 2 Hz with {_fmt(b1.values['preview_angle'])} / "
             f"{_fmt(b2.values['preview_angle'])} rad RMS, against {_fmt(b1.values['ch5_angle'])} / {_fmt(b2.values['ch5_angle'])} rad for "
-            "chapter 5, never leaving [0, 12] V.")
+            "chapter 5, " + ("without saturating a pump." if sat == 0 else f"with a pump saturated in {_pct(sat)} % of the steps."))
     if rep.floor:
+        ch5 = {r.label: r.values["ch5_angle"] for r in rep.beyond}
+        inside = _voltage_margin(rep.floor, "floor_min_voltage_v", "floor_max_voltage_v")
+        small = all(r.values["floor_angle"] < 0.1 * ch5.get(r.label, THESIS_TABLE3.get(_hz(r.label), (math.inf,))[0])
+                    for r in rep.floor)
+        verdict = (f" The [{V_MIN_V:g}, {V_MAX_V:g}] V limits do not bind at this amplitude: the thesis's errors are a "
+                   "controller-structure (lag) problem, not an actuator limit." if inside and small else
+                   " See the floor section for what the voltage limits cost.")
         summary.append("- Voltage-limited floor (constrained optimal control): " + ", ".join(
-            f"{r.label}: {_fmt(r.values['floor_angle'])} rad" for r in rep.floor) +
-            ". The [0, 12] V limits do not bind at this amplitude: the thesis's errors are a controller-structure (lag) "
-            "problem, not an actuator limit.")
+            f"{r.label}: {_fmt(r.values['floor_angle'])} rad" for r in rep.floor) + "." + verdict)
     parts.append("\n".join(summary) + "\n")
 
     parts.append("## Plant\n")
@@ -464,17 +672,25 @@ def report_markdown(rep: Reproduction, figs: dict[str, str]) -> str:
     above = np.nonzero(ratio > 1.0)[0]
     gain_cross = float(grid[above[-1]]) if above.size else 0.0
     gain_1hz = abs(frequency_response(pc, 1.0)) / dc_gain_psi_per_v(pc)
+    pump_gain = (f"so the pump answers *more* than its DC gain up to {_fmt(gain_cross)} Hz, {_fmt(gain_peak)}x at the peak "
+                 f"({_fmt(f_peak)} Hz) and {_fmt(gain_1hz)}x at 1 Hz" if gain_peak > 1.0 else
+                 f"yet the pump never answers more than its DC gain ({_fmt(gain_1hz)}x at 1 Hz)")
+    b_ref = p["c_b0"] * 1.0 + p["c_b1"] * 1.0  # 1 psi in each pouch: k_eq = c0 + c1
+    k_ref = p["c_k0"] * 1.0 + p["c_k1"] * 1.0
+    zeta = b_ref / (2 * math.sqrt(k_ref * p["J_pm"]))
+    decay_s = 2 * p["J_pm"] / b_ref if b_ref > 0 else math.inf
+    light = (f"so left alone a transient decays with a time constant 2 J / b_eq = {_fmt(decay_s)} s. This contradicts the "
+             "thesis's own quasi-static assumption 2 (thesis 2.2) and shapes everything below: feedback must damp the link "
+             "actively, which needs a fast pressure loop." if zeta < LIGHT_DAMPING_RATIO else
+             f"so transients decay within {_fmt(decay_s)} s (time constant 2 J / b_eq).")
     parts.append(
         f"Pump-channel (eq 21, back-EMF sign and 1/J_m fixed): DC gain {_fmt(p['A_p'][0][0])} psi/V, poles of the pump at "
         f"{_fmt(md[0] / (2 * math.pi))} Hz natural frequency with damping ratio {_fmt(md[1])}, channel time constant "
         f"{_fmt(md[2] * 1e3)} ms. Its voltage-to-pressure gain has a zero at -b_m/J_m = {_fmt(p['b_m'] / p['J_m'])} rad/s "
-        "(pressure follows motor torque, eq 20, and torque leads speed), so the pump answers *more* than its DC gain up to "
-        f"{_fmt(gain_cross)} Hz, {_fmt(gain_peak)}x at the peak ({_fmt(f_peak)} Hz) and {_fmt(gain_1hz)}x at 1 Hz.\n\n"
-        f"Joint: J = {_fmt(p['J_pm'])} kg m^2 with k_eq = 1 N m/rad rings at {_fmt(math.sqrt(1 / p['J_pm']) / (2 * math.pi))} Hz; "
-        f"Table 2's damping (b_eq = {_fmt(p['c_b0'] * 2)} N m s/rad at 2 psi total) gives a damping ratio of "
-        f"{_fmt(p['c_b0'] * 2 / (2 * math.sqrt(p['J_pm'])))}, so left alone every transient rings for tens of seconds. This "
-        "contradicts the thesis's own quasi-static assumption 2 (thesis 2.2) and shapes everything below: feedback must "
-        "damp the link actively, which needs a fast pressure loop.\n")
+        f"(pressure follows motor torque, eq 20, and torque leads speed), {pump_gain}.\n\n"
+        f"Joint: J = {_fmt(p['J_pm'])} kg m^2 with 1 psi in each pouch (k_eq = {_fmt(k_ref)} N m/rad) rings at "
+        f"{_fmt(math.sqrt(k_ref / p['J_pm']) / (2 * math.pi))} Hz; Table 2's damping (b_eq = {_fmt(b_ref)} N m s/rad there) "
+        f"gives a damping ratio of {_fmt(zeta)}, {light}\n")
 
     parts.append("## Chapter 3: estimation (thesis Fig. 8)\n")
     parts.append(
@@ -487,63 +703,52 @@ def report_markdown(rep: Reproduction, figs: dict[str, str]) -> str:
         f"S_W = ({_fmt(rep.calibration['S_W_deg'])} deg)^2.\n")
     parts.append(_rows_md(rep.estimator, [("rms_deg", "RMS error (deg)"), ("reduction", "reduction vs (15)")],
                           [("rms_deg", "thesis RMS (deg)"), ("reduction", "thesis reduction")]))
-    parts.append(
-        "\n\nThe filter beats (15) as in the thesis. On the simulated plant the motion model (5) is exact but for link "
-        "dynamics, so the filter gains more than the thesis's 18 %; with a 10 % error in c0 (re-calibrated S_W) "
-        "the gain shrinks toward the hardware figure.\n")
+    parts.append(_estimation_text(rep))
     parts.append(
         "\nAlgorithm 1 predicts with the *static* map (5). Where the link is not quasi-static that prediction is wrong, and "
         "the filter can lose to (15). The same estimators running (open loop, default S_W = (1 deg)^2) during the chapter 5 "
         "sine tasks:\n")
     parts.append(_rows_md(rep.table3, [("det_estimate_deg", "(15) RMS (deg)"), ("filter_estimate_deg", "Algorithm 1 RMS (deg)")]))
-    parts.append("\n\nAt higher frequencies the link's inertia moves it away from theta(P) by about J theta''/k, and the "
-                 "filter's advantage turns into a loss. A filter that predicts with the link dynamics (a Kalman filter on (4)) "
-                 "would not have this problem; it is left for later.\n")
+    parts.append(_dynamic_estimation_text(rep))
     if "fig8" in figs:
         parts.append(f"![estimation]({figs['fig8']})\n")
 
     parts.append("## Chapter 4: angle control (thesis Fig. 10)\n")
     parts.append(
         f"(14) + (16) with P1* = {AngleGains().p1_star_psi:g} psi, kp = {AngleGains().kp_psi_per_rad:g} psi/rad, V = A_p^-1 P (17) "
-        f"with A_p identified on the model; 30 deg sine; feedback from (15) as in the thesis, or from the filter; metric after "
-        f"{s.settle_s:g} s.\n")
+        f"with A_p identified on the model; {amp_deg:g} deg sine; feedback from (15) as in the thesis, or from the filter; "
+        f"metric after {s.settle_s:g} s.\n")
     parts.append(_rows_md(rep.ch4, [("rms_deg", "RMS angle error (deg)"), ("est_rms_deg", "RMS estimate error (deg)"),
                                      ("max_abs_deg", "max abs angle (deg)")], [("rms_deg", "thesis (hardware, deg)")]))
-    parts.append("\n\nWhy kp is so small: proportional angle feedback through the lagging pump acts as *negative* damping on "
-                 "the lightly damped link mode. Gain sweep:\n")
+    before_sweep, after_sweep = _ch4_text(rep, limit_deg)
+    parts.append(before_sweep)
     parts.append(_rows_md(rep.ch4_kp, [("rms_deg", "RMS angle error (deg)"), ("max_abs_deg", "max abs angle (deg)")]))
-    parts.append(
-        "\n\nThe thesis's hardware result (6.5 deg at 0.1 Hz, 6.7 deg at 2 Hz) is not reachable on the Table 2 plant with this "
-        "law: the static inverse (17) ignores the pump dynamics (over-driving near the pump's gain peak and lagging at 2 Hz) and "
-        "nothing damps the link. Chapter 4's assumptions 1-2 (quasi-static pump and link) are exactly what Table 2 violates.\n")
+    parts.append(after_sweep)
     for f in s.ch4_freqs_hz:
         if f"fig10_{f:g}" in figs:
             parts.append(f"![angle control {f:g} Hz]({figs[f'fig10_{f:g}']})\n")
 
     parts.append("## Chapter 5: hierarchical angle and stiffness control (thesis Fig. 12, Table 3)\n")
     hg = HierarchicalGains()
+    lg = pressure_pid_gains_for(pc)
     parts.append(
-        "Low level: one PID per pump-channel with static feedforward V = P_des / (0.2 psi/V), kp = 60 V/psi, "
-        "ki = 180 V/(psi s), derivative 0, conditional-integration anti-windup, saturation [0, 12] V. High level: (22)-(23) "
+        f"Low level: one PID per pump-channel with static feedforward V = P_des / ({_fmt(1 / lg.ff_v_per_psi)} psi/V), "
+        f"kp = {lg.kp_v_per_psi:g} V/psi, ki = {lg.ki_v_per_psi_s:g} V/(psi s), kd = {lg.kd_v_s_per_psi:g} V s/psi, "
+        f"conditional-integration anti-windup, saturation [{V_MIN_V:g}, {V_MAX_V:g}] V. High level: (22)-(23) "
         f"plus (24)-(25) with k_theta = ({hg.kp_theta_psi_per_rad:g}, {hg.ki_theta_psi_per_rad_s:g}, {hg.kd_theta_psi_s_per_rad:g}) "
         f"and k_k = ({hg.kp_k_psi_rad_per_nm:g}, {hg.ki_k_psi_rad_per_nm_s:g}, {hg.kd_k_psi_s_rad_per_nm:g}) for (P, I, D), "
-        "derivative filtered at 5 ms; demands clipped to [0, 2.4] psi. Tuned by the thesis's criterion (short settling, "
-        "little overshoot on the step) with a small grid search. Angle and stiffness observed directly (thesis 5.2).\n")
+        f"derivative filtered at {hg.derivative_filter_s * 1e3:g} ms; demands clipped to [0, {hg.p_max_psi:g}] psi. Tuned by "
+        "the thesis's criterion (short settling, little overshoot on the step) with a small grid search. Angle and stiffness "
+        "observed directly (thesis 5.2).\n")
     parts.append("### Step to [pi/3, 1] (Fig. 12a)\n")
     parts.append(_rows_md(rep.step, [("settling_time_s", "settling (s, 2 deg)"), ("overshoot_rad", "overshoot (rad)"),
                                      ("final_error_rad", "final angle error (rad)"), ("final_stiffness_error", "final k error"),
                                      ("rms_angle_error_rad", "RMS angle error (rad)"), ("saturated_fraction", "share of steps saturated")]))
-    parts.append("\n\nThe thesis gives Fig. 12a only as a plot (it settles); no numbers to compare.\n")
+    parts.append(f"\n\nA run counts as settled if it stays inside the band for at least the last {SETTLED_HOLD_S:g} s of its "
+                 f"{s.step_duration_s:g} s. The thesis gives Fig. 12a only as a plot (it settles); no numbers to compare.\n")
     parts.append("### Table 3\n")
     parts.append(table3_markdown(rep))
-    parts.append(
-        f"\n\nSine amplitude {math.degrees(s.amplitude_rad):g} deg about 0, k_des = {s.stiffness_nm_per_rad:g} N m/rad, "
-        f"start in the steady state of the first set-point, RMS over t >= {s.settle_s:g} s ({s.periods} periods). "
-        f"The trend **{'holds' if trend_ok else 'does not hold'}**: the angle error roughly doubles per octave, as in the "
-        "thesis. Our absolute errors are much lower because the thesis's gains are unknown and ours make the pressure loop "
-        "fast (it has to be, to damp the link). Our stiffness error is near zero: with c0 = c1, identical linear channels and "
-        "the antagonistic gain structure (25), the angle feedback cancels in k_eq = c0 P0 + c1 P1; the thesis's stiffness "
-        "errors must come from something its text does not describe (voltage saturation, unequal channels).\n")
+    parts.append(_table3_text(rep))
     if "fig12" in figs:
         parts.append(f"![hierarchical control]({figs['fig12']})\n")
 
@@ -562,34 +767,26 @@ def report_markdown(rep: Reproduction, figs: dict[str, str]) -> str:
                                        ("preview_min_voltage_v", "preview min V"), ("preview_max_voltage_v", "preview max V"),
                                        ("preview_saturated_fraction", "preview share saturated")],
                           [("rms_angle_error_rad", "thesis Table 3 (rad)")]))
-    parts.append(
-        f"\n\nThe preview controller's near-zero error holds on the nominal plant, the model it inverts. With every "
-        f"identified value {s.model_error:.0%} off (c0 up, c1 down, link inertia and damping up, b_m up, k_p down; both "
-        "controllers designed on the nominal values, same gains):\n")
+    robust_head, robust_tail = _robust_text(rep)
+    parts.append(robust_head)
     parts.append(_rows_md(rep.robust, [("ch5_angle", "ch. 5 angle (rad)"), ("preview_angle", "preview angle (rad)"),
                                        ("ch5_stiffness", "ch. 5 k error"), ("preview_stiffness", "preview k error"),
                                        ("preview_max_voltage_v", "preview max V"),
                                        ("preview_saturated_fraction", "preview share saturated")]))
-    parts.append("\n\nModel error costs the preview controller most of its margin over the floor, but it still tracks "
-                 "far better than chapter 5: the feedback only has to correct the model's error, not the whole lag.\n"
-                 if all(r.values["preview_angle"] < 0.5 * r.values["ch5_angle"] for r in rep.robust) else
-                 "\n\nWith model error the preview controller loses its advantage; see the numbers.\n")
+    parts.append(robust_tail)
     parts.append("\n### The voltage-limited floor\n")
     parts.append(
         "Lowest mean(e_theta^2) + mean(e_k^2) over both pump voltages, piecewise constant on a "
-        f"{s.floor_coarse_dt_s * 1e3:g} ms grid, bounded to [0, 12] V: Gauss-Newton on the plant linearised along the current "
-        "trajectory, each step a bounded least-squares problem (scipy `lsq_linear`), a step kept only when the nonlinear "
-        "simulation confirms it, warm-started from the preview controller. The sequence is replayed on the simulator. "
-        f"Horizon {s.floor_lead_s:g} s lead-in + {s.floor_periods} periods, metric over the periods (the preview controller "
-        "on the same window is shown for reference; in periodic steady state the window does not matter).\n")
+        f"{s.floor_coarse_dt_s * 1e3:g} ms grid, bounded to [{V_MIN_V:g}, {V_MAX_V:g}] V: Gauss-Newton on the plant linearised "
+        "along the current trajectory, each step a bounded least-squares problem (scipy `lsq_linear`), a step kept only when "
+        "the nonlinear simulation confirms it, warm-started from the preview controller. The sequence is replayed on the "
+        f"simulator. Horizon {s.floor_lead_s:g} s lead-in + {s.floor_periods} periods, metric over the periods (the preview "
+        "controller on the same window is shown for reference; in periodic steady state the window does not matter).\n")
     parts.append(_rows_md(rep.floor, [("floor_angle", "floor angle (rad)"), ("floor_stiffness", "floor k error"),
                                       ("preview_same_window_angle", "preview, same window (rad)"),
                                       ("floor_min_voltage_v", "floor min V"), ("floor_max_voltage_v", "floor max V"),
                                       ("iterations", "GN iterations")]))
-    parts.append(
-        "\n\nThe floor is an upper bound on the true optimum (a local solution on a coarse grid). It is essentially zero: "
-        "inside 0-12 V the plant can follow a 30 deg sine at 1-4 Hz exactly. Whatever error a controller shows here is "
-        "the controller's, not the actuator's.\n")
+    parts.append(_floor_text(rep))
     if "trend" in figs:
         parts.append(f"![trend]({figs['trend']})\n")
     for f in (1.0, 2.0):
@@ -598,28 +795,40 @@ def report_markdown(rep: Reproduction, figs: dict[str, str]) -> str:
     if "step_cmp" in figs:
         parts.append(f"![step comparison]({figs['step_cmp']})\n")
 
+    a_p = p["A_p"]
+    a_p_text = (f"diag({_fmt(a_p[0][0])}, {_fmt(a_p[1][1])})" if a_p[0][1] == 0 and a_p[1][0] == 0 else
+                f"[[{_fmt(a_p[0][0])}, {_fmt(a_p[0][1])}], [{_fmt(a_p[1][0])}, {_fmt(a_p[1][1])}]]")
+    ag = AngleGains()
+    p0_ch4 = ag.p1_star_psi * p["c_k1"] * -p["theta_min"] / (p["c_k0"] * p["theta_max"])  # (14) at theta_des = 0
+    k_ch4 = p["c_k0"] * p0_ch4 + p["c_k1"] * ag.p1_star_psi
     parts.append("## Assumptions\n")
     parts.append("\n".join([
         "- Pressure in psi everywhere (the thesis's maps are in psi); everything else SI.",
-        "- b_m = 1 N m s/rad (missing from Table 2): makes the pump's DC gain 0.2 psi/V = A_p[0,0] of eq (7).",
-        "- K_v = 2 used as the back-EMF constant in V s/rad (Table 2 prints rad/(V s)); c_b per radian.",
-        "- theta_min, theta_max = -90, +90 deg (design file / model.md 5: symmetric limits admitting pi/3).",
+        f"- b_m = {_fmt(p['b_m'])} N m s/rad (missing from Table 2): makes the pump's DC gain {_fmt(dc_gain_psi_per_v(pc))} psi/V"
+        + (" = A_p[0,0] of eq (7)." if abs(dc_gain_psi_per_v(pc) - THESIS_A_P_PSI_PER_V[0][0]) < 1e-9
+           else f" (eq (7) fits A_p[0,0] = {THESIS_A_P_PSI_PER_V[0][0]:g} on the hardware)."),
+        f"- K_v = {_fmt(p['K_v'])} used as the back-EMF constant in V s/rad (Table 2 prints rad/(V s)); c_b per radian.",
+        f"- theta_min, theta_max = {math.degrees(p['theta_min']):g}, {math.degrees(p['theta_max']):+g} deg "
+        "(design file / model.md 5: symmetric limits admitting pi/3).",
+        f"- End stops at the limits: a spring-damper of at least {STOP_STIFFNESS_NM_PER_RAD:g} N m/rad and "
+        f"{STOP_TO_POUCH_STIFFNESS_RATIO:g} x the pouches' k_eq, damping in proportion (`kinematics.pouch_model.end_stop`).",
         "- Pressures cannot go below zero (constant exhaust, no vacuum): pouch pressure projected onto P >= 0 each step.",
-        "- A_p for (17) identified on the model by the thesis's 0.3 V sweep: diag(0.2, 0.2) psi/V (the model's channels "
+        f"- A_p for (17) identified on the model by the thesis's 0.3 V sweep: {a_p_text} psi/V (the model's channels "
         "cannot show the hardware's 0.04 coupling).",
-        "- Sensors (eq 8): extension slope 2 V/rad, compression slope 0.4 V/rad, offset 0.5 V, noise 0.03 V RMS, play-operator "
-        "hysteresis of +-0.01 rad; the top sensor dominates for negative angles (thesis Fig. 7).",
+        f"- Sensors (eq 8): extension slope {_fmt(abs(p['ct1']))} V/rad, compression slope {_fmt(p['sensor_compression_slope_top'])} "
+        f"V/rad, offset {_fmt(p['ct2'])} V, noise {_fmt(p['sensor_noise_std_top'])} V RMS, play-operator hysteresis of "
+        f"+-{_fmt(p['sensor_hysteresis_top'])} rad (top sensor; the bottom one in `results.json`); the top sensor dominates "
+        "for negative angles (thesis Fig. 7).",
         f"- Pressure transducer noise {HARDWARE_PRESSURE_NOISE_PSI} psi in the chapter 3-4 experiments (10-bit ADC on the "
         "15 psi sensor); zero in chapter 5 (thesis: observed directly).",
-        f"- Sine amplitude {math.degrees(s.amplitude_rad):g} deg (not in the thesis; Table 3's numbers suggest ~0.5 rad).",
-        f"- Chapter 4: P1* = {AngleGains().p1_star_psi:g} psi (k_eq = 1 N m/rad at 0 rad), kp = {AngleGains().kp_psi_per_rad:g} psi/rad.",
+        f"- Sine amplitude {amp_deg:g} deg (not in the thesis; Table 3's numbers suggest ~0.5 rad).",
+        f"- Chapter 4: P1* = {ag.p1_star_psi:g} psi (k_eq = {_fmt(k_ch4)} N m/rad at 0 rad), kp = {ag.kp_psi_per_rad:g} psi/rad.",
         "- Chapter 5 gains as above (the thesis's are not given). Control at 1 kHz; plant exact ZOH per 1 ms step; "
         "joint exact at frozen (step-average) pressure.",
-        "- Metric windows: sines after a 2 s start-up; the step over the whole run.",
+        f"- Metric windows: sines after a {s.settle_s:g} s start-up; the step over the whole run.",
     ]) + "\n")
     parts.append("## Parameters used\n")
     parts.append("```json\n" + json.dumps({k: v for k, v in p.items() if k not in ("units", "sources")}, indent=1) + "\n```\n")
-    parts.append("Compute time (s): " + ", ".join(f"{k} {v:.2f}" for k, v in rep.timings_s.items()) + "\n")
     return "\n".join(parts)
 
 
@@ -647,8 +856,8 @@ def results_json(rep: Reproduction) -> dict[str, Any]:
         "estimator": rows(rep.estimator), "chapter4": rows(rep.ch4), "chapter4_kp_sweep": rows(rep.ch4_kp),
         "step": rows(rep.step), "table3": rows(rep.table3), "beyond": rows(rep.beyond), "robust": rows(rep.robust),
         "floor": rows(rep.floor),
-        "calibration": rep.calibration, "params": rep.params, "timings_s": rep.timings_s,
-    }
+        "calibration": rep.calibration, "params": rep.params,
+    }  # no compute times (rep.timings_s): the written files are byte-identical from run to run
 
 
 def write_report(rep: Reproduction, out: Path) -> Path:

@@ -162,3 +162,94 @@ def test_single_joint_without_identified_values_uses_its_geometry(tmp_path):
     assert "pouch geometry" in params["sources"]["c_k0"] and "layers" in params["sources"]["J_pm"]
     assert params["c_k0"] < 0.05  # mm-scale pouches are far weaker than Table 2's 0.5
     assert 1e-9 < params["J_pm"] < 1e-5  # a gram-scale link, not Table 2's 1e-3 kg m^2
+
+
+def test_reference_outside_the_limits_names_the_amplitude_option(tmp_path):
+    for task, amplitude in (("sine", "200"), ("step", "-95")):
+        res = CliRunner().invoke(app, ["simulate", str(SINGLE), "--task", task, "--amplitude", amplitude,
+                                       "-o", str(tmp_path / task)])
+        assert res.exit_code == 2
+        err = " ".join(res.stderr.split())
+        assert "--amplitude" in err and f"{float(amplitude):g} deg" in err and "joint limits (-90.0, 90.0) deg" in err
+        assert not (tmp_path / task).exists()
+
+
+def test_reproduce_writes_byte_identical_files(tmp_path):
+    outs = [tmp_path / "a", tmp_path / "b"]
+    for out in outs:
+        res = CliRunner().invoke(app, ["reproduce", "--quick", "--design", str(SINGLE), "-o", str(out)])
+        assert res.exit_code == 0, res.stderr
+    names = sorted(p.name for p in outs[0].iterdir())
+    assert names == sorted(p.name for p in outs[1].iterdir())
+    assert {"report.md", "results.json"} <= set(names) and any(n.endswith(".png") for n in names)
+    for name in names:
+        assert (outs[0] / name).read_bytes() == (outs[1] / name).read_bytes(), name
+    assert "timings_s" not in json.loads((outs[0] / "results.json").read_text())
+
+
+# --- the report's conclusions follow its numbers ------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def quick_reproduction():
+    from kinematics.reproduce import QUICK_SETTINGS, run_reproduction
+
+    return run_reproduction(settings=QUICK_SETTINGS)
+
+
+def _set(rows, index, **values):
+    from dataclasses import replace
+
+    rows = list(rows)
+    rows[index] = replace(rows[index], values={**rows[index].values, **values})
+    return rows
+
+
+def _report(rep, **changes) -> str:
+    from dataclasses import replace
+
+    from kinematics.reproduce import report_markdown
+
+    return " ".join(report_markdown(replace(rep, **changes), {}).split())
+
+
+def test_report_estimation_claims_follow_the_numbers(quick_reproduction):
+    rep = quick_reproduction
+    det = rep.estimator[0].values["rms_deg"]
+    said = {}
+    for red in (0.4, 0.05, -0.1):
+        said[red] = _report(rep, estimator=_set(rep.estimator, 1, reduction=red, rms_deg=det * (1 - red)))
+    assert "more than the thesis's 18 %" in said[0.4] and "beats (15), as in the thesis, by 40 %" in said[0.4]
+    assert "less than the thesis's 18 %" in said[0.05] and "(5 % less;" in said[0.05]
+    assert "does not beat (15)" in said[-0.1] and "(10 % more;" in said[-0.1]
+    assert "beats (15), as in the thesis" not in said[-0.1]
+    t3 = rep.table3
+    better = [_set(t3, i, filter_estimate_deg=0.1, det_estimate_deg=1.0)[i] for i in range(len(t3))]
+    worse = [_set(t3, i, filter_estimate_deg=2.0, det_estimate_deg=1.0)[i] for i in range(len(t3))]
+    assert "The filter beats (15) at every frequency here" in _report(rep, table3=better)
+    assert "The filter loses to (15) at every frequency here" in _report(rep, table3=worse)
+
+
+def test_report_tracking_and_floor_claims_follow_the_numbers(quick_reproduction):
+    rep = quick_reproduction
+    text = _report(rep)
+    assert "The trend **holds**" in text and "much lower than the thesis's" in text
+    assert "not an actuator limit" in text and "then beaten" in text
+    # errors above the thesis's, falling with frequency
+    t3 = rep.table3
+    high = [_set(t3, i, rms_angle_error_rad=1.0 - 0.1 * i)[i] for i in range(len(t3))]
+    text = _report(rep, table3=high)
+    assert "The trend **does not hold**" in text and "higher than the thesis's" in text and "much lower" not in text
+    # a floor that is not near zero, or that needs the voltage limit
+    fl = rep.floor
+    assert "It reaches 0.2 rad" in _report(rep, floor=_set(fl, 0, floor_angle=0.2))
+    assert "not an actuator limit" not in _report(rep, floor=_set(fl, 0, floor_angle=0.2))
+    assert "only with a pump at its voltage limit" in _report(rep, floor=_set(fl, 0, floor_max_voltage_v=12.0))
+    # chapter 4 below the thesis's hardware figure
+    ch4 = [_set(rep.ch4, i, rms_deg=1.0)[i] for i in range(len(rep.ch4))]
+    assert "matched or beaten" in _report(rep, ch4=ch4) and "is not reached" not in _report(rep, ch4=ch4)
+    # a preview controller worse than chapter 5: no "then beaten", no advantage claimed
+    beyond = [_set(rep.beyond, i, preview_angle=1.0)[i] for i in range(len(rep.beyond))]
+    robust = [_set(rep.robust, i, preview_angle=1.0)[i] for i in range(len(rep.robust))]
+    text = _report(rep, beyond=beyond, robust=robust)
+    assert "then beaten" not in text and "loses its advantage" in text and "near-zero error holds" not in text

@@ -172,3 +172,29 @@ def test_cli_bad_input_exits_2():
     result = run("--angle-range", "60", "--torque", "2", "--pressure", "35", "--max-width", "3")
     assert result.exit_code == 2
     assert "seal margins" in result.stderr
+
+
+def test_cli_gap_collision_names_the_gap_and_warns_below_the_minimum():
+    result = run("--angle-range", "60", "--torque", "5", "--pressure", "35", "--max-width", "20", "--gap", "0.1")
+    assert result.exit_code == 1
+    err = " ".join(result.stderr.split())  # rich wraps lines
+    assert "±12.9° (collision / collision)" in err
+    assert "the given --gap 0.1 mm collides at ±12.9 deg" in err and "widen --gap" in err
+    assert "however long" not in err  # the stroke is not what binds
+    assert "warning: --gap 0.1 mm is below the 0.5 mm" in err
+    wide = run("--angle-range", "60", "--torque", "5", "--pressure", "35", "--max-width", "20", "--gap", "1.0")
+    assert wide.exit_code == 0 and "warning" not in wide.stderr
+
+
+def test_pin_hinge_ceiling_is_computed_from_the_pouch_model():
+    from laminate.cli.design_joint import pin_hinge_stroke_ceiling_rad
+
+    assert pin_hinge_stroke_ceiling_rad() == pytest.approx(2 * math.acos(2 / math.pi), abs=1e-9)
+    result = run("--angle-range", "110", "--torque", "5", "--pressure", "35", "--max-width", "15")
+    assert result.exit_code == 1
+    err = " ".join(result.stderr.split())
+    assert f"stroke stays below {math.degrees(pin_hinge_stroke_ceiling_rad()):.1f} deg however long" in err
+    # a short pouch, not the pin hinge, is what limits a reachable angle
+    short = run("--angle-range", "95", "--torque", "2", "--pressure", "35", "--max-width", "15", "--max-length", "8")
+    assert short.exit_code == 1
+    assert "--max-length 8 mm" in " ".join(short.stderr.split())

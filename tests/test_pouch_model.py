@@ -120,3 +120,35 @@ def test_joint_params_fall_back_to_table2_and_say_so(tmp_path):
     jp = joint_params_from_spec(joint)
     assert jp == TABLE2_JOINT
     assert all(src.startswith("default") for src in jp.sources.values())
+
+
+def test_end_stop_acts_only_beyond_a_limit_and_outstiffens_the_pouches():
+    from kinematics.pouch_model import STOP_STIFFNESS_NM_PER_RAD, end_stop
+
+    assert end_stop(SKEWED, 0.0, 1.0) == (0.0, 0.0, 0.0)
+    assert end_stop(SKEWED, SKEWED.theta_max_rad, 1.0) == (0.0, 0.0, 0.0)  # resting on the limit
+    k, b, rest = end_stop(SKEWED, SKEWED.theta_max_rad + 0.01, 2.4)
+    assert rest == SKEWED.theta_max_rad and k >= 100 * 2.4 and b > 0
+    k, _, rest = end_stop(SKEWED, SKEWED.theta_min_rad - 0.01, 0.0)  # empty pouches: the floor
+    assert rest == SKEWED.theta_min_rad and k == STOP_STIFFNESS_NM_PER_RAD
+    # in eq (4): 0.02 rad beyond theta_max the stop adds -k_stop * 0.02 to the pouch torque
+    th = SKEWED.theta_max_rad + 0.02
+    k_stop = end_stop(SKEWED, th, equivalent_stiffness(SKEWED, 1.0, 1.0))[0]
+    extra = joint_acceleration(SKEWED, th, 0.0, 1.0, 1.0) * SKEWED.inertia_kg_m2 - spring_torque(SKEWED, th, 1.0, 1.0)
+    assert extra == pytest.approx(-k_stop * 0.02) and k_stop == pytest.approx(100 * 1.1)
+
+
+def test_chain_and_single_joint_share_the_end_stop():
+    import kinematics.chain_dynamics as cd
+    import kinematics.pouch_model as pm
+
+    assert cd.STOP_STIFFNESS_NM_PER_RAD == pm.STOP_STIFFNESS_NM_PER_RAD
+    assert cd.STOP_DAMPING_NMS_PER_RAD == pm.STOP_DAMPING_NMS_PER_RAD
+
+
+def test_psi_to_pascal_is_defined_once():
+    # kinematics works in psi; the one conversion constant lives in laminate.joint_physics
+    root = Path(__file__).resolve().parents[1]
+    defs = [f for d in ("kinematics", "laminate", "export", "bench") if (root / d).is_dir()
+            for f in (root / d).rglob("*.py") if "PA_PER_PSI =" in f.read_text()]
+    assert [f.relative_to(root).as_posix() for f in defs] == ["laminate/joint_physics.py"]

@@ -131,3 +131,47 @@ def test_table3_trend_error_grows_with_frequency():
         errs.append(res.metrics["rms_angle_error_rad"])
     assert errs == sorted(errs)
     assert errs[-1] > 2 * errs[0]
+
+
+# --- end stops at the joint limits ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("theta, omega, p0, p1", [(TABLE2_JOINT.theta_max_rad + 0.05, 1.0, 2.0, 0.5),
+                                                  (TABLE2_JOINT.theta_min_rad - 0.02, -3.0, 0.0, 0.0)])
+def test_exact_joint_step_inside_the_end_stop_matches_solve_ivp(theta, omega, p0, p1):
+    j = TABLE2_JOINT
+    h = 2e-3  # short enough that the link stays beyond the limit over the step
+
+    def f(_t, x):
+        return [x[1], joint_acceleration(j, x[0], x[1], p0, p1)]
+
+    sol = solve_ivp(f, (0, h), [theta, omega], rtol=1e-12, atol=1e-14)
+    assert np.all((sol.y[0] > j.theta_max_rad) | (sol.y[0] < j.theta_min_rad))
+    got = joint_step_exact(theta, omega, 0.5 * p0, 0.5 * p1, 1e-4 * (p0 + p1), j, h)
+    assert got == pytest.approx(tuple(sol.y[:, -1]), rel=1e-8, abs=1e-10)
+
+
+def test_link_driven_onto_its_limit_is_stopped_there_and_agrees_with_solve_ivp():
+    # top pump full, bottom empty: the equilibrium (1) is theta_max itself, and the barely damped
+    # link swings about it; without a stop it would reach ~pi
+    t_end = 1.5
+    ref = step_reference(t_end, 0.0, 0.0)
+    errs = []
+    for sub in (1, 10):
+        run = simulate_joint(OpenLoopController(12.0, 0.0), ref, config=SimConfig(plant_substeps=sub))
+        sol = solve_ivp(rhs(TABLE2_JOINT, 12.0, 0.0), (0, t_end), np.zeros(8), method="Radau", t_eval=run.t_s,
+                        rtol=1e-10, atol=1e-12)
+        assert np.sum(run.theta_rad > TABLE2_JOINT.theta_max_rad) > 50  # it does sit in the stop
+        assert run.theta_rad.max() < TABLE2_JOINT.theta_max_rad + 0.15
+        errs.append(np.max(np.abs(run.theta_rad - sol.y[6])))
+    assert sol.y[6].max() < TABLE2_JOINT.theta_max_rad + 0.15
+    assert errs[0] < 0.1
+    assert errs[1] < errs[0] / 10  # the stop's contact timing converges with the sub-step
+
+
+def test_chapter4_angle_control_stays_within_the_joint_limits():
+    # the 0.5 Hz chapter 4 run once swung to 150 deg on a +-90 deg joint
+    task = JointTask(controller="angle", task="sine", freq_hz=0.5, duration_s=4.0, pressure_noise_std_psi=0.005)
+    run = run_joint_task(Plant(), task).run
+    assert np.all(np.isfinite(run.theta_rad))
+    assert np.max(np.abs(run.theta_rad)) < TABLE2_JOINT.theta_max_rad + math.radians(10)

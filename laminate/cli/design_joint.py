@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from enum import Enum
 from pathlib import Path
@@ -18,14 +19,18 @@ from laminate.joint_physics import (
     DEFAULT_SEAL_MARGIN_MM,
     FLAT_CLAMP_CONTRACTION,
     M_PER_MM,
+    MIN_GAP_MM,
     NMM_PER_NM,
     PA_PER_KPA,
     JointProposal,
     JointTargets,
+    PouchGeometry,
+    angle_limits,
     peak_torque_nm,
     pouch_offsets_m,
     pouch_torque_nm,
     propose_joint,
+    stroke_limit_rad,
 )
 from laminate.spec import ChainJoint, load_design
 from laminate.stack import PRESETS
@@ -77,15 +82,44 @@ def _peak(proposal: JointProposal) -> tuple[float, float]:
     return tau * NMM_PER_NM, math.degrees(phi)
 
 
+def pin_hinge_stroke_ceiling_rad() -> float:
+    """The most a pin-hinge pouch can bend, its stroke limit as h/l -> 0, rad (2 acos(2/pi)).
+
+    With h = 0 the chord ``l cos(phi/2)`` scales with ``l`` and ignores the gap, so any length
+    and gap give the same limit; a real offset h > 0 only lowers it.
+    """
+    return stroke_limit_rad(PouchGeometry(length_m=1.0, width_m=1.0, gap_m=0.5, offset_m=0.0, model="pin_hinge"))
+
+
+def _angle_reason(proposal: JointProposal) -> str:
+    """Why the proposal bends no further: the limit binding on its weaker side, in the user's terms."""
+    t = proposal.targets
+    side = min((angle_limits(p) for p in proposal.pouches()), key=lambda x: x.limit_rad)
+    ceiling = math.degrees(pin_hinge_stroke_ceiling_rad())
+    pin_cap = (f"; even then a pin-hinge pouch's stroke stays below {ceiling:.1f} deg"
+               if t.model == "pin_hinge" and math.degrees(t.angle_rad) >= ceiling else "")
+    if side.binding == "collision":
+        if t.gap_m is None:
+            return (f"the links meet at the pouch plane at ±{math.degrees(side.collision_rad):.1f} deg across "
+                    f"the {_mm(proposal.gap_m):g} mm gap{pin_cap}")
+        free = propose_joint(dataclasses.replace(t, gap_m=None))
+        hint = f"; without --gap the search takes {_mm(free.gap_m):g} mm" if "angle" not in free.unmet else ""
+        return (f"the given --gap {_mm(t.gap_m):g} mm collides at ±{math.degrees(side.collision_rad):.1f} deg: "
+                f"the links meet at the pouch plane; widen --gap{hint}{pin_cap}")
+    if t.model == "pin_hinge":
+        if math.degrees(t.angle_rad) >= ceiling:
+            return (f"a pin-hinge pouch's stroke stays below {ceiling:.1f} deg however long it is "
+                    "(straight-chord limit as h/l -> 0)")
+        return (f"the stroke of a pouch at most --max-length {t.max_length_m / M_PER_MM:g} mm long; a longer "
+                f"pouch bends further, toward {ceiling:.1f} deg")
+    return "within the length and gap bounds"
+
+
 def _verdict(proposal: JointProposal) -> list[str]:
     t = proposal.targets
     lines = []
     if "angle" in proposal.unmet:
-        why = {
-            "pin_hinge": "a pin-hinge pouch's stroke stays below 100.9 deg however long it is "
-            "(straight-chord limit as h/l -> 0)",
-            "arc_flexure": "within the length and gap bounds",
-        }[t.model]
+        why = _angle_reason(proposal)
         lines.append(
             f"cannot meet the angle range: ±{math.degrees(t.angle_rad):g} deg asked, at most "
             f"±{math.degrees(proposal.best_reach_rad):.1f} deg is reachable ({why})"
@@ -177,6 +211,10 @@ def design_joint(
     problems = targets.problems()
     if problems:
         raise fail("; ".join(problems))
+    if gap is not None and gap < MIN_GAP_MM:
+        # allowed (the spec only needs a positive gap), but not what the search would propose
+        console.print(f"[bold yellow]warning:[/] --gap {gap:g} mm is below the {MIN_GAP_MM:g} mm the search "
+                      "proposes at least: a slot that narrow may char and not release cleanly", highlight=False)
     proposal = propose_joint(targets)
     block = joint_block(proposal, name)
     try:
