@@ -82,12 +82,6 @@ class ChainActuators:
             tau0 = tau0 + np.where(touching, STOP_STIFFNESS_NM_PER_RAD * (q - beyond), 0.0)
         return k, b, tau0
 
-    def equilibrium_rad(self, p0_psi: np.ndarray, p1_psi: np.ndarray) -> np.ndarray:
-        """Eq (1) with the hinge's passive spring (rest at 0), rad; 0 where nothing is stiff."""
-        k0, k1 = self.stiffness(p0_psi, p1_psi)
-        total = k0 + k1 + self.passive_k_nm_per_rad
-        return (k0 * self.theta_max_rad + k1 * self.theta_min_rad) / np.where(total > 0.0, total, 1.0)
-
 
 def gravity_vector(enabled: bool, direction: tuple[float, float, float] = DEFAULT_GRAVITY_DIRECTION) -> np.ndarray:
     """Gravity in the fabrication frame, m/s^2 (zero when disabled)."""

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
 
 from export.plotting import new_figure, save_figure
 from kinematics.simulate_chain import ChainRun

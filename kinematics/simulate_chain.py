@@ -29,7 +29,7 @@ from kinematics.chain_dynamics import (
     gravity_vector,
 )
 from kinematics.chain_tasks import ChainTrajectory
-from kinematics.control import HierarchicalGains, PressurePIDGains, pressure_pid_gains_for
+from kinematics.control import HierarchicalGains, pressure_pid_gains_for
 from kinematics.estimation import estimator_params_for
 from kinematics.joint_bank import Q_HAT, bank_step, make_bank, spring_parts
 from kinematics.kinematics_api import tip_position

@@ -21,7 +21,6 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from laminate.errors import DesignError
 from laminate.spec import ChainJoint, Design, JointBase
 
 Vec = tuple[float, float]

@@ -210,3 +210,22 @@ def test_default_circle_fits_an_oblique_chain_and_a_single_joint_refuses_one():
         circle_task(one, 2.0, 1e-3, None, 0.25, np.ones(1))
     with pytest.raises(TaskError, match="smaller --radius"):
         circle_task(chain, 2.0, 1e-3, 1.0, 0.25, model.default_stiffness())
+
+
+def test_implicit_step_has_the_articulated_body_acceleration_for_small_steps(arm):
+    """(v+ - v) / dt of the implicit step tends to pin.aba with the pouch torques applied
+    explicitly, including damping (which aba itself would ignore)."""
+    chain, model = arm
+    plant = ChainPlant(chain, model.actuators, gravity_vector(True))
+    q, v = np.array([0.3, -0.4, 0.5]), np.array([1.0, -2.0, 0.5])
+    p0, p1 = np.array([1.5, 0.2, 2.0]), np.array([0.3, 1.8, 0.1])
+    expected = plant.acceleration(q, v, p0, p1)
+    assert np.linalg.norm(expected) > 1.0
+    for dt in (1e-6, 1e-7):
+        _, v_next = plant.step(q, v, p0, p1, dt)
+        assert (v_next - v) / dt == pytest.approx(expected, rel=2e-3, abs=1e-3)
+    z = np.zeros(3)
+    undamped = ChainPlant(chain, dataclasses.replace(model.actuators, c_b0_nms_per_rad_psi=z, c_b1_nms_per_rad_psi=z,
+                                                     passive_b_nms_per_rad=z), gravity_vector(True))
+    # the pouch damping slows the joints (it acts through the explicit torque)
+    assert float(v @ (expected - undamped.acceleration(q, v, p0, p1))) < 0

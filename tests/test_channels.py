@@ -12,7 +12,7 @@ import pytest
 import shapely
 from shapely.geometry import Point, Polygon
 
-from conftest import design_for, laminate_for
+from conftest import laminate_for
 from laminate.channels import FACE_LETTERS, glyphs, lane_orders
 from laminate.errors import DesignError
 from laminate.examples import chain_data, chain_design

@@ -238,7 +238,7 @@ def _single_joint(design, joint, controller, task, freq, amplitude, stiffness, d
 
 def _chain(design, design_file, controller, task, freq, amplitude, stiffness, duration, volts, radius, points, via,
            gravity, gravity_dir, view, seed, target, quiet):
-    from kinematics.chain_job import ChainJob, animation_frames, run_chain_job
+    from kinematics.chain_job import ChainJob, run_chain_job
     from kinematics.chain_tasks import TaskError
     from laminate.geometry import build_laminate
 
