@@ -10,12 +10,13 @@ Why not ``pin.aba`` on its own: mm-scale links weigh a gram or less, so a pouch 
 0.1 N m/rad gives modes near 1000 rad/s, where an explicit step of 1 ms blows up. The step here
 is linearly implicit in the joint springs and dampers (which are diagonal):
 
-    (M + dt B + dt^2 K) dv = dt (tau(q, v) - h(q, v)),   v+ = v + dv,   q+ = q + dt v+
+    (M + dt B + dt^2 K) dv = dt (tau(q, v) - h(q, v)) - dt^2 K v,   v+ = v + dv,   q+ = q + dt v+
 
-with ``M`` from ``pin.crba`` and ``h`` (Coriolis, centrifugal and gravity) from
+(backward Euler on the springs and dampers, which act at q+ and v+; explicit in the rigid-body
+terms) with ``M`` from ``pin.crba`` and ``h`` (Coriolis, centrifugal and gravity) from
 ``pin.nonLinearEffects``. It is unconditionally stable for any stiffness, reduces to symplectic
-Euler when the springs are off (so energy stays bounded), and the damping is applied here
-explicitly, since Pinocchio's ``aba`` ignores a model's joint damping. Pressures in psi, as in
+Euler when the springs are off (so the free chain's energy stays bounded), and the damping is
+applied here explicitly, since Pinocchio's ``aba`` ignores a model's joint damping. Pressures in psi, as in
 the rest of :mod:`kinematics`; everything else SI.
 """
 
@@ -118,7 +119,8 @@ class ChainPlant:
         data.M[self._diagonal] += dt_s * b + (dt_s * dt_s) * k
         pin.cholesky.decompose(model, data)
         h = pin.nonLinearEffects(model, data, q, v)
-        dv = pin.cholesky.solve(model, data, dt_s * (tau0 - k * q - b * v - h))
+        # backward Euler on the springs: they act at q+ = q + dt v+, hence the -dt^2 k v term
+        dv = pin.cholesky.solve(model, data, dt_s * (tau0 - k * q - b * v - h) - (dt_s * dt_s) * k * v)
         v_next = v + dv
         return q + dt_s * v_next, v_next
 

@@ -54,6 +54,8 @@ class ChainJob:
     """in the fabrication frame (z out of the top face): (0, 0, -1) is the laminate lying top-up"""
     voltages_v: tuple[float, float] = (6.0, 6.0)
     seed: int = 0
+    feedback: str = "filter"
+    """what the controllers see: each joint's Bayes estimate (filter) or the true angle (true)"""
     plant_substeps: int = 1
     dt_s: float = 1e-3
 
@@ -121,7 +123,8 @@ def run_chain_job(laminate: Laminate, job: ChainJob, out_dir: Path, write_html: 
     model = chain_model(laminate, chain)
     trajectory = make_trajectory(chain, model, job)
     config = ChainSimConfig(dt_s=job.dt_s, plant_substeps=job.plant_substeps, gravity=job.gravity,
-                            gravity_direction=job.gravity_direction, controller=job.controller, voltages_v=job.voltages_v, seed=job.seed)  # type: ignore[arg-type]
+                            gravity_direction=job.gravity_direction, controller=job.controller, voltages_v=job.voltages_v,  # type: ignore[arg-type]
+                            seed=job.seed, feedback=job.feedback)  # type: ignore[arg-type]
     run = simulate_chain(model, trajectory, config)
     design = laminate.design.name
     title = f"{design}: {job.controller}, {trajectory.label}, gravity {'on' if job.gravity else 'off'}"

@@ -73,10 +73,25 @@ def _constant_k(t: np.ndarray, k: np.ndarray) -> np.ndarray:
     return np.broadcast_to(np.asarray(k, dtype=float), (t.size, k.size)).copy()
 
 
+def _check_within_limits(chain: Chain, lowest: np.ndarray, highest: np.ndarray, what: str) -> None:
+    """Refuse joint targets outside the joint limits (rad), naming the first joint concerned."""
+    outside = (np.asarray(lowest) < chain.lower_rad - 1e-12) | (np.asarray(highest) > chain.upper_rad + 1e-12)
+    if outside.any():
+        i = int(np.argmax(outside))
+        raise TaskError(
+            f"{what}: joint {chain.joint_names[i]!r} would go to "
+            f"[{math.degrees(float(np.broadcast_to(lowest, outside.shape)[i])):.1f}, "
+            f"{math.degrees(float(np.broadcast_to(highest, outside.shape)[i])):.1f}] deg, outside its limits "
+            f"[{math.degrees(chain.lower_rad[i]):.1f}, {math.degrees(chain.upper_rad[i]):.1f}] deg"
+        )
+
+
 def step_task(chain: Chain, duration_s: float, dt_s: float, amplitude_rad: np.ndarray, k: np.ndarray) -> ChainTrajectory:
     """Every joint steps from flat to its own ``amplitude_rad`` at t = 0."""
     t = time_grid(duration_s, dt_s)
-    q = np.broadcast_to(np.clip(amplitude_rad, chain.lower_rad, chain.upper_rad), (t.size, chain.nq)).copy()
+    amplitude = np.broadcast_to(np.asarray(amplitude_rad, dtype=float), (chain.nq,))
+    _check_within_limits(chain, amplitude, amplitude, "--amplitude")
+    q = np.broadcast_to(amplitude, (t.size, chain.nq)).copy()
     return ChainTrajectory(t, q, _constant_k(t, k), None, "step")
 
 
@@ -84,9 +99,11 @@ def sine_task(chain: Chain, duration_s: float, dt_s: float, amplitude_rad: np.nd
     """q_i = A_i sin(2 pi f t + i pi / n): the joints out of phase so the tip traces a loop."""
     t = time_grid(duration_s, dt_s)
     n = chain.nq
+    amplitude = np.abs(np.broadcast_to(np.asarray(amplitude_rad, dtype=float), (n,)))
+    _check_within_limits(chain, -amplitude, amplitude, "--amplitude")
     phase = np.arange(n) * math.pi / max(n, 1)
     q = np.asarray(amplitude_rad) * np.sin(2 * math.pi * freq_hz * t[:, None] + phase[None, :])
-    return ChainTrajectory(t, np.clip(q, chain.lower_rad, chain.upper_rad), _constant_k(t, k), None, f"sine {freq_hz:g} Hz")
+    return ChainTrajectory(t, q, _constant_k(t, k), None, f"sine {freq_hz:g} Hz")
 
 
 def via_task(chain: Chain, duration_s: float, dt_s: float, via_rad: np.ndarray, k: np.ndarray) -> ChainTrajectory:
@@ -184,7 +201,7 @@ def tip_task(chain: Chain, t: np.ndarray, tip_m: np.ndarray, k: np.ndarray, labe
             )
         solved[row] = q_prev = result.q
     q_path = CubicSpline(t[index], solved, axis=0)(t) if index.size > 3 else np.repeat(solved[:1], t.size, axis=0)
-    lead = t[t < settle_s - 1e-12] if settle_s > 0 else t[:0]
+    lead = np.arange(int(round(settle_s / dt))) * dt  # the whole lead-in, however short the task
     blend = _min_jerk(lead / (0.75 * settle_s))[:, None] if lead.size else np.zeros((0, 1))
     q = np.vstack([blend * q_path[:1], q_path])
     tips = np.vstack([np.full((lead.size, 3), np.nan), tip_m])

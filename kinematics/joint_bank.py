@@ -34,8 +34,8 @@ from kinematics.sensors import DualSensorParams
 N_PARAMS = 28
 # Rows of the state table.
 (PLAY_TOP, PLAY_BOT, THETA_FILT, E_TH, E_K, DE_TH, DE_K, INT_TH, INT_K,
- PID_INT0, PID_INT1, SATURATED, Q_HAT) = range(13)
-N_STATE = 13
+ PID_INT0, PID_INT1, SATURATED, Q_HAT, CLIPPED) = range(14)
+N_STATE = 14
 # Scalars of the controller, in this order.
 N_SCALARS = 9  # dt, alpha_th, alpha_d, p_max, ff_v_per_psi, kp_v, ki_v, started (0/1), open_loop (0/1)
 
@@ -195,7 +195,8 @@ def bank_step(params, state, scalars, pumps, ad, bd, q, noise, theta_des, k_des,
                 state[DE_K, i] += alpha_d * ((e_k - state[E_K, i]) / dt - state[DE_K, i])
             state[E_TH, i] = e_th
             state[E_K, i] = e_k
-            if state[SATURATED, i] < 0.5:  # anti-windup: hold the integrators while a pump saturates
+            if state[SATURATED, i] < 0.5 and state[CLIPPED, i] < 0.5:
+                # anti-windup: hold the integrators while a pump saturates or a demand is clipped
                 state[INT_TH, i] += e_th * dt
                 state[INT_K, i] += e_k * dt
             u_th = params[KP_TH, i] * e_th + params[KD_TH, i] * state[DE_TH, i] + params[KI_TH, i] * state[INT_TH, i]
@@ -203,8 +204,17 @@ def bank_step(params, state, scalars, pumps, ad, bd, q, noise, theta_des, k_des,
             span = params[TH_MAX, i] - params[TH_MIN, i]
             d0 = k_use * (theta_ff - params[TH_MIN, i]) / (params[C0, i] * span) + u_th + u_k
             d1 = k_use * (params[TH_MAX, i] - theta_ff) / (params[C1, i] * span) - u_th + u_k
-            d0 = min(max(d0, 0.0), p_max)
-            d1 = min(max(d1, 0.0), p_max)
+            clipped = 1.0 if (d0 < 0.0 or d1 < 0.0) else 0.0
+            d0 = max(d0, 0.0)
+            d1 = max(d1, 0.0)
+            top = max(d0, d1)
+            if top > p_max:
+                # scale both down together: keeps P0/P1, hence the angle (5), and gives up the
+                # stiffness the pumps cannot reach (as kinematics.control does)
+                clipped = 1.0
+                d0 *= p_max / top
+                d1 *= p_max / top
+            state[CLIPPED, i] = clipped
             demand[0, i] = d0
             demand[1, i] = d1
             saturated = 0.0

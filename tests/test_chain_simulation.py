@@ -153,9 +153,11 @@ def test_generated_20_joint_chain_runs(tmp_path):
     assert run.q_rad.shape == (traj.t_s.size, 20) and np.all(np.isfinite(run.q_rad))
 
 
-def test_bank_of_one_matches_the_single_joint_modules():
+@pytest.mark.parametrize("theta_des, k_des", [(0.5, 1.0), (0.5, 3.0), (1.3, 1.0)])
+def test_bank_of_one_matches_the_single_joint_modules(theta_des, k_des):
     """The compiled per-joint loop is the single-joint maths (sensors (8), Algorithm 1, the
-    chapter 5 controller and the pump ZOH), step by step."""
+    chapter 5 controller and the pump ZOH), step by step, also where the demands saturate
+    (k_des 3 asks more than 2.4 psi can give; 1.3 rad sits near the limit)."""
     joint = JointParams()
     low = pressure_pid_gains_for(TABLE2_PUMP)
     scalar = HierarchicalController(joint, low_level=(low, low), dt_s=1e-3)
@@ -172,21 +174,26 @@ def test_bank_of_one_matches_the_single_joint_modules():
     volts, demand = np.zeros((2, 1)), np.zeros((2, 1))
     rng = np.random.default_rng(0)
     sensor_state = SensorState()
+    clipped_steps = 0
     for k in range(400):
         theta = 0.8 * np.sin(0.02 * k)
         p0, p1 = scalar_pumps[0][2], scalar_pumps[1][2]
         noise = rng.normal(0, 0.03, 2)
         sensor_state, vs0, vs1 = measure(DEFAULT_SENSORS, sensor_state, theta, (noise[0], noise[1]))
         est = bayes_estimate(estimator, joint, p0, p1, vs0, vs1)
-        v0, v1 = scalar.step(0.0, 0.5, 1.0, est, p0, p1)
+        v0, v1 = scalar.step(0.0, theta_des, k_des, est, p0, p1)
         scalar_pumps = [pump_step(pump, *scalar_pumps[0][:3], v0), pump_step(pump, *scalar_pumps[1][:3], v1)]
-        bank_step(bank.params, state, bank.scalars, pumps, bank.ad, bank.bd, one(theta), noise[:, None], one(0.5),
-                  one(1.0), one(0.0), one(0.0), False, volts, volts, demand)
+        bank_step(bank.params, state, bank.scalars, pumps, bank.ad, bank.bd, one(theta), noise[:, None], one(theta_des),
+                  one(k_des), one(0.0), one(0.0), False, volts, volts, demand)
         assert state[Q_HAT, 0] == pytest.approx(est, abs=1e-12)
         assert volts[:, 0] == pytest.approx([v0, v1], abs=1e-9)
         assert pumps[:, 0] == pytest.approx(scalar_pumps[0], rel=1e-9, abs=1e-12)
         assert pumps[:, 1] == pytest.approx(scalar_pumps[1], rel=1e-9, abs=1e-12)
+        assert demand[:, 0] == pytest.approx(scalar.pressure_demand_psi, abs=1e-12)
+        clipped_steps += scalar.demand_clipped
     assert pumps[2].min() > 0.1  # the loop did pressurise both pouches
+    if k_des > 2.0:
+        assert clipped_steps > 50  # the stiff case does run into the pressure limit
 
 
 def test_default_circle_fits_an_oblique_chain_and_a_single_joint_refuses_one():
@@ -229,3 +236,10 @@ def test_implicit_step_has_the_articulated_body_acceleration_for_small_steps(arm
                                                      passive_b_nms_per_rad=z), gravity_vector(True))
     # the pouch damping slows the joints (it acts through the explicit torque)
     assert float(v @ (expected - undamped.acceleration(q, v, p0, p1))) < 0
+
+
+def test_short_tip_tasks_keep_the_whole_lead_in(arm):
+    chain, model = arm
+    traj = circle_task(chain, 0.5, 1e-3, None, 0.25, model.default_stiffness())
+    assert traj.settle_s == pytest.approx(2.0)
+    assert np.max(np.abs(np.diff(traj.q_rad, axis=0))) < 5e-3  # no jump into the path, rad per ms

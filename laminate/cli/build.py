@@ -39,13 +39,17 @@ def build(
         target = output if output is not None else Path("out") / design.name
         steps = build_steps()
         with atomic_output_dir(target) as tmp, Progress(
-            SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), console=console, transient=True
+            SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), console=console, transient=True,
+            # no refresh thread: the build forks a worker, and a fork while that thread holds
+            # stderr's lock would leave the worker blocked on it for good
+            auto_refresh=False,
         ) as progress:
             task = progress.add_task("building", total=len(steps) + 1)
 
             def advance(label: str) -> None:
                 progress.update(task, description=label)
                 progress.advance(task)
+                progress.refresh()
 
             write_outputs(laminate, tmp, advance)
     console.print(f"built [bold]{design.name}[/] into {target}")

@@ -191,11 +191,16 @@ def simulate(
     # beside the build folder, not in it: a rebuild replaces out/<design>/ whole
     target = out if out is not None else Path("out") / f"{design.name}_simulation"
     if single:
+        given = [name for name, value in (("--view", view), ("--radius", radius), ("--points", points), ("--via", via),
+                                          ("--gravity-dir", gravity_dir != "0,0,-1")) if value]
+        if given:
+            raise fail(f"{', '.join(given)}: only for chain simulations; the single-joint model of thesis ch. 2-5 "
+                       "(this design with --task step or sine) has no tip path, live view or gravity")
         payload = _single_joint(design, joints[0], controller, task, freq, amplitude, stiffness, duration, volts,
                                 feedback, seed, target)
     else:
         payload = _chain(design, design_file, controller, task, freq, amplitude, stiffness, duration, volts, radius,
-                         points, via, gravity, gravity_dir, view, seed, target, quiet=as_json)
+                         points, via, gravity, gravity_dir, view, feedback, seed, target)
     if as_json:
         typer.echo(json.dumps(payload, indent=2))
         return
@@ -237,12 +242,15 @@ def _single_joint(design, joint, controller, task, freq, amplitude, stiffness, d
 
 
 def _chain(design, design_file, controller, task, freq, amplitude, stiffness, duration, volts, radius, points, via,
-           gravity, gravity_dir, view, seed, target, quiet):
+           gravity, gravity_dir, view, feedback, seed, target):
     from kinematics.chain_job import ChainJob, run_chain_job
     from kinematics.chain_tasks import TaskError
     from laminate.geometry import build_laminate
 
     name = controller.value if controller is not None else "gravity-compensated"
+    if feedback is not None and feedback.value == "deterministic":
+        raise fail("--feedback deterministic is single-joint only; a chain's controllers see each joint's Bayes "
+                   "filter (--feedback filter, the default) or the true angle (--feedback true)")
     if name not in CHAIN_CONTROLLERS:
         raise fail(f"--controller {name} runs on single-joint designs only; for {design.name!r} "
                    f"({len(design.joints)} joint(s), task {task.value}) use one of: {', '.join(sorted(CHAIN_CONTROLLERS))}")
@@ -259,6 +267,7 @@ def _chain(design, design_file, controller, task, freq, amplitude, stiffness, du
             via_deg=parse_rows(via, len(design.joints), "--via"),
             gravity=gravity,
             gravity_direction=_direction(gravity_dir),
+            feedback=feedback.value if feedback is not None else "filter",
             voltages_v=volts,
             seed=seed,
         )
@@ -272,7 +281,7 @@ def _chain(design, design_file, controller, task, freq, amplitude, stiffness, du
     except TaskError as err:
         raise fail(f"{design_file}: {err}") from None
     if view:
-        _play_live(laminate, run, quiet)
+        _play_live(laminate, run)
     return payload
 
 
@@ -284,21 +293,23 @@ def _direction(text: str) -> tuple[float, float, float]:
     return (x, y, z)
 
 
-def _play_live(laminate, run, quiet: bool) -> None:
-    """Play the run in the live viewer (127.0.0.1) until it ends, or Ctrl-C."""
+def _play_live(laminate, run) -> None:
+    """Loop the run in the live viewer (127.0.0.1) until Ctrl-C. The URL goes to stderr even
+    with --json, which keeps stdout for the JSON."""
     import time
 
     from kinematics.chain_job import animation_frames
     from kinematics.viewer import FPS, LiveViewer
 
+    frames = animation_frames(run)
     with LiveViewer(laminate) as viewer:
-        if not quiet:
-            console.print(f"viewer: {viewer.url} (Ctrl-C to stop)")
+        console.print(f"viewer: {viewer.url} (playing the simulated motion; Ctrl-C to stop)", highlight=False)
         if run.trajectory.tip_m is not None:
             viewer.draw_path(run.trajectory.tip_m)
         try:
-            for q in animation_frames(run):
-                viewer.show(q)
-                time.sleep(1.0 / FPS)
+            while True:
+                for q in frames:
+                    viewer.show(q)
+                    time.sleep(1.0 / FPS)
         except KeyboardInterrupt:
-            pass
+            console.print("stopped")
