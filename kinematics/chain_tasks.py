@@ -78,10 +78,11 @@ def _check_within_limits(chain: Chain, lowest: np.ndarray, highest: np.ndarray, 
     outside = (np.asarray(lowest) < chain.lower_rad - 1e-12) | (np.asarray(highest) > chain.upper_rad + 1e-12)
     if outside.any():
         i = int(np.argmax(outside))
+        lo = math.degrees(float(np.broadcast_to(lowest, outside.shape)[i]))
+        hi = math.degrees(float(np.broadcast_to(highest, outside.shape)[i]))
+        span = f"{lo:.1f} deg" if lo == hi else f"[{lo:.1f}, {hi:.1f}] deg"
         raise TaskError(
-            f"{what}: joint {chain.joint_names[i]!r} would go to "
-            f"[{math.degrees(float(np.broadcast_to(lowest, outside.shape)[i])):.1f}, "
-            f"{math.degrees(float(np.broadcast_to(highest, outside.shape)[i])):.1f}] deg, outside its limits "
+            f"{what}: joint {chain.joint_names[i]!r} would go to {span}, outside its limits "
             f"[{math.degrees(chain.lower_rad[i]):.1f}, {math.degrees(chain.upper_rad[i]):.1f}] deg"
         )
 
@@ -112,13 +113,8 @@ def via_task(chain: Chain, duration_s: float, dt_s: float, via_rad: np.ndarray, 
     via = np.atleast_2d(np.asarray(via_rad, dtype=float))
     if via.shape[1] != chain.nq:
         raise TaskError(f"each via point needs {chain.nq} joint angles, got {via.shape[1]}")
-    outside = (via < chain.lower_rad - 1e-12) | (via > chain.upper_rad + 1e-12)
-    if outside.any():
-        row, col = map(int, np.argwhere(outside)[0])
-        raise TaskError(
-            f"via point {row + 1}: joint {chain.joint_names[col]!r} angle {math.degrees(via[row, col]):.1f} deg is outside "
-            f"its limits [{math.degrees(chain.lower_rad[col]):.1f}, {math.degrees(chain.upper_rad[col]):.1f}] deg"
-        )
+    for row, point in enumerate(via, start=1):
+        _check_within_limits(chain, point, point, f"via point {row}")
     points = np.vstack([chain.neutral(), via])
     t = time_grid(duration_s, dt_s)
     knots = np.linspace(0.0, t[-1], len(points))

@@ -33,11 +33,12 @@ from kinematics.control import HierarchicalGains, pressure_pid_gains_for
 from kinematics.estimation import estimator_params_for
 from kinematics.joint_bank import Q_HAT, bank_step, make_bank, spring_parts
 from kinematics.kinematics_api import tip_position
-from kinematics.pouch_model import TABLE2_JOINT, JointParams
+from kinematics.pouch_model import TABLE2_JOINT, JointParams, joint_params_from_spec
 from kinematics.pump import TABLE2_PUMP, PumpChannelParams, discretize
 from kinematics.sensors import DEFAULT_SENSORS, DualSensorParams
-from laminate.geometry import Laminate
+from laminate.geometry import Laminate, build_laminate
 from laminate.joint_physics import lumped_parameters
+from laminate.spec import Design
 
 ChainController = Literal["open-loop", "hierarchical", "gravity-compensated"]
 # Stiffness gains of HierarchicalGains were tuned on Table 2's joint (c = 0.5 N m/(rad psi));
@@ -125,10 +126,8 @@ class ChainModel:
 
     def default_stiffness(self) -> np.ndarray:
         """N m/rad per joint; see :data:`DEFAULT_STIFFNESS_FRACTION`."""
-        from kinematics.control import HierarchicalGains as _G
-
         weaker = np.minimum(self.actuators.c_k0_nm_per_rad_psi, self.actuators.c_k1_nm_per_rad_psi)
-        return DEFAULT_STIFFNESS_FRACTION * weaker * _G().p_max_psi
+        return DEFAULT_STIFFNESS_FRACTION * weaker * CHAIN_GAINS.p_max_psi
 
 
 def chain_model(laminate: Laminate, chain: Chain) -> ChainModel:
@@ -232,3 +231,9 @@ def single_joint_defaults(laminate: Laminate) -> JointParams:
     return JointParams(float(a.c_k0_nm_per_rad_psi[0]), float(a.c_k1_nm_per_rad_psi[0]), float(a.c_b0_nms_per_rad_psi[0]),
                        float(a.c_b1_nms_per_rad_psi[0]), float(a.theta_min_rad[0]), float(a.theta_max_rad[0]), inertia,
                        sources=sources)
+
+
+def design_joint_params(design: Design) -> JointParams:
+    """The single-joint simulator's parameters for a one-joint design: its identified values,
+    and the geometry's (:func:`single_joint_defaults`) for the rest. Raises DesignError."""
+    return joint_params_from_spec(design.joints[0], single_joint_defaults(build_laminate(design)))

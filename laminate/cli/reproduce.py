@@ -35,15 +35,16 @@ def reproduce(
     estimator comparison, and the beyond-thesis controller with its voltage-limited floor.
     """
     from kinematics.joint_tasks import Plant
-    from kinematics.pouch_model import joint_params_from_spec
     from kinematics.reproduce import QUICK_SETTINGS, ReproduceSettings, run_reproduction, write_report
 
     path = design_file if design_file is not None else _default_design()
+    from kinematics.simulate_chain import design_joint_params
+
     with design_errors():
         design = load_design(path)
-    if len(design.joints) != 1:
-        raise fail(f"{path}: the reproduction needs a single-joint design; {design.name!r} has {len(design.joints)} joints")
-    plant = Plant(joint=joint_params_from_spec(design.joints[0]))
+        if len(design.joints) != 1:
+            raise fail(f"{path}: the reproduction needs a single-joint design; {design.name!r} has {len(design.joints)} joints")
+        plant = Plant(joint=design_joint_params(design))
     settings = QUICK_SETTINGS if quick else ReproduceSettings()
     with console.status("running the reproduction..."):
         rep = run_reproduction(plant, settings)

@@ -83,27 +83,17 @@ def parse_rows(text: str, width: int | None, what: str) -> tuple[tuple[float, ..
     return tuple(rows)
 
 
-def _geometry_defaults(design: Any) -> Any:
-    """The joint parameters the design's geometry gives, for values it does not identify."""
-    from kinematics.simulate_chain import single_joint_defaults
-    from laminate.geometry import build_laminate
-
-    with design_errors():
-        return single_joint_defaults(build_laminate(design))
-
-
-def simulate_single_joint(design: Any, joint: Any, task: Any, out_dir: Path) -> dict[str, Any]:
-    """Run ``task`` (a :class:`kinematics.joint_tasks.JointTask`) on one design joint.
+def simulate_single_joint(design: Any, joint: Any, plant: Any, task: Any, out_dir: Path) -> dict[str, Any]:
+    """Run ``task`` (a :class:`kinematics.joint_tasks.JointTask`) on ``plant`` (a
+    :class:`kinematics.joint_tasks.Plant`), the design's one joint.
 
     Writes ``tracking.png`` (Fig. 12 style), ``estimate.png`` (Fig. 10 style), ``pump.png`` and
     ``metrics.json`` into ``out_dir``; returns the JSON payload. Raises ValueError for a task the
     joint cannot do.
     """
     from kinematics import joint_plots
-    from kinematics.joint_tasks import Plant, plant_params, run_joint_task
-    from kinematics.pouch_model import joint_params_from_spec
+    from kinematics.joint_tasks import plant_params, run_joint_task
 
-    plant = Plant(joint=joint_params_from_spec(joint, _geometry_defaults(design)))
     result = run_joint_task(plant, task)
     run = result.run
     label = (f"{task.task} to {math.degrees(task.step_angle_rad):.0f} deg" if task.task == "step"
@@ -218,8 +208,10 @@ def simulate(
 
 def _single_joint(design, joint, controller, task, freq, amplitude, stiffness, duration, volts, feedback, seed, target):
     from kinematics.joint_tasks import DEFAULT_AMPLITUDE_RAD, STEP_TARGET_RAD, JointTask, Plant, check_task
-    from kinematics.pouch_model import joint_params_from_spec
+    from kinematics.simulate_chain import design_joint_params
 
+    with design_errors():
+        plant = Plant(joint=design_joint_params(design))
     angle_rad = math.radians(amplitude) if amplitude is not None else None
     try:
         spec = JointTask(
@@ -234,11 +226,11 @@ def _single_joint(design, joint, controller, task, freq, amplitude, stiffness, d
             feedback=feedback.value if feedback is not None else None,  # type: ignore[arg-type]
             seed=seed,
         )
-        check_task(Plant(joint=joint_params_from_spec(joint, _geometry_defaults(design))), spec)
+        check_task(plant, spec)
     except ValueError as err:
         raise fail(str(err)) from None
     with atomic_output_dir(target) as tmp:
-        return simulate_single_joint(design, joint, spec, tmp)
+        return simulate_single_joint(design, joint, plant, spec, tmp)
 
 
 def _chain(design, design_file, controller, task, freq, amplitude, stiffness, duration, volts, radius, points, via,
