@@ -21,7 +21,7 @@ from PIL import Image
 
 from kinematics.robot.chain import build_chain
 from kinematics.robot.kinematics import link_placements
-from kinematics.view.viewer import standalone_html, write_viewer_html
+from kinematics.view.viewer import frames_per_sweep, standalone_html, write_viewer_html
 from laminate.geometry import build_laminate
 from laminate.spec import load_design
 
@@ -100,30 +100,66 @@ def test_scene_commands_are_meshcat_s_own_messages(built):
     assert _packed(ours) == meshcat_bytes(SetAnimation(animation, play=True, repetitions=math.inf))
 
 
+def _quaternion(r: np.ndarray) -> np.ndarray:
+    """A rotation matrix's unit quaternion in three.js order (x, y, z, w)."""
+    w = np.sqrt(max(0.0, 1 + np.trace(r))) / 2
+    return np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1], 4 * w * w]) / (4 * w)
+
+
 def test_viewer_html_draws_every_link_and_sweeps_every_joint_to_its_limits(built):
     laminate, chain, html = built
     commands = _commands(html)
-    drawn = {c["path"].split("/")[3] for c in commands if c["type"] == "set_object" and c["path"].startswith("/meshcat/laminate/")}
-    assert drawn == set(chain.link_names)
+    parents = {j.child: j.parent for j in chain.joints}
+    objects = [c["path"] for c in commands if c["type"] == "set_object" and c["path"].startswith("/meshcat/laminate/")]
+    pieces = [p for p in objects if p.rsplit("/", 1)[1].startswith("@")]
+    assert {p.split("/")[-2] for p in pieces} == set(chain.link_names)
+    for path in pieces:  # each link's group sits in its parent's: /meshcat/laminate/base/.../parent/link/@piece
+        groups = path.split("/")[3:-1]
+        assert groups[0] == chain.link_names[0]
+        assert all(parents[child] == parent for parent, child in zip(groups, groups[1:]))
     colours = {c["object"]["materials"][0]["color"] for c in commands if c["type"] == "set_object"}
     fr4 = laminate.design.material_of(next(l for l in laminate.design.layers if l.role == "rigid")).colour
     assert int(fr4[1:], 16) in colours
     (animation,) = [c for c in commands if c["type"] == "set_animation"]
     assert animation["options"]["play"] is True
-    clips = {a["path"]: a["clip"] for a in animation["animations"]}
-    assert set(clips) == {f"/meshcat/laminate/{link}" for link in chain.link_names}
+    clips = {a["path"].rsplit("/", 1)[1]: a["clip"] for a in animation["animations"]}
+    assert set(clips) == set(chain.link_names)
     for i, joint in enumerate(chain.joints):
-        track = next(t for t in clips[f"/meshcat/laminate/{joint.child}"]["tracks"] if t["name"] == ".quaternion")
+        # the child's group turns in its parent's frame, to each limit and back
+        track = next(t for t in clips[joint.child]["tracks"] if t["name"] == ".quaternion")
         values = np.array([k["value"] for k in track["keys"]])
         for limit in (joint.lower_rad, joint.upper_rad):
             q = np.zeros(chain.nq)
             q[i] = limit
-            r = link_placements(chain, q)[joint.child].rotation
-            w = np.sqrt(max(0.0, 1 + np.trace(r))) / 2
-            xyz = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / (4 * w)
-            quat = np.array([*xyz, w])  # three.js order: x, y, z, w
+            world = link_placements(chain, q)
+            quat = _quaternion(world[joint.parent].rotation.T @ world[joint.child].rotation)
             nearest = min(np.linalg.norm(values - quat, axis=1).min(), np.linalg.norm(values + quat, axis=1).min())
             assert nearest < 1e-9, (joint.name, limit)
+        # and moves only while its own joint sweeps: two keys a stretch at rest
+        frames = [k["time"] for k in track["keys"]]
+        assert len(frames) <= 2 * chain.nq + frames_per_sweep(chain) + 2
+
+
+def test_the_nested_groups_put_every_link_where_forward_kinematics_does(built):
+    """The groups' transforms composed from the root down (as three.js does) give each link's
+    placement: at rest, and for any configuration the live viewer shows."""
+    from kinematics.view.viewer import relative_placements, scene_paths
+
+    laminate, chain, html = built
+    transforms = {c["path"]: np.array(c["matrix"]).reshape(4, 4).T for c in _commands(html) if c["type"] == "set_transform"}
+    paths = scene_paths(chain)
+    rest = link_placements(chain, chain.neutral())
+    for link, path in paths.items():
+        parts = path.split("/")
+        composed = np.eye(4)
+        for depth in range(4, len(parts) + 1):  # below the root's own (centring) transform
+            composed = composed @ transforms["/".join(parts[:depth])]
+        assert np.allclose(composed, rest[link].homogeneous, atol=1e-12), link
+    q = np.random.default_rng(4).uniform(chain.lower_rad, chain.upper_rad)
+    world = link_placements(chain, q)
+    relative = relative_placements(chain, world)
+    for joint in chain.joints:
+        assert np.allclose((world[joint.parent] * relative[joint.child]).homogeneous, world[joint.child].homogeneous, atol=1e-12)
 
 
 def _chromium() -> str | None:

@@ -1,8 +1,11 @@
 """meshcat views of the laminate robot: a live viewer and a standalone HTML file.
 
 Both draw the same scene (:func:`scene_commands`): every link's layer meshes
-(:func:`kinematics.robot.meshes.link_meshes`, shared with the URDF step by the build) coloured by material, under ``/meshcat/laminate/<link>``,
-each link group placed by forward kinematics.
+(:func:`kinematics.robot.meshes.link_meshes`, shared with the URDF step by the build) coloured by
+material, each in its link's group. The groups nest along the tree (:func:`scene_paths`:
+``/meshcat/laminate/base/link1/link2/...``, a link's pieces named ``@<piece>`` beside its child
+links), each placed relative to its parent link, so a joint's motion is one key on one group
+and everything beyond it follows.
 
 - :func:`standalone_html` / :func:`write_viewer_html` (``OUT/viewer.html``): one file that needs no
   server. It embeds meshcat's own viewer script and the scene as msgpack commands, decoded in order
@@ -73,10 +76,25 @@ SERVER_STOP_TIMEOUT_S = 5.0
 ORPHAN_CHECK_MS = 1000
 
 _ROOT = "/meshcat/laminate"
+PIECE_MARK = "@"
+"""A piece's name in its link's group starts with this, which no link name can (names start with a
+letter): a link's pieces and its child links share the group without clashing."""
 
 
-def _link_path(link: str) -> str:
-    return f"{_ROOT}/{link}"
+def scene_paths(chain: Chain) -> dict[str, str]:
+    """Link name -> the path of its group, nested under its parent link's."""
+    paths = {chain.link_names[0]: f"{_ROOT}/{chain.link_names[0]}"}
+    for joint in chain.joints:  # depth first: a parent's path is made before its children's
+        paths[joint.child] = f"{paths[joint.parent]}/{joint.child}"
+    return paths
+
+
+def relative_placements(chain: Chain, world: dict[str, pin.SE3]) -> dict[str, pin.SE3]:
+    """Each link's placement in its parent link's frame (the base's in the world), from world ones."""
+    out = {chain.link_names[0]: world[chain.link_names[0]]}
+    for joint in chain.joints:
+        out[joint.child] = world[joint.parent].actInv(world[joint.child])
+    return out
 
 
 def _colour(hex_colour: str) -> int:
@@ -120,11 +138,12 @@ def frames_per_sweep(chain: Chain) -> int:
 
 def sweep_animation(chain: Chain, poses: np.ndarray) -> Command:
     """meshcat's animation command moving the link groups through ``poses`` (frames x links x 7,
-    :func:`_link_poses`), one frame at :data:`FPS`, looping.
+    each link in its parent's frame, :func:`_link_poses`), one frame at :data:`FPS`, looping.
 
     A link's key is kept only where its pose changes on one side of it (linear interpolation
-    between the kept keys gives the same motion), so links at rest cost two keys a stretch.
+    between the kept keys gives the same motion): a group moves only while its own joint does.
     """
+    paths = scene_paths(chain)
     clips = {}
     for k, link in enumerate(chain.link_names):
         keys = poses[:, k, :]
@@ -133,8 +152,8 @@ def sweep_animation(chain: Chain, poses: np.ndarray) -> Command:
         keep[1:-1] = moving[:-1] | moving[1:]
         frames = np.flatnonzero(keep).tolist()
         kept = keys[keep]
-        clips[_link_path(link)] = {"position": ("vector3", frames, kept[:, :3].tolist()),
-                                   "quaternion": ("quaternion", frames, kept[:, 3:].tolist())}
+        clips[paths[link]] = {"position": ("vector3", frames, kept[:, :3].tolist()),
+                              "quaternion": ("quaternion", frames, kept[:, 3:].tolist())}
     return set_animation(clips, FPS, play=True, repetitions=math.inf)
 
 
@@ -142,34 +161,19 @@ BOUNDS_FRAMES = 200
 """About this many of the motion's frames are used to find the scene's bounding sphere."""
 
 
-def _moved_by(chain: Chain) -> list[np.ndarray]:
-    """For each joint (in ``q`` order), the indices into ``chain.link_names`` of the links it moves."""
-    index = {name: i for i, name in enumerate(chain.link_names)}
-    children: dict[str, list[str]] = {}
-    for joint in chain.joints:
-        children.setdefault(joint.parent, []).append(joint.child)
-    out = []
-    for joint in chain.joints:
-        below, todo = [], [joint.child]
-        while todo:
-            link = todo.pop()
-            below.append(index[link])
-            todo += children.get(link, [])
-        out.append(np.array(sorted(below), dtype=int))
-    return out
-
-
 def _link_poses(chain: Chain, qs: np.ndarray, with_keys: bool) -> tuple[np.ndarray | None, np.ndarray]:
-    """One forward-kinematics pass over the configurations ``qs``: every link's world placement at
-    each as (x, y, z, qx, qy, qz, qw) (m; three.js's quaternion order is x, y, z, w, as pin's
-    coeffs), frames x links x 7 (None unless ``with_keys``), and the 4 x 4 placements at every
-    ``len(qs) // BOUNDS_FRAMES``-th frame, for the bounds. A link no changed joint moves keeps the
-    previous frame's numbers (forward kinematics would give the same bits): a sweep moves one
-    joint at a time."""
+    """One forward-kinematics pass over the configurations ``qs``: every link's placement in its
+    parent link's frame (the base's in the world) at each as (x, y, z, qx, qy, qz, qw) (m;
+    three.js's quaternion order is x, y, z, w, as pin's coeffs), frames x links x 7 (None unless
+    ``with_keys``), and the world 4 x 4 placements at every ``len(qs) // BOUNDS_FRAMES``-th frame,
+    for the bounds. A link's frame is its joint's, so its relative placement is the joint's
+    ``liMi``, which changes only with that joint's angle: other links keep the previous frame's
+    numbers (a sweep moves one joint at a time)."""
     model = chain.model
     data = chain.scratch_data()
     ids = [chain.frame_id(name) for name in chain.link_names]
-    moved = _moved_by(chain)
+    index = {name: k for k, name in enumerate(chain.link_names)}
+    joints = [(model.getJointId(j.name), index[j.child]) for j in chain.joints]  # in q order
     step = max(1, len(qs) // BOUNDS_FRAMES)
     keys = np.empty((len(qs), len(ids), 7)) if with_keys else None
     placements = []
@@ -178,19 +182,19 @@ def _link_poses(chain: Chain, qs: np.ndarray, with_keys: bool) -> tuple[np.ndarr
         if keys is None and f % step:
             continue
         pin.framesForwardKinematics(model, data, q)
-        oMf = data.oMf
         if keys is not None:
             if previous is None:
-                which: Iterable[int] = range(len(ids))
+                keys[f, 0] = pin.SE3ToXYZQUAT(data.oMf[ids[0]])
+                changed: Iterable[int] = range(len(joints))
             else:
                 keys[f] = keys[f - 1]
-                changed = np.flatnonzero(q != previous)
-                which = np.unique(np.concatenate([moved[j] for j in changed])).tolist() if len(changed) else []
-            for k in which:
-                keys[f, k] = pin.SE3ToXYZQUAT(oMf[ids[k]])
+                changed = np.flatnonzero(q != previous).tolist()
+            for j in changed:
+                jid, k = joints[j]
+                keys[f, k] = pin.SE3ToXYZQUAT(data.liMi[jid])
             previous = q
         if f % step == 0:
-            placements.append(np.stack([oMf[i].homogeneous for i in ids]))
+            placements.append(np.stack([data.oMf[i].homogeneous for i in ids]))
     return keys, np.stack(placements)
 
 
@@ -231,11 +235,12 @@ def scene_commands(laminate: Laminate, chain: Chain, animate: bool = True, motio
         # (x, y, z) is (x, -z, y) there, so a world offset (x, y, z) is written (x, z, -y).
         set_property("/Cameras/default/rotated/<object>", "position", [float(eye[0]), float(eye[2]), float(-eye[1])]),
     ]
-    rest = link_placements(chain, chain.neutral())
+    paths = scene_paths(chain)
+    rest = relative_placements(chain, link_placements(chain, chain.neutral()))
     for link in chain.link_names:
         for piece in meshes[link]:
-            commands.append(_mesh_command(piece, f"{_link_path(link)}/{piece.name}"))
-        commands.append(set_transform(_link_path(link), rest[link].homogeneous))
+            commands.append(_mesh_command(piece, f"{paths[link]}/{PIECE_MARK}{piece.name}"))
+        commands.append(set_transform(paths[link], rest[link].homogeneous))
     if path_m is not None:
         commands.append(_path_command(path_m))
     if keys is not None:
@@ -392,8 +397,9 @@ class LiveViewer:
 
     def show(self, q: np.ndarray) -> None:
         """Place every link at configuration ``q`` (rad)."""
-        for link, pose in link_placements(self.chain, q).items():
-            self.vis.window.send(Lowered(set_transform(_link_path(link), pose.homogeneous)))
+        paths = scene_paths(self.chain)
+        for link, pose in relative_placements(self.chain, link_placements(self.chain, q)).items():
+            self.vis.window.send(Lowered(set_transform(paths[link], pose.homogeneous)))
 
     def close(self) -> None:
         """Stop the server process (SIGTERM, then SIGKILL if it lingers)."""
