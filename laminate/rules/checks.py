@@ -18,6 +18,7 @@ import shapely
 from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from laminate.bridges import links_held, moat_outer
 from laminate.geometry import Laminate, polygons
 from laminate.joint_layout import WINDOW_CLEARANCE_MM
 from laminate.stack import Layer, MaterialRules
@@ -35,6 +36,9 @@ WIDTH_ITERATIONS = 15
 # Area an opening may lose before a feature counts as narrower than the opening, mm^2 (a 10 um
 # square; buffer round-off on parts of a few thousand mm^2 is orders of magnitude smaller).
 LOST_AREA_TOL_MM2 = 1e-4
+# ... and per millimetre of its boundary, mm^2/mm: a 10 nm strip along it (an opening next to a
+# faceted round corner comes back that far off along the whole edge beside it).
+LOST_AREA_PER_MM = 1e-5
 AREA_TOL_MM2 = 1e-6
 MAX_MARKERS_PER_RULE = 200
 
@@ -83,6 +87,8 @@ class _Rule:
     describe: str
     unit: str
     at_most: bool = False
+    warn: bool = True
+    """whether values just past the limit warn (not for counts)"""
     measures: list[_Measure] = field(default_factory=list)
 
     def add(self, value: float, limit: float, where: str, at=None) -> None:
@@ -96,7 +102,7 @@ class _Rule:
         failing = [m for m in self.measures if _fails(m, self.at_most)]
         if failing:
             status: Status = "fail"
-        elif not self.at_most and worst.limit > 0 and worst.value < worst.limit * (1 + WARN_FRACTION):
+        elif self.warn and not self.at_most and worst.limit > 0 and worst.value < worst.limit * (1 + WARN_FRACTION):
             status = "warn"
         else:
             status = "pass"
@@ -131,7 +137,7 @@ RULES: dict[str, str] = {
     "hole_edge_clearance": "material from each alignment hole to the sheet edge and the moat",
     "pouch_within_link": "each pouch with its seal inside its own two links and their gap",
     "sensor_in_joint": "each sensor pad inside the part and bonded onto both links of its joint",
-    "bridges": "every link held by a bridge that the release cut severs, each as wide as a web",
+    "bridges": "bridges per link that join it to the frame across the moat, each as wide as a web",
     "adhesive_clear_of_pouches": "adhesive inside any pouch's inflating region",
     "alignment_asymmetry": "how far the alignment holes move under the sheet's flips and turns",
     "channels_connected": "pouches not joined to exactly their own port, on the base link, and nothing else",
@@ -185,12 +191,15 @@ def narrowest_widths(shapes: list[BaseGeometry], cap: float) -> np.ndarray:
     if not shapes:
         return np.zeros(0)
     geoms = np.asarray(shapes, dtype=object)
-    areas = shapely.area(geoms)
+    # the area an opening may lose and the shape still count as whole: round-off along every
+    # edge (a long edge next to a sharp corner comes back a hair off), or a 10 um square
+    allowed = np.maximum(LOST_AREA_TOL_MM2, LOST_AREA_PER_MM * shapely.length(geoms))
+    areas = shapely.area(geoms) - allowed
 
     def whole(g: np.ndarray, a: np.ndarray, width: np.ndarray) -> np.ndarray:
         # an opening is inside its shape, so the area it loses is the area difference
         opened = shapely.buffer(shapely.buffer(g, -width / 2.0, **_MITRE), width / 2.0, **_MITRE)
-        return a - shapely.area(opened) <= LOST_AREA_TOL_MM2
+        return a - shapely.area(opened) <= 0.0
 
     out = np.full(len(geoms), cap)
     with np.errstate(divide="ignore", invalid="ignore"):  # GEOS on parts an erosion empties
@@ -272,7 +281,7 @@ def _min_web(ctx: _Context) -> RuleResult:
 def _hole_edge(ctx: _Context) -> RuleResult:
     rule = _Rule("hole_edge_clearance", RULES["hole_edge_clearance"], " mm")
     sheet_edge = ctx.lam.sheet.exterior
-    moat = ctx.outline.buffer(ctx.design.fixtures.moat_mm, join_style="mitre")
+    moat = moat_outer(ctx.design, ctx.outline)
     for layer in ctx.design.layers:
         limit = ctx.rules_of(layer).hole_edge_mm
         for i, hole in enumerate(ctx.lam.holes, start=1):
@@ -332,22 +341,16 @@ def _sensor_in_joint(ctx: _Context) -> RuleResult:
 
 
 def _bridges(ctx: _Context) -> RuleResult:
-    rule = _Rule("bridges", RULES["bridges"], " mm")
-    limit = ctx.rules_of(ctx.rigid).min_web_mm
-    release = ctx.outline.exterior
-    for link in ctx.linkage.links:
-        held = []
-        for bridge in ctx.lam.bridges:
-            if bridge.intersection(link.polygon).area <= AREA_TOL_MM2:
-                continue
-            crossing = bridge.intersection(release)
-            if crossing.length <= AREA_TOL_MM2:
-                continue  # the release cut does not sever it: it does not count as a release tab
-            held.append(float(crossing.length))
-        value = max(held) if held else 0.0
-        point = link.polygon.representative_point()
-        what = "widest releasable bridge" if held else "no releasable bridge"
-        rule.add(value, limit, f"link {link.name!r}: {what}", (point.x, point.y))
+    """Per link, how many of its bridges really join it to the frame (see laminate.bridges)."""
+    rule = _Rule("bridges", RULES["bridges"], "", warn=False)
+    web = ctx.rules_of(ctx.rigid).min_web_mm
+    want = ctx.design.fixtures.bridges_per_link
+    width_of = lambda tab: float(narrowest_widths([tab], WIDTH_CAP_FACTOR * web)[0])  # noqa: E731
+    held = links_held(ctx.design, ctx.linkage, ctx.lam.bridges, ctx.lam.removed[ctx.rigid.name], ctx.lam.sheet, width_of, web)
+    for name, count, notes in held:
+        point = ctx.linkage.link(name).polygon.representative_point()
+        text = f"link {name!r}: {count} of {want} bridge(s) join it to the frame" + (f" ({'; '.join(notes)})" if notes else "")
+        rule.add(float(count), float(want), text, (point.x, point.y) if count < want else None)
     return rule.result("no links")
 
 
