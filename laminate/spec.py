@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
-from laminate.errors import DesignError, Problem
+from laminate.errors import DesignError, LocatedProblems, Problem
 from laminate.stack import (
     BUILTIN_MATERIALS,
     MEASURED_WELD_WIDTH_MM,
@@ -28,6 +28,8 @@ from laminate.stack import (
     Process,
     Strict,
 )
+from laminate.hardware import Hardware, hardware_problems
+from laminate.identified import Identified
 from laminate.yamlio import FieldPath, format_loc, line_of, load_yaml
 
 Name = str
@@ -69,25 +71,6 @@ class Pouch(Strict):
         default=SEAL_LINE_SPACING_MM, gt=0, le=50,
         description="with seal_lines 2: centre to centre of the two seal welds, mm",
     )
-
-
-class Identified(Strict):
-    """Actuator values identified on hardware; each one given overrides what geometry predicts."""
-
-    c_k0_nm_per_rad_psi: float | None = Field(default=None, gt=0, description="top pouch pressure-to-stiffness, N m/(rad psi)")
-    c_k1_nm_per_rad_psi: float | None = Field(default=None, gt=0, description="bottom pouch pressure-to-stiffness, N m/(rad psi)")
-    c_b0_nms_per_rad_psi: float | None = Field(default=None, ge=0, description="top pouch pressure-to-damping, N m s/(rad psi)")
-    c_b1_nms_per_rad_psi: float | None = Field(default=None, ge=0, description="bottom pouch pressure-to-damping, N m s/(rad psi)")
-    theta_min_deg: float | None = Field(default=None, ge=-180, le=180, description="rest angle of the bottom pouch's spring (most negative angle), degrees")
-    theta_max_deg: float | None = Field(default=None, ge=-180, le=180, description="rest angle of the top pouch's spring (most positive angle), degrees")
-    inertia_kg_m2: float | None = Field(default=None, gt=0, description="driven-link inertia about the joint axis, kg m^2")
-
-    @model_validator(mode="after")
-    def _limits_ordered(self) -> "Identified":
-        if self.theta_min_deg is not None and self.theta_max_deg is not None:
-            if self.theta_min_deg >= self.theta_max_deg:
-                raise ValueError("theta_min_deg must be less than theta_max_deg")
-        return self
 
 
 class Sensor(Strict):
@@ -316,14 +299,6 @@ class Stack(Strict):
         return self.layers if self.layers is not None else PRESETS[self.preset or "thesis"]
 
 
-class LocatedProblems(ValueError):
-    """Cross-field problems of a model, each with the field path (relative to the model) it is about."""
-
-    def __init__(self, problems: list[tuple[str, FieldPath]]):
-        self.problems = problems
-        super().__init__("; ".join(message for message, _ in problems))
-
-
 class Design(Strict):
     """A whole pouch-motor laminate linkage."""
 
@@ -346,6 +321,9 @@ class Design(Strict):
     channels: Channels = Field(default_factory=Channels)
     end_effector: EndEffector | None = Field(
         default=None, description="tool point; default: the far end of the last link"
+    )
+    hardware: Hardware | None = Field(
+        default=None, description="the bench: Arduino, wiring and conditioning for laminate emulate, run and identify"
     )
 
     _lines: dict[FieldPath, int] = PrivateAttr(default_factory=dict)
@@ -410,6 +388,8 @@ class Design(Strict):
                 ))
         if self.end_effector is not None and self.end_effector.link not in link_names:
             problems.append((f"end_effector.link {self.end_effector.link!r} is not a link", ("end_effector", "link")))
+        if self.hardware is not None:
+            problems += hardware_problems(self.hardware, [name for name, _ in self._joint_name_fields()])
         if problems:
             raise LocatedProblems(problems)
         return self
@@ -527,28 +507,7 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
     try:
         design = Design.model_validate(data)
     except ValidationError as err:
-        problems = []
-        errors = err.errors()
-        for e in errors:
-            loc = tuple(p for p in e["loc"] if not (isinstance(p, str) and ("[" in p or p in _UNION_TAGS)))
-            if e["type"] == "too_short" and any(
-                o is not e and o["loc"][: len(e["loc"])] == e["loc"] for o in errors
-            ):
-                continue  # a sequence whose items failed also reports itself as empty
-            message = e["msg"]
-            cause = e.get("ctx", {}).get("error")
-            if isinstance(cause, LocatedProblems):
-                for text, sub in cause.problems:
-                    problems.append(Problem(text, field=format_loc(loc + sub), line=line_of(lines, loc + sub)))
-                continue
-            if e["type"] == "value_error" and cause is not None:
-                message = str(cause)  # without pydantic's "Value error, " prefix
-            elif e["type"] == "extra_forbidden":
-                message = f"unknown key {loc[-1]!r}" if loc else "unknown key"
-            elif e["type"] == "missing":
-                message = "required field is missing"
-            problems.append(Problem(message, field=format_loc(loc), line=line_of(lines, loc)))
-        raise DesignError(problems, file) from None
+        raise DesignError(validation_problems(err, lines), file) from None
     design._lines = lines
     design._file = file
     canonical = json.dumps(design.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
@@ -558,6 +517,31 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
 
 # pydantic puts the chosen member of a union in the error location; these are not YAML keys.
 _UNION_TAGS = {"str", "int", "float", "list", "dict", "tuple", "function-after", "function-before"}
+
+
+def validation_problems(err: ValidationError, lines: dict[FieldPath, int]) -> list[Problem]:
+    """pydantic's errors as located problems: field path, YAML line, a message without pydantic's
+    prefixes (also for other files validated the same way, e.g. ``laminate emulate --plant``)."""
+    problems = []
+    errors = err.errors()
+    for e in errors:
+        loc = tuple(p for p in e["loc"] if not (isinstance(p, str) and ("[" in p or p in _UNION_TAGS)))
+        if e["type"] == "too_short" and any(o is not e and o["loc"][: len(e["loc"])] == e["loc"] for o in errors):
+            continue  # a sequence whose items failed also reports itself as empty
+        message = e["msg"]
+        cause = e.get("ctx", {}).get("error")
+        if isinstance(cause, LocatedProblems):
+            for text, sub in cause.problems:
+                problems.append(Problem(text, field=format_loc(loc + sub), line=line_of(lines, loc + sub)))
+            continue
+        if e["type"] == "value_error" and cause is not None:
+            message = str(cause)  # without pydantic's "Value error, " prefix
+        elif e["type"] == "extra_forbidden":
+            message = f"unknown key {loc[-1]!r}" if loc else "unknown key"
+        elif e["type"] == "missing":
+            message = "required field is missing"
+        problems.append(Problem(message, field=format_loc(loc), line=line_of(lines, loc)))
+    return problems
 
 
 def load_design(path: str | Path) -> Design:

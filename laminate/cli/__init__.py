@@ -16,7 +16,9 @@ import os
 # pool of spinning threads costs 0.03-0.05 s of CPU per command on a 2-core machine.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from laminate.cli import build, check, design_joint, reproduce, schema, simulate, view  # noqa: F401  (register)
+from laminate.cli import (  # noqa: F401  (register)
+    build, check, design_joint, emulate, experiment, identify, reproduce, run, schema, simulate, view,
+)
 from laminate.cli.app import app
 
 __all__ = ["app", "main"]
