@@ -10,7 +10,7 @@ import numpy as np
 from kinematics.bench.identify.fit import DEG, JointIdentification
 from kinematics.bench.identify.stats import Estimate
 from kinematics.bench.model import BenchModel
-from laminate.figures import new_figure, save_figure
+from kinematics.view.figures import new_figure, save_figure
 
 DESIGN_KEYS = {  # identified key -> (JointParams field, to the key's unit)
     "c_k0_nm_per_rad_psi": ("c_k0_nm_per_rad_psi", 1.0), "c_k1_nm_per_rad_psi": ("c_k1_nm_per_rad_psi", 1.0),
