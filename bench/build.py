@@ -36,6 +36,7 @@ import statistics  # noqa: E402
 import subprocess  # noqa: E402
 
 import yaml  # noqa: E402
+from processes import bytecode_env  # noqa: E402
 
 from laminate.channels import route_channels  # noqa: E402
 from laminate.cli.common import without_cycle_collection  # noqa: E402
@@ -111,15 +112,6 @@ WHOLE_BUILDS: tuple[tuple[str, str | int, float], ...] = (
     ("20-joint chain", 20, 1.0),
     ("100-joint chain", 100, 1.5),
 )
-
-
-def bytecode_env(cache: Path | None) -> dict[str, str]:
-    """The environment for timed processes: bytecode cached in ``cache`` (None: as this shell has it)."""
-    env = dict(os.environ)
-    if cache is not None:
-        env.pop("PYTHONDONTWRITEBYTECODE", None)
-        env["PYTHONPYCACHEPREFIX"] = str(cache)
-    return env
 
 
 def _process_seconds(args: list[str], env: dict[str, str]) -> tuple[float, float]:

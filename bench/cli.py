@@ -25,6 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from processes import bytecode_env
+
 REPO = Path(__file__).resolve().parents[1]
 LAMINATE = Path(sys.executable).parent / "laminate"
 
@@ -62,15 +64,6 @@ def heaviest_imports(args: tuple[str, ...], env: dict[str, str], top: int = 10) 
             package = name.strip().split(".")[0]
             totals[package] = totals.get(package, 0) + int(own)
     return sorted(((us, name) for name, us in totals.items()), reverse=True)[:top]
-
-
-def bytecode_env(cache: Path | None) -> dict[str, str]:
-    """The environment for timed processes: bytecode cached in ``cache`` (None: as this shell has it)."""
-    env = dict(os.environ)
-    if cache is not None:
-        env.pop("PYTHONDONTWRITEBYTECODE", None)
-        env["PYTHONPYCACHEPREFIX"] = str(cache)
-    return env
 
 
 def main() -> None:
