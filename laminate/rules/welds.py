@@ -207,10 +207,14 @@ def channel_clearance(ctx: _Context) -> RuleResult:
 def min_channel_width(ctx: _Context) -> RuleResult:
     rule = _Rule("min_channel_width", RULES["min_channel_width"], " mm")
     channels = list(ctx.lam.channels)
+    measured: dict[float, np.ndarray] = {}  # both pouch layers carry the same channels: measure once per cap
     for layer in ctx.pouch_layers:
         limit = ctx.rules_of(layer).min_channel_width_mm
         weld = _weld(ctx, layer, "channel")
-        drawn = narrowest_widths([c.polygon for c in channels], WIDTH_CAP_FACTOR * (limit + weld))
+        cap = WIDTH_CAP_FACTOR * (limit + weld)
+        if cap not in measured:
+            measured[cap] = narrowest_widths([c.polygon for c in channels], cap)
+        drawn = measured[cap]
         for c, width in zip(channels, drawn):
             passage = width - weld
             at = _thin_spot(c.polygon, limit + weld) if passage < limit else None
