@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from xml.sax.saxutils import quoteattr
+from html import escape
 
 import numpy as np
 import pinocchio as pin
@@ -39,6 +39,12 @@ def fmt(x: float) -> str:
         raise ValueError(f"cannot write {x} to a URDF")
     text = repr(x)
     return text[:-2] if text.endswith(".0") else text
+
+
+def quoteattr(text: str) -> str:
+    """``text`` as a double-quoted XML attribute value (xml.sax.saxutils.quoteattr pulls in
+    urllib.request and ssl: ~10 ms of imports for this)."""
+    return '"' + escape(text, quote=True) + '"'
 
 
 def _vec(values) -> str:
@@ -128,7 +134,7 @@ def write_urdf(laminate: Laminate, chain: Chain, folder: Path,
     colours = {}
     for link, all_pieces in (meshes if meshes is not None else link_meshes(laminate, chain)).items():
         pieces = tuple(p for p in all_pieces if p.role != "lens")  # the lenses are for the eye only
-        link_body_mesh(pieces).export(folder / MESH_DIR / f"{link}.stl", file_type="stl")
+        (folder / MESH_DIR / f"{link}.stl").write_bytes(link_body_mesh(pieces).stl_bytes())
         rigid = [p for p in pieces if p.role == "rigid"]
         colours[link] = (rigid or pieces)[0].colour
     path = folder / URDF_NAME

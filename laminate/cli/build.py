@@ -21,6 +21,13 @@ def build(
     ),
 ) -> None:
     """Build a design: DXF cut files, laser settings, previews, fabrication sheet, manifest."""
+    from laminate.cli.common import without_cycle_collection
+
+    with without_cycle_collection():  # its imports too
+        _build(design_file, output, force, allow_drc_errors)
+
+
+def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors: bool) -> None:
     from rich.markup import escape
     from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn
 
