@@ -108,9 +108,13 @@ class BoardLink:
             return [f for f in self._frames if f.seq > after]
 
     def write_duty(self, duty: np.ndarray) -> None:
-        """PWM duty (0..1) of each pump pin, in ``pump_pins`` order."""
-        for pin, d in zip(self.pumps, duty):
-            pin.write(float(d))
+        """PWM duty (0..1) of each pump pin, in ``pump_pins`` order; LinkLost if the port is gone
+        (a board unplugged between two frames fails the write before the frames stop)."""
+        try:
+            for pin, d in zip(self.pumps, duty):
+                pin.write(float(d))
+        except OSError as err:  # pyserial's SerialException is an OSError
+            raise LinkLost(f"writing to the board failed: {err}") from err
 
     def all_off(self) -> bool:
         """Every pump pin to 0 (sent even if the library thinks it is there already). Whether the
