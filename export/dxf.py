@@ -26,8 +26,9 @@ from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
 from shapely.geometry import LineString
 
 from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN, Pen
+from laminate.coupon import build_coupon
 from laminate.provenance import stamp
-from laminate.geometry import RELEASE_LAYER, Circle, Laminate, Path as LaserPath, rings
+from laminate.geometry import BARB_HOLES, RELEASE_LAYER, Circle, Laminate, Path as LaserPath, barb_hole_layers, rings
 from laminate.registration import FIXTURE_LAYER, REGISTRATION_LAYER, registration_frame
 
 DXF_VERSION = "R2010"
@@ -35,12 +36,18 @@ INSUNITS_MM = 4
 HAIRLINE = 0  # lineweight in 1/100 mm; 0 is the thinnest a DXF can say
 COORD_DIGITS = 6  # round coordinates to 1 nm so float noise cannot change the bytes
 RELEASE_FILE = "release.dxf"
+COUPON_FILE = "coupon.dxf"
 FIXTURE_FILE = "fixture.dxf"
 VIEW_FILE = "laminate.dxf"
 
 
 def cut_file_name(index: int, layer: str) -> str:
     return f"{index:02d}_{layer}.dxf"
+
+
+def barb_hole_file_name(index: int, layer: str) -> str:
+    """The file of the barb holes cut in the outer ply of the pouch layer at ``index``."""
+    return f"{index:02d}_{layer}{BARB_HOLES}.dxf"
 
 
 @dataclass(frozen=True)
@@ -54,8 +61,13 @@ class CutFile:
 
 
 def cut_files(laminate: Laminate) -> list[CutFile]:
-    """Every DXF the build writes, in job order: the fixture, the layers, the release, the view."""
+    """Every DXF the build writes, in job order: the fixture, the barb holes (cut before the plies
+    are pressed), the layers, the release, the view."""
     files = [CutFile(FIXTURE_FILE, FIXTURE_LAYER, "fixture plate: pin holes and the scored sheet outline")]
+    files += [
+        CutFile(barb_hole_file_name(i, layer), holes, f"barb holes in the outer ply of layer {layer}, before pressing")
+        for i, layer, holes in barb_hole_layers(laminate)
+    ]
     files += [CutFile(cut_file_name(i, layer.name), layer.name, f"layer {layer.name}") for i, layer in enumerate(laminate.layers, start=1)]
     files.append(CutFile(RELEASE_FILE, RELEASE_LAYER, "release cut through the bonded stack"))
     files.append(CutFile(VIEW_FILE, None, "every layer, for viewing"))
@@ -171,10 +183,20 @@ def _save(doc: Drawing, path: Path) -> None:
         doc.saveas(path, encoding="utf-8")
 
 
+def write_coupon(laminate: Laminate, folder: Path) -> None:
+    """``coupon.dxf``: the test coupon (see :mod:`laminate.coupon`), each material's pieces on
+    DXF layers ``<material>_<process>``. It is cut from scraps before anything else and
+    registers with nothing, so it has no registration layer."""
+    doc = _new_document(laminate, "test coupon: kerf squares, bond and channel ladders, a test pouch with its mouth")
+    add_paths(doc, build_coupon(laminate.design).paths, lambda p: f"{p.layer}_{p.process}")
+    _save(doc, folder / COUPON_FILE)
+
+
 def write_cut_files(laminate: Laminate, out: Path) -> None:
-    """Write every file of :func:`cut_files` into ``out/cut``."""
+    """Write every file of :func:`cut_files` into ``out/cut``, and the test coupon."""
     folder = out / "cut"
     folder.mkdir(parents=True, exist_ok=True)
+    write_coupon(laminate, folder)
     for file in cut_files(laminate):
         doc = _new_document(laminate, file.contents)
         add_registration(doc, laminate)

@@ -10,6 +10,8 @@ from pathlib import Path
 from export.dxf import FIXTURE_FILE, RELEASE_FILE, VIEW_FILE, cut_file_name
 from export.jobs import job_table, jobs
 from export.pens import LIGHTBURN_LAYER, REGISTRATION_PEN
+from export.coupon_sheet import coupon_section
+from export.ports_sheet import barb_step, ports_section, tube_step
 from export.settings import setting_rows
 from laminate.provenance import stamp_line
 from laminate.geometry import RELEASE_LAYER, Laminate
@@ -144,7 +146,7 @@ def _steps(laminate: Laminate) -> list[str]:
         "each sheet laid flat over the scored outline.",
         f"2. **Pouch sheets.** For each pouch layer, heat-press two TPU plies together at {HEAT_PRESS}. "
         "Cut it with its file: the green `bond` paths seal each pouch and its channel, the blue `cut_bond` paths cut the sheet, "
-        "the alignment holes and the sensor windows while sealing their edges.",
+        "the alignment holes and the sensor windows while sealing their edges." + barb_step(laminate),
         f"3. **Rigid sheet.** Cut the FR4 with its file. Each link stays held to the frame by its bridges; the gaps ({gaps}) are cut through.",
         "4. **Adhesive sheets.** Cut each adhesive sheet on its liner; weed the cut-outs, which include every pouch's inflating region.",
         "5. **Stack on the fixture's pins**, in the laser, pins in. From the bottom: "
@@ -156,34 +158,16 @@ def _steps(laminate: Laminate) -> list[str]:
         f"then the orange cut across each of the {len(laminate.bridges)} bridges. Lift the part out; the frame stays on the pins.",
         f"7. **Sensors.** Bond one liquid-metal sensor in each window ({n_sensors} in all), on the adhesive exposed through it, "
         "across the gap, on the mark of the rigid layer; run the leads away from the part edge.",
-        f"8. **Tubes.** Push a {design.ports.tube} ({design.ports.tube_od_mm:g} mm OD) into each of the {2 * len(laminate.channels)} "
-        "ports (one per pouch, top and bottom faces) and seal it. Inflate gently to check every pouch and channel.",
+        tube_step(laminate),
         "",
     ]
-
-
-def ports_section(laminate: Laminate) -> list[str]:
-    """The ports: where each tube goes, by label."""
-    lines = [
-        "## Ports",
-        "",
-        "Each port pad is marked beside it with its number and face (`t` top, `b` bottom) on its pouch layer.",
-        "",
-        "| label | joint | face | port centre (mm) |",
-        "|---|---|---|---|",
-    ]
-    for channel in laminate.channels:
-        for face in ("top", "bottom"):
-            x, y = channel.port_centre
-            lines.append(f"| {channel.label_text(face)} | {channel.joint} | {face} | ({x:.2f}, {y:.2f}) |")
-    return lines
 
 
 def fabrication_text(laminate: Laminate) -> str:
     design = laminate.design
     lines = [f"# Fabrication sheet: {design.name}", "", f"_{stamp_line(laminate)}_", "", "## Jobs, in order", ""]
     lines += job_table(laminate)
-    lines += _order_notes(laminate) + _registration_notes(laminate) + [""]
+    lines += _order_notes(laminate) + _registration_notes(laminate) + [""] + coupon_section(laminate)
     if design.description:
         lines += [design.description.strip(), ""]
     lines += _layers_table(laminate) + _settings_table(laminate) + _compensation_notes(laminate)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from export.dxf import VIEW_FILE, cut_files
 from export.pens import LIGHTBURN_LAYER
 from export.settings import SettingRow, setting_rows
-from laminate.geometry import RELEASE_LAYER, Laminate, face_of_layer
+from laminate.geometry import RELEASE_LAYER, Laminate, barb_hole_layers, face_of_layer
 from laminate.registration import FIXTURE_LAYER
 from laminate.stack import DERIVED, TABLE_1
 
@@ -91,6 +91,15 @@ def _what(laminate: Laminate, layer: str) -> tuple[str, str, float, str]:
     if layer == RELEASE_LAYER:
         total = sum(l.total_thickness_mm for l in design.layers)
         return "release", "the bonded stack, on the pins", total, f"{design.layers[0].name} up, as stacked"
+    barbs = {holes: pouch for _, pouch, holes in barb_hole_layers(laminate)}
+    if layer in barbs:
+        spec = next(l for l in design.layers if l.name == barbs[layer])
+        text = design.material_of(spec).description or spec.material
+        outer = "upper" if face_of_layer(design, spec.name) == "top" else "lower"
+        return (
+            "pouch", f"one ply of {text}: the {outer} (outer) ply of layer {spec.name}", spec.thickness_mm,
+            "as drawn; it goes on the outside when the plies are pressed",
+        )
     spec = next(l for l in design.layers if l.name == layer)
     material = design.material_of(spec)
     what = material.description or spec.material

@@ -3,7 +3,8 @@
 One row per file and process it fires: the pen (colour name, RGB, ACI) the paths are drawn with,
 the power, speed, PPI and passes to give that pen in the laser driver, the kerf the paths are
 compensated for, the weld width the design rules assumed (bond processes and the release film
-cut), and where the values come from. The registration layer never fires and has no row.
+cut), and where the values come from. The registration layer never fires and has no row. The
+test coupon's rows come last, one per material and process (see :mod:`laminate.coupon`).
 """
 
 from __future__ import annotations
@@ -14,13 +15,15 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from export.dxf import cut_files
+from export.dxf import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS
 from laminate.provenance import stamp
-from laminate.geometry import RELEASE_LAYER, Laminate
+from laminate.geometry import RELEASE_LAYER, Laminate, barb_hole_layers
+from laminate.ports import barb_hole_setting
 from laminate.registration import FIXTURE_LAYER
 from laminate.release import BRIDGE_CUT, FILM_CUT, release_settings, release_weld_width_mm
-from laminate.stack import BOND_PROCESSES, LaserSetting, Material
+from laminate.coupon import build_coupon
+from laminate.stack import BOND_PROCESSES, LaserSetting, Material, film_cut_setting
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,7 @@ def setting_rows(laminate: Laminate) -> list[SettingRow]:
     layers = {layer.name: layer for layer in design.layers}
     rigid = next(layer for layer in design.layers if layer.role == "rigid")
     rows: list[SettingRow] = []
+    barb_layers = {holes: layer for _, layer, holes in barb_hole_layers(laminate)}
     for file in cut_files(laminate):
         if file.layer is None:
             continue
@@ -80,9 +84,36 @@ def setting_rows(laminate: Laminate) -> list[SettingRow]:
             weld = {FILM_CUT: release_weld_width_mm(design), BRIDGE_CUT: None}
             for process in _used(laminate, RELEASE_LAYER):
                 rows.append(_row(file.name, RELEASE_LAYER, what[process], process, settings[process], kerfs[process], weld[process]))
+        elif file.layer in barb_layers:
+            pouch = layers[barb_layers[file.layer]]
+            setting = barb_hole_setting(design.material_of(pouch))
+            material = f"{pouch.material}, the outer ply alone"
+            rows.append(_row(file.name, file.layer, material, "cut", setting, laminate.kerf_mm[file.layer], None))
         else:
             layer = layers[file.layer]
             rows += _material_rows(laminate, file.name, layer.name, layer.material, design.material_of(layer), ("materials", layer.material, "laser"))
+    return rows + coupon_rows(laminate)
+
+
+def coupon_rows(laminate: Laminate) -> list[SettingRow]:
+    """The test coupon's rows: per material block (``layer`` is the material; its DXF layers
+    are ``<material>_<process>``) and process. Its paths are not kerf-compensated (kerf 0)."""
+    design = laminate.design
+    coupon = build_coupon(design)
+    library = design.material_library
+    rows = []
+    for material in dict.fromkeys(p.layer for p in coupon.paths):
+        used = {p.process for p in coupon.paths if p.layer == material}
+        for process in (p for p in PROCESS_ORDER if p in used):
+            if process == FILM_CUT:
+                setting = film_cut_setting(library[material].laser["cut_bond"], 1, False)
+                weld: float | None = release_weld_width_mm(design)
+            else:
+                setting = library[material].laser.get(process)  # type: ignore[call-overload]
+                if setting is None:
+                    raise design.error(f"the coupon needs a {process!r} laser setting for material {material!r}", ("materials", material, "laser"))
+                weld = library[material].weld_width_mm(process) if process in BOND_PROCESSES else None
+            rows.append(_row(COUPON_FILE, material, material, process, setting, 0.0, weld))
     return rows
 
 

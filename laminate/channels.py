@@ -1,6 +1,8 @@
-"""Routes: one fluidic channel from every pouch to its own inlet port, from the lane plan.
+"""Routes: one fluidic channel from every pouch, on each face, to its own port, from the lane plan.
 
-A channel is drawn from its port outward: from its pad along its fan's staircase to its lane,
+The top and bottom pouches of a joint lie over each other and so do their channels, lane for
+lane, except at the ports (see :mod:`laminate.ports`), which stand apart for the two faces.
+A channel is drawn from its port outward: from its mouth or pad along the staircase to its lane,
 then along each corridor it runs in (see :mod:`laminate.lanes`) at that corridor's offset for
 it, passing from one corridor to the next on the axis of the joint where they meet, and at its
 own joint off the wall into the near end of its pouch: along the line a bond below the pouch
@@ -17,7 +19,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
@@ -25,7 +26,8 @@ from shapely.ops import substring
 
 from laminate.lanes import LanePlan, bottom_t
 from laminate.linkage import Vec
-from laminate.ports import FACE_LETTERS, fan_path, label, pad, turn_line
+from laminate.port_shapes import barb_hole, fan_path, label, label_text, port_centre, port_edge, port_shape, turn_line
+from laminate.ports import FACES
 from laminate.shortfall import round_up
 from laminate.walls import first_crossing
 
@@ -43,22 +45,31 @@ POINT_TOL_MM = 1e-6
 class Channel:
     joint: str
     """the joint whose pouch this channel feeds"""
+    face: str
+    """the pouch layer it is on: top or bottom"""
     centreline: LineString
-    """from the port centre to inside the pouch, mm"""
+    """from the port (past the outline, for a mouth) to inside the pouch, mm"""
     polygon: Polygon
     """the open channel, ``channels.width_mm`` wide"""
     port_centre: Vec
+    """where the tube goes: a mouth's middle on the part edge, or a pad's centre"""
     port: Polygon
-    """the port pad"""
+    """the open port: the flared mouth, or the pad"""
     number: int = 0
-    """the port's number, labelled beside its pad on both pouch layers (1 = first joint)"""
+    """the port's number, labelled beside it (1 = first joint)"""
     offset_mm: float = 0.0
     """distance of the centre line from the wall of its last corridor, mm"""
-    labels: tuple[tuple[str, BaseGeometry], ...] = ()
-    """(face, label strokes) marked beside the port pad on that face's pouch layer"""
+    label: BaseGeometry | None = None
+    """the label strokes marked beside the port on its face's pouch layer"""
+    hole: Polygon | None = None
+    """barb style: the hole in the pad's outer ply"""
+    port_edge: LineString | None = None
+    """the straight edge of the outline the ports stand along (edge: the one the mouths cross)"""
+    port_along_mm: float = 0.0
+    """how far along ``port_edge`` from its first point the port's centre stands, mm"""
 
-    def label_text(self, face: str) -> str:
-        return f"{self.number}{FACE_LETTERS[face]}"
+    def label_text(self) -> str:
+        return label_text(self.number, self.face)
 
 
 @dataclass(frozen=True)
@@ -125,14 +136,14 @@ def _entry(plan: LanePlan, name: str, lane: list[Vec]) -> list[Vec]:
     return head + [frame.to_plane(sq, tq), frame.to_plane(s_in, tq), frame.to_plane(s_in, max(tq, t_in))]
 
 
-def channel_line(plan: LanePlan, name: str) -> tuple[LineString, float]:
-    """The centre line of the channel of joint ``name``, from its pad centre into its pouch, and
-    its offset in its last corridor."""
+def channel_line(plan: LanePlan, name: str, face: str) -> tuple[LineString, float]:
+    """The centre line of the channel of joint ``name`` on ``face``, from its port into its
+    pouch, and its offset in its last corridor."""
     design = plan.design
     w, b = design.channels.width_mm, design.channels.min_bond_mm
     legs = plan.legs[name]
     fan = plan.fan
-    points: list[Vec] = fan_path(fan, name)
+    points: list[Vec] = fan_path(design, fan, name, face)
     start: LineString | None = turn_line(fan, name, w)
     for index, leg in enumerate(legs):
         corridor = plan.corridors[leg]
@@ -150,10 +161,7 @@ def channel_line(plan: LanePlan, name: str) -> tuple[LineString, float]:
                 f"the wall turns back within {corridor.offset_mm(name, w, b):.2f} mm of the outline's edge",
                 design.joint_field(name),
             )
-        if index + 1 < len(legs):
-            points += piece
-        else:
-            points += _entry(plan, name, piece)[1:] if piece else []
+        points += piece if not last else _entry(plan, name, piece)[1:]
         start = _axis_line(plan, end_joint)
     offset_mm = plan.corridors[legs[-1]].offset_mm(name, w, b)
     return LineString(_dedupe(points)), offset_mm
@@ -167,20 +175,24 @@ def channel_polygon(line: LineString, width: float) -> Polygon:
 
 
 def route_channels(plan: LanePlan) -> Routes:
-    """One channel per pouch (the same on both faces), in joint order."""
+    """One channel per pouch and face, in joint order, top before bottom."""
     design = plan.design
-    linkage = plan.linkage
     w = design.channels.width_mm
+    fan = plan.fan
+    outline = plan.linkage.outline
     channels = []
-    for number, joint in enumerate(linkage.joints, start=1):
+    edge_line = port_edge(fan)
+    for number, joint in enumerate(plan.linkage.joints, start=1):
         name = joint.name
-        line, offset_mm = channel_line(plan, name)
-        polygon = channel_polygon(line, w)
-        fan = plan.fan
-        port = pad(design, fan, name)
-        centre = fan.point(fan.row_u, fan.port_v[name])
-        labels = tuple((face, label(f"{number}{letter}", fan, name)) for face, letter in FACE_LETTERS.items())
-        channels.append(Channel(name, line, polygon, centre, port, number, offset_mm, labels))
+        for face in FACES:
+            line, offset_mm = channel_line(plan, name, face)
+            port = port_shape(design, fan, name, face, outline)
+            strokes = label(design, fan, name, face, label_text(number, face))
+            centre = port_centre(fan, name, face)
+            channels.append(Channel(
+                name, face, line, channel_polygon(line, w), centre, port, number, offset_mm,
+                strokes, barb_hole(fan, name, face), edge_line, edge_line.project(Point(centre)),
+            ))
     _check_inside(plan, channels)
     return Routes(plan, tuple(channels))
 
@@ -188,21 +200,24 @@ def route_channels(plan: LanePlan) -> Routes:
 def _check_inside(plan: LanePlan, channels: list[Channel]) -> None:
     """Raise, naming the joint and link, when a channel or port leaves the outline's edge bond
     (measured as the true distance to the edge, which an eroded outline overstates at its
-    inside corners)."""
+    inside corners). A mouth crosses its own edge; it keeps the bond from every other."""
     design = plan.design
     linkage = plan.linkage
     edge = design.channels.min_bond_mm
     boundary = linkage.outline.exterior
-    shapes = np.asarray([shapely.union_all([c.polygon, c.port]) for c in channels], dtype=object)
-    inside = shapely.covers(linkage.outline, shapes)
-    clearance = np.where(inside, shapely.distance(shapes, boundary), 0.0)
-    for channel, shape, clear in zip(channels, shapes, clearance):
+    mouth_edge = plan.fan.mouth_edge
+    for channel in channels:
+        shape, against = shapely.union_all([channel.polygon, channel.port]), boundary
+        if mouth_edge is not None:  # the mouth crosses the edge; everything else keeps the bond from it
+            shape, against = shape.intersection(linkage.outline), boundary.difference(channel.port.buffer(edge))
+        inside = mouth_edge is not None or linkage.outline.covers(shape)
+        clear = float(shape.distance(against)) if inside else 0.0
         if clear >= edge - FIT_TOL_MM:
             continue
         outside = shape.difference(linkage.outline)
-        if outside.is_empty:
+        if outside.is_empty or mouth_edge is not None:
             depth = edge - clear
-            spot = shapely.shortest_line(shape, boundary).interpolate(0.0)
+            spot = shapely.shortest_line(shape, against).interpolate(0.0)
         else:
             depth = edge + float(outside.hausdorff_distance(outside.intersection(boundary.buffer(1e-9))))
             spot = outside.representative_point()

@@ -1,7 +1,7 @@
 """Generated designs for tests and benchmarks: straight chains of any number of joints.
 
 Each joint must hold its pouch and sensor plus a lane for every channel passing through it to
-pouches further out, and the base must hold one port pad per pouch; so the links widen with the
+pouches further out, and the base must hold a port per pouch and face; so the links widen with the
 joint count and the base lengthens. Joint axes alternate between across the chain and oblique,
 so every generated chain also exercises non-perpendicular axes.
 """
@@ -28,7 +28,10 @@ HUB_MARGIN_MM = 12.0
 def chain_data(n_joints: int, oblique: bool = True, **overrides: Any) -> dict[str, Any]:
     """The YAML data of a straight chain of ``n_joints`` joints."""
     pitch = Channels().width_mm + Channels().min_bond_mm
-    pad = Ports().tube_od_mm + 2 * Ports().pad_margin_mm + Channels().min_bond_mm
+    ports = Ports()
+    # the base's back edge holds a mouth per pouch and face, the two faces' mouths alternating a
+    # tube and its clearance apart (barb pads need less)
+    pad = max(2.0 * (ports.tube_od_mm + ports.face_clearance_mm), ports.tube_od_mm + 2 * ports.pad_margin_mm + Channels().min_bond_mm)
     # an oblique axis is longer across the same strip; 1/sin(70 deg) < 1.07
     width = JOINT_BASE_WIDTH_MM + n_joints * pitch * 1.1
     width = max(width, n_joints * pad + 10.0)

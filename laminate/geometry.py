@@ -36,7 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import shapely
-from shapely.geometry import LinearRing, Polygon
+from shapely.geometry import LinearRing, LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.bridges import moat_outer, place_bridges
@@ -53,6 +53,8 @@ from laminate.spec import Design
 from laminate.stack import Layer, PathProcess
 
 RELEASE_LAYER = "release"
+# Suffix of the layer of a pouch layer's barb holes (barb ports), cut before the plies are pressed.
+BARB_HOLES = "_barb_holes"
 # Fraction of the top edge at which the fourth alignment hole sits: anything but 0, 0.5 and 1
 # breaks every symmetry of the sheet, so a flipped or turned layer cannot be pinned.
 ASYMMETRIC_HOLE_FRACTION = 0.35
@@ -102,6 +104,10 @@ class Laminate:
     @property
     def layers(self) -> tuple[Layer, ...]:
         return self.design.layers
+
+    def channels_on(self, face: str) -> tuple[Channel, ...]:
+        """The channels of the pouch layer on ``face`` (top or bottom)."""
+        return tuple(c for c in self.channels if c.face == face)
 
     def paths_of(self, layer: str, process: PathProcess | None = None) -> tuple[Path, ...]:
         return tuple(p for p in self.paths if p.layer == layer and (process is None or p.process == process))
@@ -197,15 +203,22 @@ def build_layers(routes: Routes) -> Laminate:
             }
             for joint, window in face_windows.items():
                 paths += [Path(name, "cut_bond", r, "window", joint) for r in rings(shrink_removed(window, kerf))]
-            for channel in channels:
+            mine = tuple(c for c in channels if c.face == face)
+            for channel in mine:
                 region = shapely.union_all([layouts[channel.joint].pouch_interior, channel.polygon, channel.port])
                 paths += [Path(name, "bond", r, "pouch", channel.joint) for r in rings(region)]
-            paths += [Path(name, "bond", line, "seal", joint) for joint, line in second_seal_lines(layouts, channels)]
+            paths += [Path(name, "bond", line, "seal", joint) for joint, line in second_seal_lines(layouts, mine)]
             if "mark" in layer_material.laser:  # a material that cannot be marked gets no labels
-                for channel in channels:
-                    strokes = dict(channel.labels).get(face)
-                    if strokes is not None:
-                        paths += [Path(name, "mark", r, "label", channel.joint) for r in rings(strokes)]
+                for channel in mine:
+                    if channel.label is not None:
+                        paths += [Path(name, "mark", r, "label", channel.joint) for r in rings(channel.label)]
+            barbs = [c for c in mine if c.hole is not None]
+            if barbs:  # cut in the outer ply alone, before the plies are pressed, to the sheet's size
+                holes_layer = barb_hole_layer(name)
+                kerfs[holes_layer] = kerf
+                radius = hole_radius(design.ports.barb_od_mm / 2.0, kerf)
+                paths += [Path(holes_layer, "cut", Circle(c.port_centre, radius), "barb", c.joint) for c in barbs]
+                paths.append(Path(holes_layer, "cut", _ring(grow_kept(sheet, kerf)), "sheet"))
             removed[name] = shapely.union_all(list(face_windows.values()))
             material[name] = outline.difference(removed[name])
         elif layer.role == "adhesive":
@@ -237,6 +250,17 @@ def build_layers(routes: Routes) -> Laminate:
         removed=removed,
         kerf_mm=kerfs,
     )
+
+
+def barb_hole_layer(layer: str) -> str:
+    """The laser layer (and file) of the barb holes cut in a pouch layer's outer ply."""
+    return f"{layer}{BARB_HOLES}"
+
+
+def barb_hole_layers(laminate: Laminate) -> list[tuple[int, str, str]]:
+    """(stack position, pouch layer, its barb-hole layer) for every pouch layer with barb holes."""
+    used = {p.layer for p in laminate.paths if p.kind == "barb"}
+    return [(i, l.name, barb_hole_layer(l.name)) for i, l in enumerate(laminate.layers, start=1) if barb_hole_layer(l.name) in used]
 
 
 def _face(design: Design, layer: Layer) -> str:

@@ -175,8 +175,9 @@ def route_frames(linkage: FlatLinkage, port_link: str) -> dict[str, RouteFrame]:
 def build_regions(
     design: Design, linkage: FlatLinkage, port_link: str | None = None, only: tuple[str, ...] | None = None
 ) -> JointRegions:
-    """Every joint's region (or those named in ``only``). ``port_link`` defaults to the base."""
-    port_link = port_link or linkage.base
+    """Every joint's region (or those named in ``only``). ``port_link`` defaults to the design's
+    (``ports.link``, else the base)."""
+    port_link = port_link or design.port_link
     frames = route_frames(linkage, port_link)
     gaps = [joint.gap for joint in linkage.joints]
     gap_tree = shapely.STRtree(gaps)

@@ -23,7 +23,6 @@ The pouch at each joint then takes what the lanes leave (see :mod:`laminate.join
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +30,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from laminate.errors import DesignError
 from laminate.joint_layout import JointLayout, entry_t, lanes_band, place_pouch
 from laminate.joint_regions import JointRegions, RouteFrame
 from laminate.ports import Fan, place_fan
@@ -176,7 +176,7 @@ def plan_lanes(regions: JointRegions) -> LanePlan:
         order[regions.port_link] = tuple(sorted(roots, key=lambda r: ((ring.project(Point(_left_end(regions.frame(r)))) - at) % length, r)))
         lanes = lane_orders(regions, order)
         channels = tuple(c for r in order[regions.port_link] for c in lanes[r] + (r,))
-        fan = dataclasses.replace(fan, channels=channels, **_rekey(fan, channels))
+        fan = fan.rekeyed(channels)
         corridors, legs = _corridors(regions, order, lanes, ring, fan)
         short = _staircase_short(design, fan, corridors, legs)
         if short <= 1e-6:
@@ -218,10 +218,8 @@ def _corridors(regions: JointRegions, order, lanes, ring: LineString, fan: Fan):
             legs[name].append(len(corridors) - 1)
         split = regions.frame(path[-1]).far
         if order[split]:
-            region = regions.regions[path[-1]]
-            back = region.frame.to_plane(region.frame.chord_s[0], -(region.half_length_mm + WALL_PAST_MM))
-            nearest = ring.interpolate(ring.project(Point(back)))
-            split_at(split, (nearest.x, nearest.y))
+            depth = sum((len(lanes[kid]) + 1) * pitch for kid in order[split])
+            split_at(split, _split_start(regions.regions[path[-1]], ring, depth))
 
     def split_at(link: str, start0: tuple[float, float]) -> None:
         """The corridors of each bundle leaving ``link`` from ``start0`` on its wall: the first
@@ -247,6 +245,30 @@ def _corridors(regions: JointRegions, order, lanes, ring: LineString, fan: Fan):
 
     split_at(regions.port_link, fan.start)
     return corridors, {k: tuple(v) for k, v in legs.items()}
+
+
+# Steps back along the wall when looking for a split point behind an oblique axis, mm, and
+# how far back it may go.
+SPLIT_STEP_MM = 0.5
+SPLIT_REACH_MM = 300.0
+
+
+def _split_start(region, ring: LineString, depth: float) -> tuple[float, float]:
+    """Where the bundles leaving a link beyond the joint of ``region`` begin on the wall: just
+    behind the joint's region, and far enough back that the deepest of them (``depth`` mm in
+    from the wall) still begins behind the joint's axis (behind an oblique axis the wall's
+    normal runs across it)."""
+    frame = region.frame
+    back = frame.to_plane(frame.chord_s[0], -(region.half_length_mm + WALL_PAST_MM))
+    at = ring.project(Point(back))
+    first = ring.interpolate(at)
+    limit = frame.to_local((first.x, first.y))[1]
+    for k in range(int(SPLIT_REACH_MM / SPLIT_STEP_MM)):
+        p = ring.interpolate((at - k * SPLIT_STEP_MM) % ring.length)
+        into = inward(ring, (p.x, p.y))
+        if frame.to_local((p.x + into[0] * depth, p.y + into[1] * depth))[1] <= limit + 1e-9:
+            return (p.x, p.y)
+    return (first.x, first.y)
 
 
 def _staircase_short(design, fan: Fan, corridors: list[Corridor], legs) -> float:
@@ -280,16 +302,18 @@ def _staircase_short(design, fan: Fan, corridors: list[Corridor], legs) -> float
 
 def _place_fan(regions: JointRegions, roots: tuple[str, ...], ring: LineString, extra: float) -> Fan:
     """The port link's row of ports, on its first straight edge behind its first root (walking
-    back round the outline) that holds them clear of every root's region."""
+    back round the outline) that holds them clear of every root's region; else behind the next
+    root, and so on. When none holds them, the first root's refusal is raised."""
     keep_out = shapely.union_all([regions.regions[r].region for r in roots] + [near_cut(regions, r) for r in roots])
     everyone = tuple(regions.regions)
-    return place_fan(regions, roots[0], everyone, keep_out, ring.length, extra)
-
-
-def _rekey(fan: Fan, channels: tuple[str, ...]) -> dict:
-    """The fan's per-channel values keyed by ``channels`` in order (the geometry is by position)."""
-    by_position = lambda values: dict(zip(channels, (values[c] for c in fan.channels)))  # noqa: E731
-    return {"turn_u": by_position(fan.turn_u), "port_v": by_position(fan.port_v), "lane_v": by_position(fan.lane_v)}
+    first: DesignError | None = None
+    for root in roots:
+        try:
+            return place_fan(regions, root, everyone, keep_out, ring.length, extra)
+        except DesignError as err:
+            first = first or err
+    assert first is not None
+    raise first
 
 
 def _place_pouches(regions: JointRegions, lanes, corridors: list[Corridor]):

@@ -1,16 +1,22 @@
-"""Inlet ports on the port link: where the channels fan out to their row of pads.
+"""Ports on the port link: where the channels fan out to the tubes, for each pouch and face.
 
-Every channel starts at the port link (the base) and runs along the outline's wall to the
-joints beyond it (see :mod:`laminate.lanes`). The ports sit together on the first straight edge
-of the port link, walking back round the outline from its first joint, that holds them whole,
-clear of every joint region: the channels run along the edge at their lane offsets, the
-innermost turns first and every channel one pitch further back than the one inside it, each
-turns inward to its own pad, and the pads stand in a row across the edge with their labels
-behind them. Everything is measured in the edge's frame (``u`` along the edge away from the
-joint, ``v`` inward), so the fan is straight however the rest of the wall runs.
+Every channel starts at the port link (the base, or ``ports.link``) and runs along the outline's
+wall to the joints beyond (see :mod:`laminate.lanes`). The ports stand together on one straight
+edge of the port link's wall, walking back round the outline from its first joint: the channels
+run along the edge at their lane offsets, the innermost turns off first and every channel one
+pitch further back than the one inside it (a staircase), each turns inward to its own port line,
+and runs along it (``u`` along the edge away from the joint, ``v`` inward):
 
-Ports that fit on no edge are a DesignError naming the link, the joint, the edge behind the
-joint and the length along it and width across it that are missing there.
+- ``edge`` ports: on to the next edge of the link, past the outline, widening into a mouth a
+  tube goes into once the release cut has opened it. Top and bottom mouths alternate along
+  that edge, half a port pitch apart, so two tubes never share a spot; each mouth's label
+  stands between its line and the next, inward of the mouths.
+- ``barb`` ports: to a round pad in a row across the edge, for a barb through a hole in the
+  pad's outer ply; the bottom face's row stands behind the top's, so no two barbs share a spot;
+  each pad's label stands behind it.
+
+Ports that fit on no edge are a DesignError naming the link, the joint, the edge behind it and
+the length along it and width across it that are missing there.
 """
 
 from __future__ import annotations
@@ -21,15 +27,17 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely import affinity
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.joint_regions import JointRegions, RouteFrame, full_height_intervals
 from laminate.linkage import Vec
 from laminate.spec import Design
+from laminate.stack import DERIVED, LaserSetting, Material
 from laminate.walls import cw_ring
 
+FACES = ("top", "bottom")
+FACE_LETTERS = {"top": "t", "bottom": "b"}
 # Port labels: seven-segment glyphs, mm. 2 mm tall strokes of 0.25 mm are legible by eye on TPU
 # and wide enough that the mark pass draws two distinct edges (a kerf is ~0.1 mm).
 LABEL_HEIGHT_MM = 2.0
@@ -37,20 +45,103 @@ LABEL_GLYPH_WIDTH_MM = 1.0
 LABEL_STROKE_MM = 0.25
 LABEL_SPACING_MM = 0.4
 LABEL_GAP_MM = 0.5
-"""clear space between a port pad and its label, mm"""
-# Labels of neighbouring pads are kept this far apart across the row, mm.
+"""clear space between a port and its label, mm"""
+# Labels of neighbouring ports are kept this far apart across the row, mm.
 LABEL_CLEARANCE_MM = 0.5
-FACE_LETTERS = {"top": "t", "bottom": "b"}
+# A mouth widens from the channel at this half-angle, degrees: gentle enough that the weld
+# does not crease where the tube's end presses on it.
+FLARE_HALF_ANGLE_DEG = 30.0
 # Edges within this angle are one straight edge, radians (the outline's vertices sit on a
 # 1e-9 mm grid, so a straight edge split at a vertex turns by far less).
 STRAIGHT_RAD = 1e-7
+# A mouth edge may meet the edge its channels run along at this angle from square at most,
+# degrees, so the mouths cross it without one wall of a mouth far longer than the other.
+MOUTH_EDGE_SKEW_DEG = 45.0
 # Slack when testing that the fan lies inside the link's edge bond, mm.
 FIT_TOL_MM = 1e-6
 
 
+def barb_hole_setting(material: Material) -> LaserSetting:
+    """The setting the barb holes are cut with, in one ply of a pouch film: the film's own
+    ``cut`` if it has one, else its ``cut_bond`` (on one ply there is nothing to bond)."""
+    if "cut" in material.laser:
+        return material.laser["cut"]
+    base = material.laser["cut_bond"]
+    return base.model_copy(update={
+        "bond_width_mm": None,
+        "source": f"{DERIVED} {base.source or 'the film cut_bond setting'}: one ply alone, nothing to bond (assumption)",
+    })
+
+
+def label_length_mm(text: str) -> float:
+    return len(text) * LABEL_GLYPH_WIDTH_MM + (len(text) - 1) * LABEL_SPACING_MM
+
+
+@dataclass(frozen=True)
+class PortSizes:
+    """What a port needs, from the design (mm)."""
+
+    style: str
+    pitch: float
+    """centre to centre of neighbouring ports of one face across the row"""
+    face_shift_v: float
+    """edge: how far across the bottom face's mouths stand from the top's"""
+    face_shift_u: float
+    """barb: how far along the bottom face's row stands behind the top's"""
+    mouth_open: float
+    """edge: the open width a mouth must give at the edge (pi OD / 2 + margin)"""
+    mouth_drawn: float
+    """edge: the mouth drawn between its weld centre lines (open width + one weld)"""
+    flare: float
+    """edge: the length over which the channel widens into its mouth"""
+    pad_radius: float
+    """barb: the pad (flange + margin)"""
+    hole_radius: float
+    """barb: the hole in the outer ply (the barb's stem)"""
+    label: float
+    """the longest label's length"""
+
+
+def port_sizes(design: Design, n_labels: int) -> PortSizes:
+    ports = design.ports
+    ch = design.channels
+    w, b = ch.width_mm, ch.min_bond_mm
+    weld = max(design.material_of(l).weld_width_mm("bond") for l in design.layers if l.role == "pouch")
+    label = max(label_length_mm(f"{n_labels}{letter}") for letter in FACE_LETTERS.values())
+    between_labels = w + 2 * b + LABEL_HEIGHT_MM  # a label between two runs, a bond from each
+    if ports.style == "edge":
+        mouth_open = ports.mouth_width_mm or math.pi * ports.tube_od_mm / 2.0 + ports.mouth_margin_mm
+        mouth = mouth_open + weld
+        # mouths alternate top, bottom: half a pitch apart, at least a tube and its clearance
+        least = max(mouth + b, between_labels, w + b)
+        pitch = _pitch(design, least, max(2.0 * (ports.tube_od_mm + ports.face_clearance_mm), least))
+        flare = max(mouth - w, 0.0) / 2.0 / math.tan(math.radians(FLARE_HALF_ANGLE_DEG))
+        return PortSizes("edge", pitch, pitch / 2.0, 0.0, mouth_open, mouth, flare, 0.0, 0.0, label)
+    pad = ports.barb_flange_mm / 2.0 + ports.pad_margin_mm
+    least = max(2.0 * pad + b, w + b, LABEL_HEIGHT_MM + LABEL_CLEARANCE_MM)
+    pitch = _pitch(design, least, least)
+    # the bottom row behind the top row's labels, no pad over another's place
+    shift = max(2.0 * pad + ports.face_clearance_mm, pad + LABEL_GAP_MM + label + b + pad)
+    return PortSizes("barb", pitch, 0.0, shift, 0.0, 0.0, 0.0, pad, ports.barb_od_mm / 2.0, label)
+
+
+def _pitch(design: Design, least: float, default: float) -> float:
+    """``ports.pitch_mm`` if set (refused below ``least``, what the welds and labels need),
+    else ``default``."""
+    asked = design.ports.pitch_mm
+    if asked is None:
+        return default
+    if asked < least - 1e-9:
+        raise design.error(
+            f"ports.pitch_mm {asked:g} is less than the {least:.2f} mm the ports of one face need between them "
+            "(each port, its welds and its label)", ("ports", "pitch_mm"),
+        )
+    return asked
+
+
 @dataclass(frozen=True)
 class Fan:
-    """A root joint's row of ports on one straight edge of the port link."""
+    """The row of ports on one straight edge of the port link (edge frame ``u``, ``v``)."""
 
     root: str
     link: str
@@ -61,14 +152,21 @@ class Fan:
     v: Vec
     """across it, into the link"""
     channels: tuple[str, ...]
-    """the joints fed through this root, wall side first"""
+    """the joints fed, wall side first"""
     turn_u: dict[str, float]
-    port_v: dict[str, float]
-    row_u: float
     lane_v: dict[str, float]
     """each channel's offset from the wall along the edge, mm"""
+    port_v: dict[str, dict[str, float]]
+    """face -> channel -> the line across the row its port stands on, mm"""
+    port_u: dict[str, dict[str, float]]
+    """face -> channel -> barb: its pad's centre; edge: where its line meets the mouth edge, mm"""
     footprint: Polygon
-    pad_radius_mm: float
+    sizes: PortSizes
+    mouth_edge: LineString | None = None
+    """edge style: the straight edge the mouths cross"""
+    mode: str = "pads"
+    """pads (barb style); corner: mouths on the next edge, at the end of each port line; side:
+    mouths on this edge, each port line stepping down to it at ``port_u``"""
 
     def point(self, u: float, v: float) -> Vec:
         return (
@@ -79,30 +177,36 @@ class Fan:
     @property
     def start(self) -> Vec:
         """A wall point just beyond the outermost turn, where the bundle's wall walk begins."""
-        first = self.channels[0]
-        return self.point(self.turn_u[first] + 1.0, 0.0)
+        return self.point(self.turn_u[self.channels[0]] + 1.0, 0.0)
+
+    def rekeyed(self, channels: tuple[str, ...]) -> "Fan":
+        """The same fan with its per-channel values given to ``channels`` by position."""
+        by = lambda values: dict(zip(channels, (values[c] for c in self.channels)))  # noqa: E731
+        return dataclasses.replace(
+            self, channels=channels, turn_u=by(self.turn_u), lane_v=by(self.lane_v),
+            port_v={f: by(v) for f, v in self.port_v.items()}, port_u={f: by(u) for f, u in self.port_u.items()},
+        )
 
 
-def port_radius_mm(design: Design) -> float:
-    """Radius of a port pad: the tube plus the pad margin, mm."""
-    return design.ports.tube_od_mm / 2.0 + design.ports.pad_margin_mm
+@dataclass(frozen=True)
+class _Edge:
+    near: np.ndarray
+    far: np.ndarray
+    convex: float
+    """the wall's convex turn at the near end, radians (0 for a concave one)"""
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(self.far - self.near))
+
+    @property
+    def u(self) -> np.ndarray:
+        return (self.far - self.near) / self.length
 
 
-def label_length_mm(text: str) -> float:
-    return len(text) * LABEL_GLYPH_WIDTH_MM + (len(text) - 1) * LABEL_SPACING_MM
-
-
-def port_pitch_mm(design: Design) -> float:
-    """Centre distance of neighbouring pads across the row, mm."""
-    ch = design.channels
-    r = port_radius_mm(design)
-    return max(2 * r + ch.min_bond_mm, ch.width_mm + ch.min_bond_mm, LABEL_HEIGHT_MM + LABEL_CLEARANCE_MM)
-
-
-def _straight_edges_back(ring: LineString, start: Vec, stop: float) -> list[tuple[np.ndarray, np.ndarray, float]]:
+def _straight_edges_back(ring: LineString, start: Vec, stop: float) -> list[_Edge]:
     """The straight edges met walking back (counter-clockwise) along the clockwise ``ring`` from
-    ``start``, for at most ``stop`` mm: (near end, far end, convex turn at the near end in
-    radians, 0 when the wall turns the other way there) of each, collinear edges merged."""
+    ``start``, for at most ``stop`` mm, collinear edges merged."""
     coords = shapely.get_coordinates(ring)[:-1]
     n = len(coords)
     at = ring.project(Point(start))
@@ -112,8 +216,7 @@ def _straight_edges_back(ring: LineString, start: Vec, stop: float) -> list[tupl
     if np.linalg.norm(ahead - np.asarray(start)) < 1e-9:
         ahead = coords[(index + 2) % n]
     points = [ahead, np.asarray(start, dtype=float)]
-    walked = 0.0
-    k = index
+    walked, k = 0.0, index
     while walked < stop and len(points) <= n + 2:
         vertex = coords[k % n]
         if np.linalg.norm(vertex - points[-1]) > 1e-9:
@@ -123,127 +226,24 @@ def _straight_edges_back(ring: LineString, start: Vec, stop: float) -> list[tupl
     edges: list[list] = []
     for a, b in zip(points[1:], points[2:]):
         if edges:
-            pa, pb, _ = edges[-1]
-            d0 = (pb - pa) / np.linalg.norm(pb - pa)
-            d1 = (b - a) / np.linalg.norm(b - a)
+            pa, pb = edges[-1]
+            d0, d1 = (pb - pa) / np.linalg.norm(pb - pa), (b - a) / np.linalg.norm(b - a)
             if abs(d0[0] * d1[1] - d0[1] * d1[0]) < STRAIGHT_RAD and d0 @ d1 > 0:
                 edges[-1][1] = b
                 continue
-        edges.append([a, b, 0.0])
-    # the turn at each edge's near end, walking clockwise (toward the root)
-    for i, edge in enumerate(edges):
-        a, b = edge[0], edge[1]
+        edges.append([a, b])
+    out = []
+    for i, (a, b) in enumerate(edges):
         after = points[0] if i == 0 else edges[i - 1][0]
-        d_in = (a - b) / np.linalg.norm(a - b)
-        d_out = (after - a) / np.linalg.norm(after - a)
+        d_in, d_out = (a - b) / np.linalg.norm(a - b), (after - a) / np.linalg.norm(after - a)
         cross = d_in[0] * d_out[1] - d_in[1] * d_out[0]
         angle = float(np.arctan2(abs(cross), float(d_in @ d_out)))
-        edge[2] = angle if cross < 0 else 0.0  # a right turn of a clockwise wall is convex
-    return [(a, b, phi) for a, b, phi in edges]
+        out.append(_Edge(a, b, angle if cross < 0 else 0.0))  # a right turn of a clockwise wall is convex
+    return out
 
 
-@dataclass(frozen=True)
-class _FanSize:
-    turn_u: dict[str, float]
-    port_v: dict[str, float]
-    lane_v: dict[str, float]
-    row_u: float
-    end_u: float
-    top_v: float
-
-
-def _fan_size(design: Design, channels: tuple[str, ...], u_start: float, n_labels: int) -> _FanSize:
-    ch = design.channels
-    w, b = ch.width_mm, ch.min_bond_mm
-    pitch, edge = w + b, b
-    r = port_radius_mm(design)
-    pp = port_pitch_mm(design)
-    m = len(channels)
-    lane_v = {name: edge + w / 2.0 + k * pitch for k, name in enumerate(channels)}
-    port_v = {name: edge + r + k * pp for k, name in enumerate(channels)}
-    first = u_start + b + w / 2.0
-    turn_u = {name: first + (m - 1 - k) * pitch for k, name in enumerate(channels)}
-    row_u = turn_u[channels[0]] + w / 2.0 + b + r
-    longest = max(label_length_mm(f"{n_labels}{letter}") for letter in FACE_LETTERS.values())
-    end_u = row_u + r + LABEL_GAP_MM + longest
-    top_v = port_v[channels[-1]] + max(r, LABEL_HEIGHT_MM / 2.0)
-    return _FanSize(turn_u, port_v, lane_v, row_u, end_u, top_v)
-
-
-def place_fan(
-    regions: JointRegions, root: str, channels: tuple[str, ...], keep_out: BaseGeometry, stop_mm: float,
-    extra_mm: float = 0.0,
-) -> Fan:
-    """The ports of ``channels`` (wall side first), on the first edge behind joint ``root`` that
-    holds them. ``keep_out`` is what the fan must stay clear of (the joint regions); the walk
-    back along the wall goes at most ``stop_mm``. Raises DesignError when no straight edge
-    holds it. ``extra_mm`` moves the staircase that much further from the joint on every edge.
-    """
-    design = regions.design
-    linkage = regions.linkage
-    frame = regions.frame(root)
-    link = regions.port_link
-    edge = design.channels.min_bond_mm
-    inner = linkage.link(link).polygon.buffer(-edge + FIT_TOL_MM, join_style="mitre")
-    ring = cw_ring(linkage.outline)
-    left_end = frame.to_plane(frame.chord_s[0], 0.0)
-    candidates = _straight_edges_back(ring, left_end, stop_mm)
-    first_failure = None
-    for near, far, convex in candidates:
-        length = float(np.linalg.norm(far - near))
-        u = (far - near) / length
-        v = np.array((-u[1], u[0]))  # walking back along a clockwise wall, the part is on the left
-        fan = _try_edge(design, channels, link, (near, u, v, length, convex), keep_out, inner, len(linkage.joints), extra_mm)
-        if isinstance(fan, Fan):
-            return dataclasses.replace(fan, root=root)
-        if first_failure is None:
-            first_failure = (near, far, convex, fan)
-    raise _no_room(regions, root, channels, frame, first_failure)
-
-
-def _frame_rect(near, u, v, u0, u1, v0, v1) -> Polygon:
+def _rect(near, u, v, u0, u1, v0, v1) -> Polygon:
     return Polygon([tuple(near + u * a + v * c) for a, c in ((u0, v0), (u1, v0), (u1, v1), (u0, v1))])
-
-
-def _try_edge(design, channels, link, edge, keep_out, inner, n_labels, extra_mm):
-    """A Fan on this edge, or (u needed, v needed, u available, v available) when it does not fit."""
-    near, u, v, length, convex = edge
-    ch = design.channels
-    probe = _fan_size(design, channels, 0.0, n_labels)
-    # the lanes run straight along the edge only where their offset curves have left the
-    # corner at its near end: d tan(turn / 2) along it for a convex turn
-    deepest = max(probe.lane_v.values()) + ch.width_mm / 2.0
-    u_start = deepest * math.tan(min(convex, math.radians(170.0)) / 2.0)
-    band = _frame_rect(near, u, v, -1.0, length + 1.0, 0.0, probe.top_v + ch.min_bond_mm)
-    blocking = keep_out.intersection(band)
-    parts = sorted(
-        (((pts - near) @ u).min(), ((pts - near) @ u).max())
-        for g in getattr(blocking, "geoms", [blocking])
-        if isinstance(g, Polygon) and g.area > 1e-9
-        for pts in [shapely.get_coordinates(g)]
-    )
-    for lo, hi in parts:  # push the fan past every obstacle it would overlap, nearest first
-        if lo < u_start + probe.end_u + 1.0:
-            u_start = max(u_start, hi)
-    u_start += extra_mm
-    size = _fan_size(design, channels, u_start, n_labels)
-    w = ch.width_mm
-    low_u = min(size.turn_u.values()) - w / 2.0
-    needed = _frame_rect(near, u, v, low_u, size.end_u, ch.min_bond_mm, size.top_v)
-    # the bundle's wall walk starts on this edge, beyond its outermost turn
-    start_u = size.turn_u[channels[0]] + 1.0
-    fits = start_u <= length + FIT_TOL_MM and inner.covers(needed)
-    fits = fits and not needed.intersects(keep_out)
-    if fits:
-        to = lambda a, c: (float(near[0] + u[0] * a + v[0] * c), float(near[1] + u[1] * a + v[1] * c))  # noqa: E731
-        footprint = Polygon([to(low_u, 0.0), to(size.end_u, 0.0), to(size.end_u, size.top_v + ch.min_bond_mm), to(low_u, size.top_v + ch.min_bond_mm)])
-        return Fan(channels[0], link, (float(near[0]), float(near[1])), (float(u[0]), float(u[1])), (float(v[0]), float(v[1])),
-                   channels, size.turn_u, size.port_v, size.row_u, size.lane_v, footprint, port_radius_mm(design))
-    # what this edge offers: length along it, and width across it over the fan's length
-    frame = _EdgeFrame(near, u, v)
-    across = full_height_intervals(frame, inner, ch.min_bond_mm, 1e4, max(low_u, 0.0), min(size.end_u, length - ch.min_bond_mm - 1e-3))
-    top = across[0][1] if across and across[0][0] <= ch.min_bond_mm + 1e-6 else ch.min_bond_mm
-    return (max(size.end_u + ch.min_bond_mm, start_u), size.top_v, length, min(top, 1e4))
 
 
 @dataclass(frozen=True)
@@ -266,28 +266,269 @@ class _EdgeFrame:
         return np.stack([d @ self.v, d @ self.u], axis=1)
 
 
-def _no_room(regions: JointRegions, root: str, channels, frame: RouteFrame, failure):
+@dataclass(frozen=True)
+class _Try:
+    """What one edge offered when the ports did not fit on it."""
+
+    edge: _Edge
+    need_u: float
+    need_v: float
+    have_u: float
+    have_v: float
+
+
+def place_fan(
+    regions: JointRegions, root: str, channels: tuple[str, ...], keep_out: BaseGeometry, stop_mm: float,
+    extra_mm: float = 0.0,
+) -> Fan:
+    """The ports of ``channels`` (wall side first), on the first edge behind joint ``root``
+    that holds them (edge style: with the next edge for the mouths, or the edge given by
+    ``ports.side_at_mm``). ``keep_out`` is what they must stay clear of (the joint regions);
+    the walk back along the wall goes at most ``stop_mm``; ``extra_mm`` moves the staircase
+    that much further from the joint. Raises DesignError when no edge holds them."""
+    design = regions.design
+    linkage = regions.linkage
+    frame = regions.frame(root)
+    link = regions.port_link
+    polygon = linkage.link(link).polygon
+    inner = polygon.buffer(-design.channels.min_bond_mm + FIT_TOL_MM, join_style="mitre")
+    sizes = port_sizes(design, len(linkage.joints))
+    edges = _straight_edges_back(cw_ring(linkage.outline), frame.to_plane(frame.chord_s[0], 0.0), stop_mm)
+    # edges of the port link's own outline (their ends may lie in a joint's gap)
+    on_link = polygon.boundary.buffer(1e-6)
+    trim = max((j.spec.gap_mm for j in linkage.joints), default=0.0) + 1e-3
+    edges = _on_link(edges, on_link, trim)
+    first: _Try | None = None
+    for edge, mouths, mode in _candidates(design, sizes, edges):
+        fan = _try_edge(design, sizes, channels, link, (edge, mouths, mode), keep_out, inner, extra_mm)
+        if isinstance(fan, Fan):
+            return dataclasses.replace(fan, root=root)
+        if first is None and math.isfinite(fan.need_u):
+            first = fan
+    raise _no_room(regions, root, channels, frame, first)
+
+
+def _on_link(edges: list[_Edge], on_link: BaseGeometry, trim: float) -> list[_Edge]:
+    """The edges of the walk back that lie on the port link's own outline, from the first to
+    where the walk leaves the link (an edge running on past it, along a neighbour beyond a
+    joint's gap, is cut where it leaves)."""
+    out: list[_Edge] = []
+    for e in edges:
+        piece = _piece_on(e, on_link, trim) if e.length > 2 * trim else None
+        if piece is None:
+            if out:
+                break
+            continue
+        out.append(piece)
+        if piece.length < e.length - 1e-6:  # leaves the link here
+            break
+    return out
+
+
+def _piece_on(e: _Edge, on_link: BaseGeometry, trim: float) -> _Edge | None:
+    """The part of edge ``e`` on the link from its near end (less ``trim``), if any."""
+    start = e.near + e.u * trim
+    along = LineString([start, e.far]).intersection(on_link)
+    pieces = [g for g in getattr(along, "geoms", [along]) if isinstance(g, LineString) and not g.is_empty]
+    piece = next((g for g in pieces if g.distance(Point(start)) < 1e-6), None)
+    if piece is None:
+        return None
+    reach = max(float((np.asarray(c) - e.near) @ e.u) for c in piece.coords)
+    if reach >= e.length - 1e-6:
+        return e
+    return _Edge(e.near, e.near + e.u * reach, e.convex) if reach > 3 * trim else None
+
+
+def _candidates(design: Design, sizes: PortSizes, edges: list[_Edge]) -> list[tuple[_Edge, _Edge | None, str]]:
+    """(fan edge, mouth edge, mode) to try, in order: barb pads on each edge; edge mouths on
+    the edge after each (corner), then on each edge itself (side); with ``side_at_mm``, only
+    those whose mouths are on the edge nearest that point."""
+    if sizes.style == "barb":
+        return [(e, None, "pads") for e in edges]
+    out = [(e, m, "corner") for e, m in zip(edges, edges[1:])] + [(e, e, "side") for e in edges]
+    if design.ports.side_at_mm is not None and edges:
+        target = Point(design.ports.side_at_mm)
+        chosen = min(edges, key=lambda e: LineString([e.near, e.far]).distance(target))
+        out = [c for c in out if c[1] is chosen]
+    return out
+
+
+def _port_lines(design, sizes: PortSizes, channels, mode: str, lane_v) -> tuple[dict, float]:
+    """face -> channel -> the line across the row each port stands on; and how far in the rows
+    reach (their labels included), mm."""
+    ch = design.channels
+    w, b = ch.width_mm, ch.min_bond_mm
+    if mode == "side":
+        # the lanes step in deep enough that each mouth and its label fit below them
+        drop = design.ports.mouth_depth_mm + sizes.flare + LABEL_GAP_MM + sizes.label
+        lines = {c: lane_v[c] + drop for c in channels}
+        return {face: dict(lines) for face in FACES}, max(lines.values()) + w / 2.0 + b
+    first_v = b + (sizes.mouth_drawn / 2.0 if mode == "corner" else sizes.pad_radius)
+    port_v = {
+        face: {c: first_v + k * sizes.pitch + (sizes.face_shift_v if face == "bottom" else 0.0) for k, c in enumerate(channels)}
+        for face in FACES
+    }
+    last = max(port_v["bottom"].values())
+    return port_v, last + max(sizes.pitch / 2.0 + LABEL_HEIGHT_MM / 2.0, sizes.pad_radius, sizes.mouth_drawn / 2.0)
+
+
+def _try_edge(design, sizes: PortSizes, channels, link, candidate, keep_out, inner, extra_mm):
+    """A Fan on this edge, or a _Try saying what it needs and what it offered."""
+    edge, mouths, mode = candidate
+    ch = design.channels
+    w, b = ch.width_mm, ch.min_bond_mm
+    pitch = w + b
+    u, v = edge.u, np.array((-edge.u[1], edge.u[0]))
+    m = len(channels)
+    lane_v = {c: b + w / 2.0 + k * pitch for k, c in enumerate(channels)}
+    port_v, reach_v = _port_lines(design, sizes, channels, mode, lane_v)
+    if mode == "corner":
+        after = sizes.label + LABEL_GAP_MM + sizes.flare + design.ports.mouth_depth_mm
+    elif mode == "side":
+        after = m * sizes.pitch + sizes.mouth_drawn + b
+    else:
+        after = 2 * sizes.pad_radius + sizes.face_shift_u + LABEL_GAP_MM + sizes.label
+    stair = m * pitch + w / 2.0 + b
+    start = _u_start(design, edge, reach_v, keep_out, extra_mm, stair + after)
+    turn_u = {c: start + b + w / 2.0 + (m - 1 - k) * pitch for k, c in enumerate(channels)}
+    runs_from = turn_u[channels[0]] + w / 2.0 + b
+    low_u = min(turn_u.values()) - w / 2.0
+    frame = (edge, u, v, low_u, reach_v)
+    if mode == "corner":
+        placed = _edge_ports(design, sizes, mouths, frame, port_v, runs_from)
+    elif mode == "side":
+        placed = _side_ports(design, sizes, frame, channels, runs_from)
+    else:
+        placed = _barb_ports(sizes, frame, port_v, runs_from)
+    port_u, footprint, need_u, have_u, mouth_line = placed
+    fits = port_u is not None and need_u <= have_u + FIT_TOL_MM and turn_u[channels[0]] + 1.0 <= edge.length + FIT_TOL_MM
+    if fits:
+        fan = Fan(
+            channels[0], link, (float(edge.near[0]), float(edge.near[1])), (float(u[0]), float(u[1])), (float(v[0]), float(v[1])),
+            channels, turn_u, lane_v, port_v, port_u, footprint, sizes, mouth_line, mode,
+        )
+        if _fits_link(design, fan, inner) and not footprint.intersects(keep_out):
+            return fan
+    span = min(need_u, have_u) - b - 1e-3
+    across = full_height_intervals(_EdgeFrame(edge.near, u, v), inner, b, 1e4, max(low_u, 0.0), max(span, low_u + 1e-3))
+    top = across[0][1] if across and across[0][0] <= b + 1e-6 else b
+    return _Try(edge, need_u, reach_v, have_u, min(top, 1e4))
+
+
+def _u_start(design, edge: _Edge, v_top: float, keep_out: BaseGeometry, extra_mm: float, span_u: float) -> float:
+    """Where the staircase can begin along the edge: clear of the wall's corner at its near end
+    and of everything in ``keep_out`` it would overlap, nearest first."""
+    ch = design.channels
+    u, v = edge.u, np.array((-edge.u[1], edge.u[0]))
+    deepest = ch.min_bond_mm + ch.width_mm + (len(design.joints) - 1) * (ch.width_mm + ch.min_bond_mm)
+    start = deepest * math.tan(min(edge.convex, math.radians(170.0)) / 2.0)
+    band = _rect(edge.near, u, v, -1.0, edge.length + 1.0, 0.0, v_top + ch.min_bond_mm)
+    blocking = keep_out.intersection(band)
+    parts = sorted(
+        (float(((pts - edge.near) @ u).min()), float(((pts - edge.near) @ u).max()))
+        for g in getattr(blocking, "geoms", [blocking])
+        if isinstance(g, Polygon) and g.area > 1e-9
+        for pts in [shapely.get_coordinates(g)]
+    )
+    for lo, hi in parts:  # push the fan past every obstacle it would overlap, nearest first
+        if lo < start + span_u + 1.0:
+            start = max(start, hi)
+    return start + extra_mm
+
+
+def _fits_link(design, fan: Fan, inner: BaseGeometry) -> bool:
+    """The staircase, runs and labels inside the link's edge bond (the mouths cross its edge)."""
+    b = design.channels.min_bond_mm
+    body = fan.footprint.intersection(_rect(np.asarray(fan.origin), np.asarray(fan.u), np.asarray(fan.v), -1e4, 1e4, b, 1e4))
+    if fan.mouth_edge is not None:
+        body = body.difference(fan.mouth_edge.buffer(design.ports.mouth_depth_mm + fan.sizes.flare + fan.sizes.mouth_drawn))
+    return inner.covers(body)
+
+
+def _edge_ports(design, sizes: PortSizes, mouths: _Edge, frame, port_v, runs_from):
+    """Edge style: where each port line meets the mouth edge. (port_u, footprint, the length
+    along the edge the staircase, labels and mouths need, what the edge gives, mouth line);
+    port_u None when the mouth edge does not take them."""
+    edge, u, v, low_u, reach_v = frame
+    mu = mouths.u
+    sin = abs(float(u[0] * mu[1] - u[1] * mu[0]))
+    line = LineString([mouths.near, mouths.far])
+    if sin < math.cos(math.radians(MOUTH_EDGE_SKEW_DEG)) or mouths.convex <= 0.0:
+        return None, None, math.inf, 0.0, line  # skewed, or round an inside corner (away from the link)
+    half = sizes.mouth_drawn / 2.0
+    slant = half * abs(float(u @ mu)) / sin  # a skewed edge meets a mouth's two walls apart
+    # where each port line meets the mouth edge's line: on the edge itself, a mouth and a bond
+    # short of its far end, or the mouths do not fit across (the width missing is then measured)
+    span = float(np.linalg.norm(mouths.far - mouths.near))
+    on_edge = True
+    port_u: dict[str, dict[str, float]] = {}
+    for face, lines in port_v.items():
+        port_u[face] = {}
+        for c, pv in lines.items():
+            p = edge.near + v * pv
+            k = _cross(mu, mouths.near - p) / _cross(mu, u)  # p + u k lies on the mouth edge's line
+            along = float((p + u * k - mouths.near) @ mu)
+            on_edge = on_edge and half <= along <= span - half - design.channels.min_bond_mm
+            port_u[face][c] = float((p + u * k - edge.near) @ u)
+    nearest = min(min(d.values()) for d in port_u.values())
+    need = runs_from + sizes.label + LABEL_GAP_MM + sizes.flare + design.ports.mouth_depth_mm + slant
+    end_u = max(max(d.values()) for d in port_u.values()) + slant
+    return port_u if on_edge else None, _rect(edge.near, u, v, low_u, end_u, 0.0, reach_v), need, nearest, line
+
+
+def _side_ports(design, sizes: PortSizes, frame, channels, runs_from):
+    """Side mouths, on the fan's own edge: past the staircase, each port line steps down to the
+    edge in turn, the wall side first, top and bottom faces half a pitch apart."""
+    edge, u, v, low_u, reach_v = frame
+    first = runs_from + sizes.mouth_drawn / 2.0
+    port_u = {
+        face: {c: first + k * sizes.pitch + (sizes.face_shift_v if face == "bottom" else 0.0) for k, c in enumerate(channels)}
+        for face in FACES
+    }
+    last = max(port_u["bottom"].values())
+    end_u = last + sizes.pitch / 2.0 + LABEL_HEIGHT_MM / 2.0
+    need = end_u + sizes.mouth_drawn / 2.0 + design.channels.min_bond_mm
+    line = LineString([edge.near, edge.far])
+    return port_u, _rect(edge.near, u, v, low_u, end_u, 0.0, reach_v), need, edge.length, line
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _barb_ports(sizes: PortSizes, frame, port_v, runs_from):
+    """Barb style: a row of pads across the edge per face, the bottom's behind the top's."""
+    edge, u, v, low_u, reach_v = frame
+    row = runs_from + sizes.pad_radius
+    port_u = {face: {c: row + (sizes.face_shift_u if face == "bottom" else 0.0) for c in port_v[face]} for face in FACES}
+    end_u = row + sizes.face_shift_u + sizes.pad_radius + LABEL_GAP_MM + sizes.label
+    return port_u, _rect(edge.near, u, v, low_u, end_u, 0.0, reach_v), end_u, edge.length, None
+
+
+def _no_room(regions: JointRegions, root: str, channels, frame: RouteFrame, failure: _Try | None):
     design = regions.design
     link = regions.port_link
     n = len(channels)
     if failure is None:
-        return design.error(f"link {link!r} has no edge behind joint {root!r} for its {n} port(s)", ("linkage",))
-    near, far, _, (need_u, need_v, have_u, have_v) = failure
-    short_v = max(0.0, need_v - have_v)
-    short_u = max(0.0, need_u - have_u)
+        where = "no straight edge" if design.ports.style == "barb" else "no straight edge followed by another for the mouths"
+        return design.error(f"link {link!r} has {where} behind joint {root!r} for its {n} port(s)", ("linkage",))
+    edge = failure.edge
+    short_v = max(0.0, failure.need_v - failure.have_v)
+    short_u = max(0.0, failure.need_u - failure.have_u)
     if short_v > 0:
         # widening the link moves its wall out by half the extra width; the joint's end of the
         # edge slides along the axis with it, which can shorten the edge
-        u = (far - near) / np.linalg.norm(far - near)
+        u = edge.u
         v = np.array((-u[1], u[0]))
         a = np.asarray(frame.axis)
         if abs(a @ v) > 1e-9:
-            slide = -(short_v / 2.0) / float(a @ v) * float(a @ u)
-            short_u += max(0.0, slide)
+            short_u += max(0.0, -(short_v / 2.0) / float(a @ v) * float(a @ u))
+    near, far = edge.near, edge.far
+    what = "the staircase, the mouths and their labels" if design.ports.style == "edge" else "the staircase, the pads and their labels"
     return design.error(
-        f"link {link!r} has no room for its {n} port pad(s): on its edge from ({near[0]:.1f}, {near[1]:.1f}) to ({far[0]:.1f}, {far[1]:.1f}) mm "
-        f"behind joint {root!r}, the staircase, the pads ({2 * port_radius_mm(design):.2f} mm) and their labels "
-        f"need {need_u:.2f} mm along the edge and {need_v + design.channels.min_bond_mm:.2f} mm across it; "
+        f"link {link!r} has no room for its {n} port(s) per face: on its edge from ({near[0]:.1f}, {near[1]:.1f}) to "
+        f"({far[0]:.1f}, {far[1]:.1f}) mm behind joint {root!r}, {what} need {failure.need_u:.2f} mm along the edge and "
+        f"{failure.need_v + design.channels.min_bond_mm:.2f} mm across it; "
         f"{_up(short_u):.2f} mm of length and {_up(short_v):.2f} mm of width missing",
         ("linkage",),
     )
@@ -296,65 +537,3 @@ def _no_room(regions: JointRegions, root: str, channels, frame: RouteFrame, fail
 def _up(value: float) -> float:
     """``value`` rounded up to the 0.01 mm a message prints, so adding it is always enough."""
     return math.ceil(value * 100.0 - 1e-9) / 100.0 if value > 0 else 0.0
-
-
-# --- port geometry --------------------------------------------------------------------------
-
-
-def fan_path(fan: Fan, channel: str) -> list[Vec]:
-    """The channel's path from its pad centre to its lane on the wall, mm."""
-    pv, tu, lv = fan.port_v[channel], fan.turn_u[channel], fan.lane_v[channel]
-    return [fan.point(fan.row_u, pv), fan.point(tu, pv), fan.point(tu, lv)]
-
-
-def turn_line(fan: Fan, channel: str, width: float) -> LineString:
-    """The line across the channel's lane where it turns toward its pad."""
-    tu, lv = fan.turn_u[channel], fan.lane_v[channel]
-    return LineString([fan.point(tu, lv - width), fan.point(tu, lv + width)])
-
-
-def pad(design: Design, fan: Fan, channel: str) -> Polygon:
-    return Point(fan.point(fan.row_u, fan.port_v[channel])).buffer(port_radius_mm(design), quad_segs=16)
-
-
-# Seven-segment glyphs: a top, b upper right, c lower right, d bottom, e lower left, f upper
-# left, g middle.
-_SEGMENTS = {
-    "0": "abcdef", "1": "bc", "2": "abdeg", "3": "abcdg", "4": "bcfg", "5": "acdfg",
-    "6": "acdefg", "7": "abc", "8": "abcdefg", "9": "abcdfg", "t": "defg", "b": "cdefg",
-}
-
-
-def _segment(name: str, x0: float) -> Polygon:
-    wd, h, s = LABEL_GLYPH_WIDTH_MM, LABEL_HEIGHT_MM, LABEL_STROKE_MM
-    m = h / 2.0
-    box = {
-        "a": (0, h - s, wd, h), "b": (wd - s, m, wd, h), "c": (wd - s, 0, wd, m), "d": (0, 0, wd, s),
-        "e": (0, 0, s, m), "f": (0, m, s, h), "g": (0, m - s / 2, wd, m + s / 2),
-    }[name]
-    return shapely.box(x0 + box[0], box[1], x0 + box[2], box[3])
-
-
-def glyphs(text: str) -> BaseGeometry:
-    """``text`` in seven-segment strokes, baseline along +x from the origin, mm."""
-    parts = []
-    for index, char in enumerate(text):
-        x0 = index * (LABEL_GLYPH_WIDTH_MM + LABEL_SPACING_MM)
-        parts.append(shapely.union_all([_segment(seg, x0) for seg in _SEGMENTS[char]]))
-    return shapely.union_all(parts)
-
-
-def label(text: str, fan: Fan, channel: str) -> BaseGeometry:
-    """The label strokes behind the channel's pad, centred on it across the row, reading along
-    the fan's ``u`` or against it, whichever runs left to right (or upward) on the sheet."""
-    u0 = fan.row_u + fan.pad_radius_mm + LABEL_GAP_MM
-    v_mid = fan.port_v[channel]
-    length = label_length_mm(text)
-    forward = fan.u[0] > 1e-9 or (abs(fan.u[0]) <= 1e-9 and fan.u[1] > 0)
-    direction = fan.u if forward else (-fan.u[0], -fan.u[1])
-    up = (-direction[1], direction[0])
-    start_u = u0 if forward else u0 + length
-    base = fan.point(start_u, v_mid)
-    base = (base[0] - up[0] * LABEL_HEIGHT_MM / 2.0, base[1] - up[1] * LABEL_HEIGHT_MM / 2.0)
-    matrix = [direction[0], up[0], direction[1], up[1], base[0], base[1]]
-    return affinity.affine_transform(glyphs(text), matrix)

@@ -24,8 +24,16 @@ Sizing rule (what "generous" means here; every number below is written in the co
   each pouch and the slant of both axes, plus 4-15 mm;
 - the link that holds the ports (the base) has a straight edge behind its first joint, on the
   side the channels run along, long enough for the joint region, a staircase of one channel
-  pitch per port, the row of pads and their labels, plus 10 mm; and it is at least as wide as
-  the pad pitch (pad diameter + bond, 4.6 mm by default) per port plus 10 mm.
+  pitch per port and the ports' own length (edge: label, flare, 4 mm of mouth and a mouth's
+  width; barb: both rows of pads and their labels), plus 10 mm; and it is at least as wide as
+  the port pitch per port (edge: the larger of twice tube OD + face clearance, a mouth + bond,
+  and a label between two channels; barb: a pad's diameter + bond) plus a mouth (or a pad)
+  and 10 mm; a hub that holds the ports keeps that much straight side beside each arm;
+- a hub keeps beside each arm a straight piece of side as wide as the lanes of every channel
+  (1.1 pitches each) and two bonds, so the bundles can run round it to the arms.
+
+About 30 % of the designs have barb ports, the rest edge mouths; tubes, face clearances and
+barb flanges vary.
 """
 
 from __future__ import annotations
@@ -51,8 +59,15 @@ PORT_SLACK_MM = 10.0
 # Run of a channel out of its pouch's region before it turns, mm (1 mm run plus a channel width
 # and a bond, over-estimated).
 RUN_OUT_MM = 4.0
-# Port labels: up to three 1 mm glyphs with 0.4 mm spacing, 0.5 mm from the pad.
+# Port labels: up to three 1 mm glyphs with 0.4 mm spacing, 0.5 mm from the pad; 2 mm tall.
 LABEL_MM = 3 * 1.0 + 2 * 0.4 + 0.5
+LABEL_HEIGHT_MM = 2.0
+# The widest weld a pouch film makes here (the TPU settings' 0.5 mm), mm.
+WELD_MM = 0.5
+# How far a tube goes into its mouth (ports.mouth_depth_mm's default), mm.
+MOUTH_DEPTH_MM = 4.0
+# Share of designs with barb ports (the rest have edge mouths).
+BARB_SHARE = 0.3
 # Axes are kept this far from either link (the spec refuses under 20 degrees).
 MIN_AXIS_ANGLE_DEG = 30.0
 
@@ -66,14 +81,31 @@ class _Common:
     tube_od_mm: float
     pad_margin_mm: float
     sensor: dict[str, Any]
+    style: str = "edge"
+    face_clearance_mm: float = 1.0
+    barb_flange_mm: float = 3.0
 
     @property
     def pitch(self) -> float:
         return self.channel_mm + self.bond_mm
 
     @property
-    def pad_pitch(self) -> float:
-        return max(self.tube_od_mm + 2 * self.pad_margin_mm + self.bond_mm, self.pitch)
+    def mouth_mm(self) -> float:
+        """An edge mouth's drawn width: the tube laid flat, the 0.5 mm margin and a weld."""
+        return math.pi * self.tube_od_mm / 2 + 0.5 + WELD_MM
+
+    @property
+    def pad_mm(self) -> float:
+        """A barb pad's radius."""
+        return self.barb_flange_mm / 2 + self.pad_margin_mm
+
+    @property
+    def port_pitch(self) -> float:
+        """Centre to centre of neighbouring ports of one face (see laminate.ports.port_sizes)."""
+        if self.style == "edge":
+            labels = self.channel_mm + 2 * self.bond_mm + LABEL_HEIGHT_MM
+            return max(2 * (self.tube_od_mm + self.face_clearance_mm), self.mouth_mm + self.bond_mm, labels, self.pitch)
+        return max(2 * self.pad_mm + self.bond_mm, self.pitch, LABEL_HEIGHT_MM + 0.5)
 
     def sensor_width(self) -> float:
         return self.sensor.get("width_mm", 10.0)
@@ -110,6 +142,9 @@ def _common(rng: random.Random) -> _Common:
         tube_od_mm=round(rng.choice([1.6, 1.6, 1.2, 2.0]), 2),
         pad_margin_mm=round(rng.uniform(0.6, 1.2), 2),
         sensor=sensor,
+        style="barb" if rng.random() < BARB_SHARE else "edge",
+        face_clearance_mm=round(rng.uniform(0.8, 1.5), 2),
+        barb_flange_mm=round(rng.uniform(2.6, 3.4), 2),
     )
 
 
@@ -140,12 +175,20 @@ def _width_for(need_along_axis: float, half: float, angle_deg: float) -> float:
 
 def _fan_length(common: _Common, n_ports: int, half: float) -> float:
     """Straight edge the ports need behind the first joint (sizing rule, third item), mm."""
-    pad = common.tube_od_mm / 2 + common.pad_margin_mm
-    return half + RUN_OUT_MM + n_ports * common.pitch + 2 * pad + common.bond_mm + LABEL_MM + PORT_SLACK_MM
+    stair = half + RUN_OUT_MM + n_ports * common.pitch + common.channel_mm / 2 + common.bond_mm
+    if common.style == "edge":
+        flare = max(common.mouth_mm - common.channel_mm, 0.0) / 2 / math.tan(math.radians(30.0))
+        return stair + LABEL_MM + flare + MOUTH_DEPTH_MM + common.mouth_mm + PORT_SLACK_MM
+    pad = common.pad_mm
+    shift = max(2 * pad + common.face_clearance_mm, 2 * pad + LABEL_MM + common.bond_mm)
+    return stair + 2 * pad + shift + LABEL_MM + common.bond_mm + PORT_SLACK_MM
 
 
 def _fan_width(common: _Common, n_ports: int) -> float:
-    return n_ports * common.pad_pitch + PORT_SLACK_MM
+    """Width across the port link the ports need (sizing rule, third item), mm."""
+    if common.style == "edge":
+        return n_ports * common.port_pitch + common.mouth_mm + 2 * common.bond_mm + LABEL_HEIGHT_MM + PORT_SLACK_MM
+    return n_ports * common.port_pitch + 2 * common.pad_mm + PORT_SLACK_MM
 
 
 def _stack(rng: random.Random) -> tuple[Any, dict[str, Any]]:
@@ -176,7 +219,10 @@ def _envelope(rng: random.Random, common: _Common, name: str, linkage: dict[str,
         "stack": stack,
         "linkage": linkage,
         "channels": {"width_mm": common.channel_mm, "min_bond_mm": common.bond_mm},
-        "ports": {"tube_od_mm": common.tube_od_mm, "pad_margin_mm": common.pad_margin_mm},
+        "ports": {
+            "style": common.style, "tube_od_mm": common.tube_od_mm, "pad_margin_mm": common.pad_margin_mm,
+            "face_clearance_mm": common.face_clearance_mm, "barb_flange_mm": common.barb_flange_mm,
+        },
         "fixtures": {
             "moat_mm": round(rng.uniform(1.5, 3.0), 2),
             "bridge_width_mm": round(rng.uniform(0.8, 1.5), 2),
@@ -315,19 +361,27 @@ def random_tree(rng: random.Random, name: str = "gen_tree") -> dict[str, Any]:
             width = max(width, _fan_width(common, n_total))
         arms_spec[side] = {"joints": joints, "tilts": tilts, "width": width + rng.uniform(0.0, 6.0)}
     # the hub: each side holds its arm and, with the hub as base, a port fan beside the arm
-    fan = max(_fan_length(common, len(arm_joints[s]), max(j.half_mm for j in arm_joints[s])) for s in sides)
+    # (one fan holds every channel; its mouths or pads stand on a straight piece of a hub side)
+    fan = max(_fan_length(common, n_total, max(j.half_mm for j in arm_joints[s])) for s in sides)
+    fan = max(fan, _fan_width(common, n_total))
+    # ... and beside each arm a band of lanes for every channel, which may run round the hub
+    band = LANE_PITCHES * common.pitch * n_total + 2 * common.bond_mm
     side_len = {}
     for axis in (0, 1):  # sides 0/2 run along y, sides 1/3 along x
         widest = max([arms_spec[s]["width"] for s in sides if s % 2 == axis] + [0.0])
-        side_len[axis] = widest + (2 * fan + 10.0 if not stem_base else 10.0) + rng.uniform(0.0, 10.0)
+        side_len[axis] = widest + 2 * max(band, 0.0 if stem_base else fan) + 10.0 + rng.uniform(0.0, 10.0)
     hub_w, hub_h = side_len[1], side_len[0]  # x extent = length of sides 1/3
     arms = []
+    roomy = None if stem_base else rng.choice(sides)
     for side in sides:
         spec = arms_spec[side]
         length_of_side = hub_h if side % 2 == 0 else hub_w
-        narrower = rng.random() < 0.6 or stem_base
+        # with the hub as base, one arm (at least) leaves straight hub side for the ports' fan
+        narrower = rng.random() < 0.6 or stem_base or side == roomy
         width = min(spec["width"], length_of_side) if narrower else length_of_side
         room = (length_of_side - width) / 2
+        if not stem_base:  # keep a straight piece of the side for the fan on either side of the arm
+            room = max(0.0, room - fan - 5.0)
         offset = rng.uniform(-room, room) * 0.5 if narrower else 0.0
         distances, at = [], 0.0
         for i, joint in enumerate(spec["joints"]):

@@ -30,9 +30,8 @@ from laminate.stack import (
 )
 from laminate.yamlio import FieldPath, format_loc, line_of, load_yaml
 
-Name = str
-NAME_PATTERN = r"^[A-Za-z][A-Za-z0-9_\-]*$"
-Point = tuple[float, float]
+from laminate.fields import NAME_PATTERN, Name, Point
+from laminate.port_spec import Ports
 
 # Pinocchio names its world body "universe"; a link or joint called that would clash with it.
 RESERVED_NAMES = frozenset({"universe"})
@@ -262,14 +261,6 @@ class Fixtures(Strict):
     release: Release = Field(default_factory=Release, description="the release cut through the bonded stack")
 
 
-class Ports(Strict):
-    """Inlet ports on the base link, one per pouch."""
-
-    tube: str = Field(default="1/16 in OD silicone tube", description="tube the ports are sized for")
-    tube_od_mm: float = Field(default=1.6, gt=0, le=20, description="tube outer diameter, mm")
-    pad_margin_mm: float = Field(default=1.0, ge=0, le=20, description="pad beyond the tube, radially, mm")
-
-
 class Channels(Strict):
     """Fluidic channels inside the pouch layers."""
 
@@ -408,6 +399,8 @@ class Design(Strict):
                     f"plate material {plate!r} needs laser settings for {' and '.join(missing)} (pin holes are cut, the sheet outline scored)",
                     ("fixtures", "plate", "material"),
                 ))
+        if self.ports.link is not None and self.ports.link not in link_names:
+            problems.append((f"ports.link {self.ports.link!r} is not one of the links: {', '.join(link_names)}", ("ports", "link")))
         if self.end_effector is not None and self.end_effector.link not in link_names:
             problems.append((f"end_effector.link {self.end_effector.link!r} is not a link", ("end_effector", "link")))
         if problems:
@@ -453,6 +446,11 @@ class Design(Strict):
             return self.linkage.chain.base.name
         assert self.linkage.outline is not None
         return self.linkage.outline.base
+
+    @property
+    def port_link(self) -> str:
+        """The link every channel starts from: ``ports.link``, or the base."""
+        return self.ports.link or self.base_link
 
     @property
     def layers(self) -> tuple[Layer, ...]:

@@ -10,66 +10,76 @@ piece of any layer is smaller than that layer's smallest feature.
 from __future__ import annotations
 
 import itertools
+import math
 
 import pytest
 import shapely
 from shapely.geometry import Point, Polygon
 
 from laminate.bridges import bridge_tabs
-from laminate.geometry import Laminate, polygons
+from laminate.geometry import Laminate, face_of_layer, polygons
 from laminate.joint_regions import WINDOW_CLEARANCE_MM
+from laminate.ports import FACES
 from laminate.rules import narrowest_widths, run_rules
 
 TOL_MM = 1e-6
 
 
-def systems(laminate: Laminate) -> dict[str, Polygon]:
-    """joint -> its pouch interior united with its channel and port pad."""
+def systems(laminate: Laminate) -> dict[tuple[str, str], Polygon]:
+    """(joint, face) -> its pouch interior united with its channel and port (mouth or pad)."""
     return {
-        c.joint: shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
+        (c.joint, c.face): shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
         for c in laminate.channels
     }
 
 
 def check_routing(laminate: Laminate) -> None:
-    """Every pouch reaches its own port and nothing else, with the design's bonds all round."""
+    """Every pouch reaches its own port and nothing else on each face, with the design's bonds
+    all round; a mouth crosses the part's edge and keeps the bond from the rest of it."""
     design = laminate.design
     linkage = laminate.linkage
     bond = design.channels.min_bond_mm
     width = design.channels.width_mm
     regions = systems(laminate)
-    assert sorted(regions) == sorted(j.name for j in linkage.joints), "one channel per pouch"
-    ports = {c.joint: Point(c.port_centre) for c in laminate.channels}
-    base = linkage.link(linkage.base).polygon
-    for c in laminate.channels:
-        region = regions[c.joint]
-        # the pouch interior united with its channel is one region that reaches its port ...
-        assert isinstance(region, Polygon), c.joint
-        assert region.covers(ports[c.joint]), c.joint
-        # ... and no other port, and no other pouch's region
-        assert [j for j, p in ports.items() if region.covers(p)] == [c.joint]
-        # the port pad sits on the base link, an edge bond inside the outline
-        assert base.buffer(TOL_MM).covers(c.port), c.joint
-        # the channel is as wide as the design says, all along
-        assert narrowest_widths([c.polygon], 4 * width)[0] == pytest.approx(width, abs=2e-3), c.joint
-    # no two channels meet, and every bond between two open regions is at least the design's
-    tree = shapely.STRtree(list(regions.values()))
-    names = list(regions)
-    for i, j in zip(*tree.query(list(regions.values()), predicate="dwithin", distance=bond)):
-        if i < j:
-            assert regions[names[i]].distance(regions[names[j]]) >= bond - TOL_MM, (names[i], names[j])
-    edge = linkage.outline.exterior
+    assert sorted(regions) == sorted((j.name, f) for j in linkage.joints for f in FACES), "one channel per pouch and face"
+    port_link = linkage.link(design.port_link).polygon.buffer(TOL_MM)
+    outline = linkage.outline
+    edge = outline.exterior
+    for face in FACES:
+        mine = {c.joint: c for c in laminate.channels_on(face)}
+        ports = {j: Point(c.port_centre) for j, c in mine.items()}
+        for joint, c in mine.items():
+            region = regions[(joint, face)]
+            # the pouch interior united with its channel is one region that reaches its port ...
+            assert isinstance(region, Polygon), (joint, face)
+            assert region.buffer(TOL_MM).covers(ports[joint]), (joint, face)
+            # ... and no other port of its face, and no other region of its face
+            assert [j for j, p in ports.items() if region.buffer(TOL_MM).covers(p)] == [joint], (joint, face)
+            # the port sits on the port link
+            assert port_link.covers(c.port.intersection(outline)), (joint, face)
+            # the channel is as wide as the design says, all along
+            assert narrowest_widths([c.polygon], 4 * width)[0] == pytest.approx(width, abs=2e-3), (joint, face)
+        same_face = [regions[(j, face)] for j in mine]
+        tree = shapely.STRtree(same_face)
+        for i, j in zip(*tree.query(same_face, predicate="dwithin", distance=bond)):
+            if i < j:
+                assert same_face[i].distance(same_face[j]) >= bond - TOL_MM, (face, i, j)
     windows = [pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre") for pad in laminate.sensor_pads.values()]
     interiors = {name: layout.pouch_interior for name, layout in laminate.layouts.items()}
     for c in laminate.channels:
         channel = shapely.union_all([c.polygon, c.port])
-        assert channel.distance(edge) >= bond - TOL_MM, (c.joint, "edge")
-        assert linkage.outline.covers(channel), c.joint
+        if design.ports.style == "edge":
+            # only the mouth leaves the outline, and the rest of the edge keeps its bond
+            assert c.port.buffer(TOL_MM).covers(channel.difference(outline)), (c.joint, c.face, "outside")
+            assert edge.difference(c.port.buffer(bond)).distance(channel) >= bond - TOL_MM, (c.joint, c.face, "edge")
+        else:
+            assert channel.distance(edge) >= bond - TOL_MM, (c.joint, c.face, "edge")
+            assert outline.covers(channel), (c.joint, c.face)
         for window in windows:
-            assert channel.distance(window) >= bond - TOL_MM, (c.joint, "window")
+            assert channel.distance(window) >= bond - TOL_MM, (c.joint, c.face, "window")
         for other, interior in interiors.items():
             if other != c.joint:
-                assert channel.distance(interior) >= bond - TOL_MM, (c.joint, other)
+                assert channel.distance(interior) >= bond - TOL_MM, (c.joint, c.face, other)
     # the pouch itself keeps the films' clear land between its weld and a sensor window's (its
     # seal and the sensor spacing are the design's to choose), and the edge bond from the edge
     for layer in (l for l in laminate.layers if l.role == "pouch"):
@@ -80,22 +90,49 @@ def check_routing(laminate: Laminate) -> None:
                 assert interior.distance(window) - welds >= material.rules.min_bond_land_mm - TOL_MM, (layer.name, name)
     for name, interior in interiors.items():
         assert interior.distance(edge) >= bond - TOL_MM, name
+    check_ports(laminate)
+
+
+def check_ports(laminate: Laminate) -> None:
+    """Edge style: each sealed region crosses the outline in one mouth whose open width (less
+    one weld) takes the tube laid flat; the top and bottom mouths stand a tube and its
+    clearance apart. Barb style: the hole lies inside its pad with the land, the two faces'
+    barbs apart."""
+    design = laminate.design
+    ports = design.ports
+    regions = systems(laminate)
+    weld = max(design.material_of(l).weld_width_mm("bond") for l in laminate.layers if l.role == "pouch")
+    if ports.style == "edge":
+        need = math.pi * ports.tube_od_mm / 2.0 + ports.mouth_margin_mm
+        for (joint, face), region in regions.items():
+            crossing = laminate.linkage.outline.exterior.intersection(region)
+            pieces = [g for g in getattr(crossing, "geoms", [crossing]) if g.length > 0]
+            assert len(pieces) == 1, (joint, face, "one mouth")
+            assert pieces[0].length - weld >= need - 1e-6, (joint, face, pieces[0].length)
+        apart = ports.tube_od_mm + ports.face_clearance_mm
+    else:
+        for c in laminate.channels:
+            assert c.hole is not None and c.port.buffer(-(ports.barb_land_mm + weld / 2.0)).covers(c.hole), (c.joint, c.face)
+        apart = ports.barb_flange_mm + ports.face_clearance_mm
+    for top in laminate.channels_on("top"):
+        for bottom in laminate.channels_on("bottom"):
+            assert Point(top.port_centre).distance(Point(bottom.port_centre)) >= apart - 1e-6, (top.joint, bottom.joint)
 
 
 def check_bond_rings(laminate: Laminate) -> None:
     """On every pouch layer each pouch interior lies in exactly one bond ring, which also holds
     its channel and port and no other pouch, and no two rings overlap."""
-    for layer in (l.name for l in laminate.layers if l.role == "pouch"):
-        rings = [Polygon(p.shape) for p in laminate.paths_of(layer, "bond")]
+    for layer in (l for l in laminate.layers if l.role == "pouch"):
+        rings = [Polygon(p.shape) for p in laminate.paths_of(layer.name, "bond") if p.kind == "pouch"]
         for a, b in itertools.combinations(rings, 2):
-            assert a.intersection(b).area < 1e-6, layer
-        for c in laminate.channels:
+            assert a.intersection(b).area < 1e-6, layer.name
+        for c in laminate.channels_on(face_of_layer(laminate.design, layer.name)):
             interior = laminate.layouts[c.joint].pouch_interior
             holders = [r for r in rings if r.buffer(TOL_MM).covers(interior)]
-            assert len(holders) == 1, (layer, c.joint)
-            assert holders[0].buffer(TOL_MM).covers(c.polygon) and holders[0].buffer(TOL_MM).covers(c.port), (layer, c.joint)
+            assert len(holders) == 1, (layer.name, c.joint)
+            assert holders[0].buffer(TOL_MM).covers(c.polygon) and holders[0].buffer(TOL_MM).covers(c.port), (layer.name, c.joint)
             others = [n for n, l in laminate.layouts.items() if n != c.joint and holders[0].intersects(l.pouch_interior)]
-            assert not others, (layer, c.joint, others)
+            assert not others, (layer.name, c.joint, others)
 
 
 def check_bridges(laminate: Laminate) -> None:
@@ -139,7 +176,7 @@ def lane_crossings(laminate: Laminate, joint: str) -> tuple[float, ...]:
     layout = laminate.layouts[joint]
     chord = layout.joint.chord
     out = []
-    for c in laminate.channels:
+    for c in laminate.channels_on("top"):  # the bottom face's lanes lie under the top's
         if c.joint == joint:
             continue
         hit = c.centreline.intersection(chord)

@@ -5,21 +5,26 @@ shipped designs; routes that cannot fit are located errors whose amounts are the
 from __future__ import annotations
 
 import copy
+import itertools
 import re
 from typing import Any
 
+import numpy as np
 import pytest
 import shapely
+import yaml
+from shapely import affinity
 from shapely.geometry import Point, Polygon
 
-from conftest import laminate_for
+from conftest import DESIGNS, laminate_for
 from invariants import check_routing, lane_crossings, systems
 from laminate.errors import DesignError
 from laminate.examples import chain_data, chain_design
 from laminate.geometry import Laminate, build_laminate, face_of_layer, rings
 from laminate.joint_regions import build_regions
 from laminate.lanes import far_joints, lane_orders
-from laminate.ports import FACE_LETTERS, glyphs
+from laminate.port_shapes import glyphs
+from laminate.ports import FACE_LETTERS, LABEL_GAP_MM
 from laminate.spec import design_from_data
 
 TOL_MM = 1e-6
@@ -120,29 +125,58 @@ def test_routing_is_deterministic():
     assert [c.centreline.wkb for c in first.channels] == [c.centreline.wkb for c in second.channels]
 
 
-def test_every_port_is_labelled_with_its_number_and_face_on_its_own_layer():
-    laminate = laminate_for("manipulator_3dof")
+@pytest.mark.parametrize("style", ["edge", "barb"])
+def test_every_port_is_labelled_with_its_number_and_face_on_its_own_layer(style):
+    data = yaml.safe_load((DESIGNS / "manipulator_3dof.yaml").read_text())
+    data["ports"] = {"style": style}
+    laminate = build_laminate(design_from_data(data))
     design = laminate.design
-    regions = list(systems(laminate).values())
-    base = laminate.linkage.link(laminate.linkage.base).polygon
+    regions = systems(laminate)
+    base = laminate.linkage.link(design.port_link).polygon
     for layer in (l for l in design.layers if l.role == "pouch"):
         face = face_of_layer(design, layer.name)
+        mine = laminate.channels_on(face)
         labels = [p for p in laminate.paths_of(layer.name, "mark") if p.kind == "label"]
-        assert sorted({p.owner for p in labels}) == sorted(c.joint for c in laminate.channels)
-        for c in laminate.channels:
-            mine = [Polygon(p.shape) for p in labels if p.owner == c.joint]
-            expected = glyphs(c.label_text(face))
+        assert sorted({p.owner for p in labels}) == sorted(c.joint for c in mine)
+        for c in mine:
+            strokes_of = [Polygon(p.shape) for p in labels if p.owner == c.joint]
+            expected = glyphs(c.label_text())
             # the same glyph outlines, moved into place: the same rings, closed and valid
-            assert sorted(round(m.area, 9) for m in mine) == sorted(round(Polygon(r).area, 9) for r in rings(expected))
-            assert all(m.is_valid and m.exterior.is_closed for m in mine)
-            strokes = shapely.union_all(mine)
-            assert c.label_text(face) == f"{c.number}{FACE_LETTERS[face]}"
+            assert sorted(round(m.area, 9) for m in strokes_of) == sorted(round(Polygon(r).area, 9) for r in rings(expected))
+            assert all(m.is_valid and m.exterior.is_closed for m in strokes_of)
+            strokes = shapely.union_all(strokes_of)
+            assert c.label_text() == f"{c.number}{FACE_LETTERS[face]}"
             assert base.covers(strokes)
-            assert strokes.distance(Point(c.port_centre)) < 2 * (design.ports.tube_od_mm + design.ports.pad_margin_mm) + 1.0
-            for region in regions:  # a mark never scores a channel or a pouch
-                assert strokes.distance(region) > 0.1
-    numbers = [c.number for c in laminate.channels]
-    assert numbers == list(range(1, len(numbers) + 1))
+            assert strokes.distance(c.port) < LABEL_GAP_MM + 2 * design.channels.width_mm
+            for (_, region_face), region in regions.items():  # a mark never scores a channel or a pouch of its face
+                if region_face == face:
+                    assert strokes.distance(region) > 0.1
+            # read from the face it is on: the bottom's strokes are the top's mirrored
+            assert _reads_forward(c.label, expected, mirrored=face == "bottom"), (c.joint, face)
+        numbers = [c.number for c in mine]
+        assert numbers == list(range(1, len(numbers) + 1))
+
+
+def _reads_forward(strokes, expected, mirrored: bool) -> bool:
+    """The strokes are the glyphs moved into place along a reading direction ``d`` with ``up``
+    square to it; as the face is seen (from below for the bottom: x reversed) ``up`` is ``d``
+    turned left (not mirrored) and ``d`` runs left to right, or upward."""
+    pts = shapely.get_coordinates(strokes)
+    x0, y0 = expected.bounds[:2]
+    edge = next(b - a for a, b in zip(pts, pts[1:]) if np.hypot(*(b - a)) > 1e-3)  # every stroke edge runs along d or up
+    for side in (edge, np.array((-edge[1], edge[0]))):
+        along = side / np.hypot(*side)
+        for d, up in itertools.product((along, -along), repeat=2):
+            up = np.array((-up[1], up[0]))
+            base = d * ((pts @ d).min() - x0) + up * ((pts @ up).min() - y0)
+            placed = affinity.affine_transform(expected, [d[0], up[0], d[1], up[1], base[0], base[1]])
+            if placed.symmetric_difference(strokes).area < 1e-6:
+                mx = -1.0 if mirrored else 1.0
+                d_seen, up_seen = (d[0] * mx, d[1]), (up[0] * mx, up[1])
+                turned_left = d_seen[0] * up_seen[1] - d_seen[1] * up_seen[0] > 0
+                forward = d_seen[0] > 1e-9 or (abs(d_seen[0]) <= 1e-9 and d_seen[1] > 0)
+                return turned_left and forward
+    return False
 
 
 def test_fabrication_sheet_lists_which_label_is_which_joint_and_face():
@@ -151,8 +185,7 @@ def test_fabrication_sheet_lists_which_label_is_which_joint_and_face():
     laminate = laminate_for("manipulator_3dof")
     text = fabrication_text(laminate)
     for c in laminate.channels:
-        for face in ("top", "bottom"):
-            assert f"| {c.label_text(face)} | {c.joint} | {face} |" in text
+        assert f"| {c.label_text()} | {c.joint} | {c.face} |" in text
 
 
 def _narrow_chain() -> dict[str, Any]:
@@ -235,7 +268,7 @@ def test_a_base_too_short_for_the_ports_is_a_located_error():
     data = chain_data(6)
     data["linkage"]["chain"]["base"]["length_mm"] = 20.0
     text = _refusal(data)
-    assert "link 'base' has no room for its 6 port pad(s)" in text
+    assert "link 'base' has no room for its 6 port(s) per face" in text
     amounts = re.search(r"([0-9.]+) mm of length and ([0-9.]+) mm of width missing", text)
     assert amounts and float(amounts[2]) == 0.0, text
     fixed = copy.deepcopy(data)

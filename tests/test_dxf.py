@@ -14,6 +14,7 @@ from shapely.geometry import LineString, Point, Polygon
 
 from conftest import SHIPPED, laminate_for
 from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN
+from export.dxf import COUPON_FILE
 from laminate.geometry import RELEASE_LAYER, Circle
 from laminate.registration import FIXTURE_LAYER, REGISTRATION_LAYER
 
@@ -66,7 +67,7 @@ def shipped(request, shipped_builds):
 
 def test_every_cut_file_is_written(shipped):
     laminate, cut = shipped
-    expected = set(dxf_files(laminate)) | {"cut_settings.csv", "cut_settings.json"}
+    expected = set(dxf_files(laminate)) | {"cut_settings.csv", "cut_settings.json", COUPON_FILE}
     assert {p.name for p in cut.iterdir()} == expected
 
 
@@ -205,6 +206,8 @@ def test_settings_match_the_stack_and_table_1(shipped):
     for row in rows:
         process = row["process"]
         pen = PROCESS_PENS[process]
+        if row["file"] == COUPON_FILE:  # the test coupon's rows: see tests/test_ports.py
+            continue
         assert (row["colour"], row["rgb"], int(row["aci"])) == (pen.name, ",".join(map(str, pen.rgb)), pen.aci)
         got = (float(row["power_pct"]), float(row["speed_pct"]), int(row["ppi"]), int(row["passes"]))
         if row["layer"] == RELEASE_LAYER:
@@ -237,7 +240,7 @@ def test_settings_match_the_stack_and_table_1(shipped):
 
 def test_settings_rows_are_exactly_the_pens_each_file_uses(shipped):
     laminate, cut = shipped
-    rows = read_settings(cut)
+    rows = [row for row in read_settings(cut) if row["file"] != COUPON_FILE]  # the coupon: tests/test_ports.py
     from_csv = {(row["file"], row["process"]) for row in rows}
     assert len(from_csv) == len(rows), "one row per file and process"
     from_dxf = set()

@@ -15,7 +15,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 
 from conftest import SHIPPED, design_for, laminate_for
-from export.dxf import write_cut_files
+from export.dxf import COUPON_FILE, write_cut_files
 from export.fabrication import write_fabrication_sheet
 from export.settings import write_settings
 
@@ -76,6 +76,12 @@ def flat(points) -> list[float]:
     return [v for point in points for v in point]
 
 
+def registered(cut: Path) -> list[Path]:
+    """Every file of the build's jobs: all but the test coupon, which is cut from scraps before
+    them and registers with nothing (tests/test_ports.py checks it)."""
+    return sorted(p for p in cut.glob("*.dxf") if p.name != COUPON_FILE)
+
+
 def layer_files(cut: Path) -> list[Path]:
     return sorted(p for p in cut.glob("*.dxf") if re.match(r"\d\d_", p.name))
 
@@ -97,7 +103,7 @@ def nominal_sheet(path: Path, cut: Path) -> Polygon:
 @pytest.mark.parametrize("key", KEYS)
 def test_every_file_carries_the_same_registration_holes_and_frame(key, folders):
     cut = folders(key) / "cut"
-    files = sorted(cut.glob("*.dxf"))
+    files = registered(cut)
     assert {"fixture.dxf", "release.dxf", "laminate.dxf"} <= {p.name for p in files}
     reference = None
     for path in files:
@@ -206,7 +212,7 @@ def _shape(entity):
 def test_extents_headers_match_the_entities_and_every_file(key, folders):
     cut = folders(key) / "cut"
     extents = set()
-    for path in sorted(cut.glob("*.dxf")):
+    for path in registered(cut):
         doc = ezdxf.readfile(path)
         bounds = shapely.union_all([_shape(e) for e in doc.modelspace()]).bounds
         assert tuple(doc.header["$EXTMIN"])[:2] == pytest.approx(bounds[:2], abs=1e-9), path.name
@@ -253,7 +259,7 @@ def test_the_sheet_opens_with_a_job_table_of_every_file(key, folders):
         assert column in header
     col = {name: header.index(name) for name in header}
     files = [row[col["file"]].strip("`").removeprefix("cut/") for row in rows]
-    assert sorted(files) == sorted(p.name for p in (out / "cut").glob("*.dxf"))
+    assert sorted(files) == sorted(p.name for p in registered(out / "cut"))
     jobs = {f: row for f, row in zip(files, rows)}
     assert files[0] == "fixture.dxf" and files[-2] == "release.dxf"
     assert "never cut" in " ".join(jobs["laminate.dxf"])

@@ -256,18 +256,27 @@ def test_each_pouch_is_sealed_by_its_own_bond_line_on_both_pouch_layers(laminate
     outline = laminate.linkage.outline.buffer(LENGTH_TOL_MM)
     pouch_layers = layer_of_role(laminate, "pouch")
     assert len(pouch_layers) == 2
-    plans = []
+    held = []
     for name in pouch_layers:
-        bonds = [ring_polygon(p) for p in laminate.paths_of(name, "bond")]
+        face = face_of_layer(laminate.design, name)
+        bonds = [ring_polygon(p) for p in laminate.paths_of(name, "bond") if p.kind == "pouch"]
+        holders = {}
         for joint, layout in laminate.layouts.items():
-            holders = [b for b in bonds if b.buffer(LENGTH_TOL_MM).covers(layout.pouch_interior)]
-            assert len(holders) == 1, (name, joint)
+            mine = [b for b in bonds if b.buffer(LENGTH_TOL_MM).covers(layout.pouch_interior)]
+            assert len(mine) == 1, (name, joint)
+            holders[joint] = mine[0]
         for a, b in itertools.combinations(bonds, 2):
             assert a.intersection(b).area < AREA_TOL_MM2, name  # pouches do not share gas
+        mouths = shapely.union_all([c.port for c in laminate.channels_on(face)]).buffer(LENGTH_TOL_MM)
         for bond in bonds:
-            assert bond.within(outline), name  # the release cut must not open a pouch or channel
-        plans.append(sorted(shapely.normalize(b).wkb for b in bonds))
-    assert plans[0] == plans[1], "the antagonistic pouches lie exactly over each other"
+            # the release cut opens a pouch's system only at its own mouth (never for barb pads)
+            assert mouths.covers(bond.difference(outline)), name
+        held.append(holders)
+    # the antagonistic pouches and their channels lie exactly over each other, off the port link
+    port_link = laminate.linkage.link(laminate.design.port_link).polygon.buffer(LENGTH_TOL_MM)
+    for joint in laminate.layouts:
+        apart = held[0][joint].symmetric_difference(held[1][joint])
+        assert port_link.buffer(laminate.design.ports.mouth_past_mm + 1.0).covers(apart), joint
 
 
 def test_no_adhesive_inside_any_inflating_region(laminate):

@@ -164,6 +164,9 @@ def test_the_settings_and_fabrication_sheets_state_the_kerf_used(pair):
     rows = setting_rows(comp)
     rigid = next(layer for layer in comp.layers if layer.role == "rigid")
     for row in rows:
+        if row.file == "coupon.dxf":
+            assert row.kerf_mm == 0.0, row  # the coupon is drawn nominal: it measures the kerf
+            continue
         # the bridge cut goes through the FR4 and is compensated like it
         layer = rigid.name if row.process == "bridge_cut" else row.layer
         assert row.kerf_mm == comp.kerf_mm[layer], row

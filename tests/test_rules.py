@@ -17,7 +17,7 @@ from shapely import affinity
 from typer.testing import CliRunner
 
 from laminate.cli import app
-from laminate.geometry import Circle, Laminate, build_laminate
+from laminate.geometry import Circle, Laminate, build_laminate, face_of_layer
 from laminate.rules import RULES, narrowest_widths, run_rules
 from laminate.spec import design_from_data
 
@@ -84,7 +84,15 @@ BAD_DESIGNS: dict[str, dict[str, Any]] = {
     "hole_edge_clearance": _edit(lambda d: d.update(fixtures={"frame_margin_mm": 3.4})),
     "sensor_in_joint": _edit(lambda d: d.update(sensor={"length_mm": 3.0})),  # 0.75 mm on each link
     "bridges": _edit(lambda d: d.update(fixtures={"bridge_width_mm": 0.3})),
+    # mouths drawn 2 mm open for a 1.6 mm tube, which laid flat needs pi 1.6 / 2 + 0.5 = 3.01 mm
+    "mouth_width": _edit(lambda d: d.update(ports={"mouth_width_mm": 2.0})),
+    # 3 mm tubes at a 7 mm pitch: top and bottom mouths 3.5 mm apart, 3 + 1 mm needed
+    "port_separation": _edit(lambda d: d.update(ports={"tube_od_mm": 3.0, "pitch_mm": 7.0})),
+    # a 3 mm barb hole in a pad 0.3 mm beyond the 3 mm flange: 0.05 mm of film to the weld, 0.6 needed
+    "barb_land": _edit(lambda d: d.update(ports={"style": "barb", "barb_od_mm": 3.0, "barb_flange_mm": 3.0, "pad_margin_mm": 0.3})),
 }
+# Rules that only measure one port style: the other style reports nothing to measure.
+STYLE_RULES = {"mouth_width": "edge", "barb_land": "barb"}
 
 
 def _shipped() -> Laminate:
@@ -132,12 +140,18 @@ def test_every_rule_has_a_bad_case():
     assert set(BAD_DESIGNS) | set(BAD_LAMINATES) == set(RULES)
 
 
+@pytest.mark.parametrize("style", ["edge", "barb"])
 @pytest.mark.parametrize("name", ["single_joint", "manipulator_3dof"])
-def test_shipped_designs_pass_every_rule(name):
-    results = run_rules(build_laminate(design_from_data(yaml.safe_load((DESIGNS / f"{name}.yaml").read_text()))))
+def test_shipped_designs_pass_every_rule(name, style):
+    data = yaml.safe_load((DESIGNS / f"{name}.yaml").read_text())
+    data["ports"] = {**data.get("ports", {}), "style": style}
+    results = run_rules(build_laminate(design_from_data(data)))
     assert [r.rule for r in results] == list(RULES)
     assert [r.rule for r in results if r.status == "fail"] == []
     for r in results:
+        if STYLE_RULES.get(r.rule, style) != style:
+            assert r.value is None and r.status == "pass", r
+            continue
         assert r.value is not None and r.limit is not None and r.where, r
 
 
@@ -209,7 +223,7 @@ def test_a_double_seal_is_two_lines_with_a_closed_pocket_and_passes():
             assert lines.distance(layout.pouch_interior) == pytest.approx(spacing, abs=1e-6)
             assert layout.pouch_footprint.covers(lines)
             # the second line ends on its own channel's welds: the band between the lines is closed
-            channel = next(c for c in lam.channels if c.joint == joint)
+            channel = next(c for c in lam.channels_on(face_of_layer(lam.design, layer)) if c.joint == joint)
             system = shapely.union_all([layout.pouch_interior, channel.polygon, channel.port])
             for line in getattr(lines, "geoms", [lines]):
                 for end in (line.coords[0], line.coords[-1]):
@@ -217,19 +231,17 @@ def test_a_double_seal_is_two_lines_with_a_closed_pocket_and_passes():
 
 
 def test_an_edge_ports_own_mouth_is_exempt_from_the_release_clearance():
-    """A channel whose port runs out across the part edge (the mouth the release cut opens) passes
-    release_clearance; the same mouth drawn as part of the channel, not its port, fails it."""
+    """The channels' mouths run out across the part edge (the release cut opens them) and pass
+    release_clearance; the same mouth drawn as part of the channel, its port moved inside, fails it."""
     lam = _shipped()
-    (channel,) = lam.channels
-    px, py = channel.port_centre
-    minx = lam.linkage.outline.bounds[0]
-    mouth = shapely.box(minx - 2.0, py - 1.0, px, py + 1.0)
-    assert mouth.crosses(lam.linkage.outline.exterior)
-    as_port = dataclasses.replace(channel, port=shapely.union_all([channel.port, mouth]))
-    results = {r.rule: r for r in run_rules(dataclasses.replace(lam, channels=(as_port,)))}
+    assert lam.design.ports.style == "edge"
+    results = {r.rule: r for r in run_rules(lam)}
     assert results["release_clearance"].status != "fail", results["release_clearance"]
-    as_channel = dataclasses.replace(channel, polygon=shapely.union_all([channel.polygon, mouth]))
-    results = {r.rule: r for r in run_rules(dataclasses.replace(lam, channels=(as_channel,)))}
+    channel = lam.channels[0]
+    assert channel.port.crosses(lam.linkage.outline.exterior)
+    inside = channel.port.intersection(lam.linkage.outline.buffer(-2.0))
+    as_channel = dataclasses.replace(channel, polygon=shapely.union_all([channel.polygon, channel.port]), port=inside)
+    results = {r.rule: r for r in run_rules(dataclasses.replace(lam, channels=(as_channel, *lam.channels[1:])))}
     assert results["release_clearance"].status == "fail"
     assert results["release_clearance"].value < 0
 

@@ -10,7 +10,7 @@ these rules judge geometry that exists but may not be manufacturable.
 A value below its limit (above, for rules whose limit is a most) fails; a value within
 ``WARN_FRACTION`` of a non-zero limit warns. :mod:`laminate.rules.checks` holds the machinery
 and the rules of cuts, placement and connection; :mod:`laminate.rules.welds` the weld-aware rules
-of the pouch films.
+of the pouch films; :mod:`laminate.rules.ports` the rules of the ports (mouths and barbs).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from __future__ import annotations
 from typing import Callable, Iterable
 
 from laminate.geometry import Laminate
-from laminate.rules import checks, welds
+from laminate.rules import checks, ports, welds
 from laminate.rules.checks import RULES, WARN_FRACTION, RuleResult, _Context, narrowest_widths
 
 __all__ = ["RULES", "WARN_FRACTION", "RuleResult", "failures", "narrowest_widths", "run_rules"]
@@ -38,6 +38,9 @@ _CHECKS: tuple[Callable[[_Context], RuleResult], ...] = (
     checks._adhesive,
     checks._alignment,
     checks._connected,
+    ports.mouth_width,
+    ports.port_separation,
+    ports.barb_land,
 )
 assert len(_CHECKS) == len(RULES)
 

@@ -140,7 +140,10 @@ RULES: dict[str, str] = {
     "bridges": "bridges per link that join it to the frame across the moat, each as wide as a web",
     "adhesive_clear_of_pouches": "adhesive inside any pouch's inflating region",
     "alignment_asymmetry": "how far the alignment holes move under the sheet's flips and turns",
-    "channels_connected": "pouches not joined to exactly their own port, on the base link, and nothing else",
+    "channels_connected": "pouches not joined to exactly their own port on each face, on the port link, and nothing else",
+    "mouth_width": "open width of each edge mouth where the release cut opens it, for the tube laid flat",
+    "port_separation": "each top-face port from the nearest bottom-face port, centre to centre",
+    "barb_land": "film between each barb hole's edge and its pad's weld",
 }
 
 
@@ -159,9 +162,10 @@ class _Context:
         self.rigid = next(layer for layer in self.design.layers if layer.role == "rigid")
         self.pouch_layers = [layer for layer in self.design.layers if layer.role == "pouch"]
         self.systems = {
-            c.joint: shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
+            (c.joint, c.face): shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
             for c in laminate.channels
         }
+        """(joint, face) -> the pouch interior with its channel and port on that face"""
         self._links = shapely.STRtree([link.polygon for link in self.linkage.links])
         self.memo: dict[str, Any] = {}
         """results several rules share, measured once (see laminate.rules.welds)"""
@@ -400,35 +404,39 @@ def _alignment(ctx: _Context) -> RuleResult:
 
 
 def _connected(ctx: _Context) -> RuleResult:
+    """On each face: every pouch joined to exactly its own port, on the port link, and to
+    nothing else."""
     rule = _Rule("channels_connected", RULES["channels_connected"], "", at_most=True)
-    base = ctx.linkage.link(ctx.linkage.base).polygon
-    channels = list(ctx.lam.channels)
-    systems = [ctx.systems[c.joint] for c in channels]
-    tree = shapely.STRtree(systems)
-    ports = [Point(c.port_centre) for c in channels]
+    port_link = ctx.design.port_link
+    link = ctx.linkage.link(port_link).polygon.buffer(1e-7)
     bad = 0
     worst_where, at = "every pouch has its own port", None
-    names = [c.joint for c in channels]
-    if set(names) != set(ctx.lam.layouts):
-        missing = sorted(set(ctx.lam.layouts) - set(names))
-        bad += len(missing)
-        worst_where = f"pouches without a channel: {', '.join(missing)}"
-    for i, c in enumerate(channels):
-        system = systems[i]
-        problems = []
-        if not isinstance(system, Polygon):
-            problems.append("pouch, channel and port are not one region")
-        holding = [j for j, p in enumerate(ports) if system.covers(p)]
-        if holding != [i]:
-            problems.append(f"its region holds {len(holding)} port(s)")
-        touching = [int(j) for j in tree.query(system, predicate="intersects") if int(j) != i]
-        if touching:
-            problems.append(f"it touches the channel of {', '.join(repr(names[j]) for j in touching)}")
-        if not base.buffer(1e-7).covers(c.port):
-            problems.append(f"its port is not on the base link {ctx.linkage.base!r}")
-        if problems:
-            bad += 1
-            worst_where = f"joint {c.joint!r}: " + "; ".join(problems)
-            at = c.port_centre
+    for face in ("top", "bottom"):
+        channels = list(ctx.lam.channels_on(face))
+        names = [c.joint for c in channels]
+        if set(names) != set(ctx.lam.layouts):
+            missing = sorted(set(ctx.lam.layouts) - set(names))
+            bad += len(missing)
+            worst_where = f"{face} face: pouches without a channel: {', '.join(missing)}"
+        systems = [ctx.systems[(c.joint, face)] for c in channels]
+        tree = shapely.STRtree(systems) if systems else None
+        ports = [Point(c.port_centre) for c in channels]
+        for i, c in enumerate(channels):
+            system = systems[i]
+            problems = []
+            if not isinstance(system, Polygon):
+                problems.append("pouch, channel and port are not one region")
+            holding = [j for j, p in enumerate(ports) if system.covers(p)]
+            if holding != [i]:
+                problems.append(f"its region holds {len(holding)} port(s)")
+            touching = [int(j) for j in tree.query(system, predicate="intersects") if int(j) != i]
+            if touching:
+                problems.append(f"it touches the channel of {', '.join(repr(names[j]) for j in touching)}")
+            if not link.covers(c.port.intersection(ctx.outline)):
+                problems.append(f"its port is not on the port link {port_link!r}")
+            if problems:
+                bad += 1
+                worst_where = f"joint {c.joint!r} ({face}): " + "; ".join(problems)
+                at = c.port_centre
     rule.add(float(bad), 0.0, worst_where, at)
     return rule.result("no pouches")

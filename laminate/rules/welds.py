@@ -44,14 +44,19 @@ def _weld(ctx: _Context, layer: Layer, kind: str) -> float:
     return ctx.design.material_of(layer).weld_width_mm(WELD_OF_KIND[kind])  # type: ignore[arg-type]
 
 
-def _seals(ctx: _Context) -> dict[str, list[LineString]]:
-    """joint -> its second seal lines (empty for a single seal), measured once."""
+def _seals(ctx: _Context) -> dict[tuple[str, str], list[LineString]]:
+    """(joint, face) -> its second seal lines (empty for a single seal), measured once."""
     if "seals" not in ctx.memo:
-        seals: dict[str, list[LineString]] = {c.joint: [] for c in ctx.lam.channels}
-        for joint, line in second_seal_lines(ctx.lam.layouts, ctx.lam.channels):
-            seals[joint].append(line)
+        seals: dict[tuple[str, str], list[LineString]] = {(c.joint, c.face): [] for c in ctx.lam.channels}
+        for face in ("top", "bottom"):
+            for joint, line in second_seal_lines(ctx.lam.layouts, ctx.lam.channels_on(face)):
+                seals[(joint, face)].append(line)
         ctx.memo["seals"] = seals
     return ctx.memo["seals"]
+
+
+def _face_of(ctx: _Context, layer: Layer) -> str:
+    return "top" if ctx.design.layers.index(layer) < ctx.design.layers.index(ctx.rigid) else "bottom"
 
 
 # Boundary pieces of everything open in a pouch layer, for bond measurements. Each piece has an
@@ -102,9 +107,9 @@ def _open_pieces(ctx: _Context) -> _Pieces:
     seals = _seals(ctx)
     for c in ctx.lam.channels:
         own = owner_of(f"joint {c.joint!r}")
-        add(ctx.systems[c.joint], own, "", "both", ctx.lam.layouts[c.joint].pouch_interior)
-        for line in seals[c.joint]:
-            add(line, own, "pouch", "both")
+        add(ctx.systems[(c.joint, c.face)], own, "", c.face, ctx.lam.layouts[c.joint].pouch_interior)
+        for line in seals[(c.joint, c.face)]:
+            add(line, own, "pouch", c.face)
     for (joint, pad_face), pad in sorted(ctx.lam.sensor_pads.items()):
         add(pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre"), owner_of(f"sensor window of joint {joint!r}"), "window", pad_face)
     for i, hole in enumerate(ctx.lam.holes):
@@ -198,8 +203,8 @@ def channel_clearance(ctx: _Context) -> RuleResult:
 
 def min_channel_width(ctx: _Context) -> RuleResult:
     rule = _Rule("min_channel_width", RULES["min_channel_width"], " mm")
-    channels = list(ctx.lam.channels)
     for layer in ctx.pouch_layers:
+        channels = list(ctx.lam.channels_on(_face_of(ctx, layer)))
         limit = ctx.rules_of(layer).min_channel_width_mm
         weld = _weld(ctx, layer, "channel")
         drawn = narrowest_widths([c.polygon for c in channels], WIDTH_CAP_FACTOR * (limit + weld))
@@ -230,8 +235,8 @@ def release_clearance(ctx: _Context) -> RuleResult:
         limit = ctx.rules_of(layer).release_clearance_mm
         weld = _weld(ctx, layer, "pouch")
         half = (weld + melt) / 2.0
-        for c in ctx.lam.channels:
-            welds = shapely.union_all([ctx.systems[c.joint].boundary, *seals[c.joint]])
+        for c in ctx.lam.channels_on(_face_of(ctx, layer)):
+            welds = shapely.union_all([ctx.systems[(c.joint, c.face)].boundary, *seals[(c.joint, c.face)]])
             exempt = _mouth_zone(c, welds, edge, limit + half)
             checked = welds.difference(exempt) if exempt is not None else welds
             if checked.is_empty:
@@ -254,17 +259,18 @@ def seal_lines(ctx: _Context) -> RuleResult:
     for layer in ctx.pouch_layers:
         weld = _weld(ctx, layer, "pouch")
         land = ctx.rules_of(layer).min_bond_land_mm
-        for c in ctx.lam.channels:
+        for c in ctx.lam.channels_on(_face_of(ctx, layer)):
             layout = ctx.lam.layouts[c.joint]
             # the seal margin as the spec draws it round the interior
             footprint = layout.pouch_interior.buffer(layout.joint.spec.pouch.seal_margin_mm, join_style="mitre")
-            outer = shapely.union_all(seals[c.joint]) if seals[c.joint] else layout.pouch_interior.exterior
+            mine = seals[(c.joint, c.face)]
+            outer = shapely.union_all(mine) if mine else layout.pouch_interior.exterior
             spot = outer.representative_point()
             inside = footprint.buffer(_ON_TOL_MM).covers(outer)
             room = (float(outer.distance(footprint.exterior)) if inside else 0.0) - weld / 2.0
             name = f"layer {layer.name}: pouch of joint {c.joint!r}"
             rule.add(room, 0.0, f"{name}: outer seal weld {room:.3f} mm inside the seal margin", (spot.x, spot.y))
-            if seals[c.joint]:
+            if mine:
                 between = float(outer.distance(layout.pouch_interior.exterior)) - weld
                 rule.add(between, land, f"{name}: {between:.3f} mm of clear film between its two seal welds", (spot.x, spot.y))
     return rule.result("no pouches")

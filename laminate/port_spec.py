@@ -1,0 +1,69 @@
+"""The design file's ``ports`` section: how each pouch's channel is plumbed (see
+:mod:`laminate.ports` for where the ports go and :mod:`laminate.port_shapes` for their shapes)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from laminate.fields import NAME_PATTERN, Name, Point
+from laminate.stack import Strict
+
+PortStyle = Literal["edge", "barb"]
+# A tube laid flat between the two plies is pi OD / 2 wide; the mouth's open width takes it with
+# this much to spare, so it slides in over the wall's own thickness (assumption: silicone tube
+# walls are 0.3-0.5 mm; the spare lets the flattened wall in without stretching the film).
+MOUTH_MARGIN_MM = 0.5
+# How far the tube goes into its mouth: enough to glue it over a length of ~2.5 OD (assumption).
+MOUTH_DEPTH_MM = 4.0
+# The mouth runs on this far past the part outline, so the release cut opens it even placed a
+# little off (0.075 mm pin clearance) and leaves its welded end on the frame (assumption).
+MOUTH_PAST_MM = 1.0
+# Top and bottom ports stand at least a tube OD plus this apart along the edge, so two tubes
+# never share a spot (assumption: finger room to push one in without loosening the other).
+FACE_CLEARANCE_MM = 1.0
+# A flanged barb (1/16 in hose barb, panel-mount style): its stem through the hole in the outer
+# ply, its flange between the plies in the pad (assumption: a typical micro barb's sizes).
+BARB_OD_MM = 1.6
+BARB_FLANGE_MM = 3.0
+# Film between a barb's hole and the weld of its pad, so the hole's cut edge never reaches the
+# weld (assumption: twice the weld land of the films).
+BARB_LAND_MM = 0.6
+
+
+class Ports(Strict):
+    """Where each pouch's channel is plumbed: one port per pouch and face.
+
+    ``edge`` (default): each channel runs to an outer edge of the port link and ends in a flared
+    mouth past the outline, which the release cut opens; a tube laid flat between the plies goes
+    in. ``barb``: each channel ends in a round pad, and a hole cut in the pad's outer ply before
+    the plies are heat-pressed takes a flanged barb."""
+
+    style: PortStyle = Field(default="edge", description="edge mouths, or pads for flanged barbs")
+    link: Name | None = Field(default=None, pattern=NAME_PATTERN, description="the link the ports are on; default: the base")
+    side_at_mm: Point | None = Field(
+        default=None,
+        description="edge style: the mouths go on the straight edge of the port link nearest this point; "
+        "default: the first edge, walking back round the outline from the link's first joint, that holds them",
+    )
+    tube: str = Field(default="1/16 in OD silicone tube", description="tube the ports are sized for")
+    tube_od_mm: float = Field(default=1.6, gt=0, le=20, description="tube outer diameter, mm")
+    mouth_margin_mm: float = Field(default=MOUTH_MARGIN_MM, ge=0, le=20, description="edge style: open mouth width beyond pi OD / 2, mm")
+    mouth_width_mm: float | None = Field(
+        default=None, gt=0, le=50,
+        description="edge style: each mouth's open width at the edge (inside its welds), mm; default pi OD / 2 + mouth_margin_mm "
+        "(the mouth_width rule holds it to that)",
+    )
+    pitch_mm: float | None = Field(
+        default=None, gt=0, le=100,
+        description="centre to centre of neighbouring ports of one face, mm (edge: the two faces' mouths alternate, half "
+        "this apart), e.g. to match a manifold; default: the least that keeps the welds, labels and port_separation",
+    )
+    mouth_depth_mm: float = Field(default=MOUTH_DEPTH_MM, gt=0, le=50, description="edge style: full-width mouth length the tube goes into, mm")
+    mouth_past_mm: float = Field(default=MOUTH_PAST_MM, gt=0, le=20, description="edge style: how far the mouth runs past the outline, mm")
+    face_clearance_mm: float = Field(default=FACE_CLEARANCE_MM, ge=0, le=50, description="top and bottom ports at least tube OD plus this apart, mm")
+    pad_margin_mm: float = Field(default=1.0, ge=0, le=20, description="barb style: pad beyond the barb's flange, radially, mm")
+    barb_od_mm: float = Field(default=BARB_OD_MM, gt=0, le=20, description="barb style: barb stem diameter, the hole cut in the outer ply, mm")
+    barb_flange_mm: float = Field(default=BARB_FLANGE_MM, gt=0, le=30, description="barb style: flange diameter, held between the plies in the pad, mm")
+    barb_land_mm: float = Field(default=BARB_LAND_MM, ge=0, le=20, description="barb style: least film between the hole and the pad's weld, mm")
