@@ -144,9 +144,9 @@ def _steps(laminate: Laminate) -> list[str]:
         f"cut `cut/{FIXTURE_FILE}` and leave the plate there. Press {len(laminate.holes)} dowel pins into its holes from below, "
         f"about {PIN_PROUD_MM:g} mm proud; pull them out for the sheet jobs ({min(sheet_jobs)}-{max(sheet_jobs)}), "
         "each sheet laid flat over the scored outline.",
-        f"2. **Pouch sheets.** For each pouch layer, heat-press two TPU plies together at {HEAT_PRESS}. "
+        f"2. **Pouch sheets.**{barb_step(laminate)} For each pouch layer, heat-press two TPU plies together at {HEAT_PRESS}. "
         "Cut it with its file: the green `bond` paths seal each pouch and its channel, the blue `cut_bond` paths cut the sheet, "
-        "the alignment holes and the sensor windows while sealing their edges." + barb_step(laminate),
+        "the alignment holes and the sensor windows while sealing their edges.",
         f"3. **Rigid sheet.** Cut the FR4 with its file. Each link stays held to the frame by its bridges; the gaps ({gaps}) are cut through.",
         "4. **Adhesive sheets.** Cut each adhesive sheet on its liner; weed the cut-outs, which include every pouch's inflating region.",
         "5. **Stack on the fixture's pins**, in the laser, pins in. From the bottom: "

@@ -94,10 +94,9 @@ def _what(laminate: Laminate, layer: str) -> tuple[str, str, float, str]:
     barbs = {holes: pouch for _, pouch, holes in barb_hole_layers(laminate)}
     if layer in barbs:
         spec = next(l for l in design.layers if l.name == barbs[layer])
-        text = design.material_of(spec).description or spec.material
         outer = "upper" if face_of_layer(design, spec.name) == "top" else "lower"
         return (
-            "pouch", f"one ply of {text}: the {outer} (outer) ply of layer {spec.name}", spec.thickness_mm,
+            "pouch", f"a single ply of {spec.material} film, not pressed: the {outer} (outer) ply of layer {spec.name}", spec.thickness_mm,
             "as drawn; it goes on the outside when the plies are pressed",
         )
     spec = next(l for l in design.layers if l.name == layer)

@@ -64,11 +64,12 @@ def barb_step(laminate: Laminate) -> str:
         return ""
     ports = laminate.design.ports
     return (
-        f" First cut the barb holes ({ports.barb_od_mm:g} mm) in one ply alone, on paper, with {' and '.join(files)} "
+        f" First the barb holes ({ports.barb_od_mm:g} mm): cut them in one ply alone, on paper, with {' and '.join(files)} "
         "(its sheet outline too, so the ply comes out the sheet's size). Seat a flanged barb in each hole from the inside, "
-        f"its {ports.barb_flange_mm:g} mm flange flat on the ply and its stem out through the hole, then press that ply on "
-        "the outside (the upper ply for a top layer, the lower for a bottom one), edges together, with a silicone pad "
-        "over the stems (assumption), and lay the pair in the scored outline as the barb-hole file was."
+        f"its {ports.barb_flange_mm:g} mm flange flat on the ply and its stem out through the hole; that ply goes on the "
+        "outside when the two are pressed (the upper ply for a top layer, the lower for a bottom one), edges together, "
+        "with a silicone pad over the stems (assumption), and the pressed pair is laid in the scored outline as the "
+        "barb-hole file was."
     )
 
 

@@ -13,7 +13,7 @@ from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
 
 from laminate.figures import new_figure, save_figure
-from laminate.geometry import RELEASE_LAYER, Circle, Laminate, Path as LaserPath
+from laminate.geometry import RELEASE_LAYER, Circle, Laminate, Path as LaserPath, barb_hole_layers
 from laminate.registration import FIXTURE_LAYER
 
 PROCESS_STYLES = {"cut": "-", "cut_bond": "--", "bond": "-", "mark": ":", "film_cut": "-", "bridge_cut": "-"}
@@ -73,6 +73,8 @@ def draw_drc(ax: Axes, laminate: Laminate, rule_results: tuple | None = None) ->
 def layer_colours(laminate: Laminate) -> dict[str, str]:
     colours = {layer.name: laminate.design.material_of(layer).colour for layer in laminate.layers}
     colours[RELEASE_LAYER] = RELEASE_COLOUR
+    for _, layer, holes in barb_hole_layers(laminate):  # cut in that layer's outer ply
+        colours[holes] = colours[layer]
     return colours
 
 

@@ -5,7 +5,8 @@ The rigid layer's moat frees the part from the frame all round; each link keeps
 link's own outline, square to it, from a little inside the link to a little into the frame, and
 only where it really joins the two: its far end must lie in the frame (beyond the moat), and it
 keeps clear of every gap and of every inside corner of the outline, where the moat of the other
-edge would cut it free or leave it hanging on a sliver. Among the places that qualify, the first
+edge would cut it free or leave it hanging on a sliver, and of the ports' mouths (a tube goes in
+there once the release has cut the tab). Among the places that qualify, the first
 tab goes in the middle of the link's longest qualifying stretch and each next one as far as
 possible from those already placed. The ``bridges`` rule then checks, on the cut rigid sheet,
 that each tab of each link really connects it to the frame.
@@ -72,12 +73,14 @@ class _Keep:
     moat_outer: BaseGeometry
 
 
-def _keep(design: Design, linkage: FlatLinkage) -> _Keep:
+def _keep(design: Design, linkage: FlatLinkage, avoid: BaseGeometry | None = None) -> _Keep:
     fixtures = design.fixtures
     half = fixtures.bridge_width_mm / 2.0
     rigid = next(l for l in design.layers if l.role == "rigid")
     web = design.material_of(rigid).rules.min_web_mm
     keep_clear = [j.gap.buffer(half + web) for j in linkage.joints]
+    if avoid is not None and not avoid.is_empty:
+        keep_clear.append(avoid.buffer(half))
     keep_clear += [Point(c).buffer(fixtures.moat_mm + half + web) for c in _concave_vertices(linkage.outline)]
     clear = shapely.union_all(keep_clear)
     moat = moat_outer(design, linkage.outline)
@@ -124,11 +127,12 @@ def bridge_candidates(
     return out
 
 
-def place_bridges(design: Design, linkage: FlatLinkage) -> tuple[Polygon, ...]:
+def place_bridges(design: Design, linkage: FlatLinkage, avoid: BaseGeometry | None = None) -> tuple[Polygon, ...]:
     """``bridges_per_link`` tabs per link: the first mid-way along its longest run of places,
-    the others each as far as possible from those placed."""
+    the others each as far as possible from those placed; none within ``avoid`` (the ports'
+    mouths and the room round them for a tube)."""
     want = design.fixtures.bridges_per_link
-    keep = _keep(design, linkage)
+    keep = _keep(design, linkage, avoid)
     bridges = []
     for link in linkage.links:
         candidates = bridge_candidates(design, linkage, link.name, keep)

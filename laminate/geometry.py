@@ -176,7 +176,7 @@ def build_layers(routes: Routes) -> Laminate:
     channels = routes.channels
     sheet = _sheet(design, linkage)
     holes = alignment_holes(design, sheet)
-    bridges = place_bridges(design, linkage)
+    bridges = place_bridges(design, linkage, mouth_room(design, linkage.outline, channels))
     outline = linkage.outline
     moat = moat_outer(design, outline)
     gaps = shapely.union_all([joint.gap for joint in linkage.joints]).intersection(moat)
@@ -250,6 +250,12 @@ def build_layers(routes: Routes) -> Laminate:
         removed=removed,
         kerf_mm=kerfs,
     )
+
+
+def mouth_room(design: Design, outline: Polygon, channels: tuple[Channel, ...]) -> BaseGeometry:
+    """The edge mouths, and half a tube's width round them: where no bridge goes."""
+    mouths = [c.port for c in channels if not outline.covers(c.port)]
+    return shapely.union_all(mouths).buffer(design.ports.tube_od_mm / 2.0) if mouths else Polygon()
 
 
 def barb_hole_layer(layer: str) -> str:

@@ -28,7 +28,9 @@ Sizing rule (what "generous" means here; every number below is written in the co
   width; barb: both rows of pads and their labels), plus 10 mm; and it is at least as wide as
   the port pitch per port (edge: the larger of twice tube OD + face clearance, a mouth + bond,
   and a label between two channels; barb: a pad's diameter + bond) plus a mouth (or a pad)
-  and 10 mm; a hub that holds the ports keeps that much straight side beside each arm;
+  and 10 mm; a hub that holds the ports keeps that much straight side beside each arm (or, if
+  more, the staircase and a port pitch per port with the mouths on that side itself), and a
+  band of lanes (below) more, where the bundles to the other arms leave the fan's edge;
 - a hub keeps beside each arm a straight piece of side as wide as the lanes of every channel
   (1.1 pitches each) and two bonds, so the bundles can run round it to the arms.
 
@@ -182,6 +184,15 @@ def _fan_length(common: _Common, n_ports: int, half: float) -> float:
     pad = common.pad_mm
     shift = max(2 * pad + common.face_clearance_mm, 2 * pad + LABEL_MM + common.bond_mm)
     return stair + 2 * pad + shift + LABEL_MM + common.bond_mm + PORT_SLACK_MM
+
+
+def _side_fan_length(common: _Common, n_ports: int, half: float) -> float:
+    """Straight edge the ports need when their mouths stand on it too (a hub side between two
+    arms as wide as their sides leaves no next edge for them), mm."""
+    stair = half + RUN_OUT_MM + n_ports * common.pitch + common.channel_mm / 2 + common.bond_mm
+    if common.style == "edge":
+        return stair + n_ports * common.port_pitch + common.mouth_mm + 2 * common.bond_mm + PORT_SLACK_MM
+    return _fan_length(common, n_ports, half)
 
 
 def _fan_width(common: _Common, n_ports: int) -> float:
@@ -362,10 +373,12 @@ def random_tree(rng: random.Random, name: str = "gen_tree") -> dict[str, Any]:
         arms_spec[side] = {"joints": joints, "tilts": tilts, "width": width + rng.uniform(0.0, 6.0)}
     # the hub: each side holds its arm and, with the hub as base, a port fan beside the arm
     # (one fan holds every channel; its mouths or pads stand on a straight piece of a hub side)
-    fan = max(_fan_length(common, n_total, max(j.half_mm for j in arm_joints[s])) for s in sides)
-    fan = max(fan, _fan_width(common, n_total))
     # ... and beside each arm a band of lanes for every channel, which may run round the hub
     band = LANE_PITCHES * common.pitch * n_total + 2 * common.bond_mm
+    half = max(j.half_mm for s in sides for j in arm_joints[s])
+    fan = max(_fan_length(common, n_total, half), _side_fan_length(common, n_total, half))
+    # (the bundles to the other arms leave the fan's edge below the nearest joint: a band more)
+    fan = max(fan + band, _fan_width(common, n_total))
     side_len = {}
     for axis in (0, 1):  # sides 0/2 run along y, sides 1/3 along x
         widest = max([arms_spec[s]["width"] for s in sides if s % 2 == axis] + [0.0])

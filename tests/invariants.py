@@ -110,6 +110,9 @@ def check_ports(laminate: Laminate) -> None:
             assert len(pieces) == 1, (joint, face, "one mouth")
             assert pieces[0].length - weld >= need - 1e-6, (joint, face, pieces[0].length)
         apart = ports.tube_od_mm + ports.face_clearance_mm
+        # no bridge where a tube goes in
+        room = shapely.union_all([c.port for c in laminate.channels]).buffer(ports.tube_od_mm / 2.0 - 1e-6)
+        assert not any(b.intersects(room) for b in laminate.bridges), "a bridge at a mouth"
     else:
         for c in laminate.channels:
             assert c.hole is not None and c.port.buffer(-(ports.barb_land_mm + weld / 2.0)).covers(c.hole), (c.joint, c.face)

@@ -220,3 +220,18 @@ def test_generated_designs_have_ports_a_tube_fits(seed, tmp_path):
         laminate = build_laminate(design_from_data(styled))
         cut = _written(laminate, tmp_path / style)
         (check_edge_ports if style == "edge" else check_barb_ports)(laminate, cut)
+
+
+def test_a_barb_design_builds_every_output(tmp_path):
+    """``laminate build`` writes every output of a barb design, its barb-hole files included."""
+    from typer.testing import CliRunner
+
+    from laminate.cli import app
+
+    path = tmp_path / "barb.yaml"
+    path.write_text(yaml.safe_dump(_design("single_joint", style="barb"), sort_keys=False))
+    result = CliRunner().invoke(app, ["build", str(path), "-o", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    cut = tmp_path / "out" / "cut"
+    assert (cut / "01_pouch_top_barb_holes.dxf").exists() and (cut / "05_pouch_bottom_barb_holes.dxf").exists()
+    assert (tmp_path / "out" / "preview.png").exists()

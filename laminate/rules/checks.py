@@ -39,6 +39,9 @@ LOST_AREA_TOL_MM2 = 1e-4
 # ... and per millimetre of its boundary, mm^2/mm: a 10 nm strip along it (an opening next to a
 # faceted round corner comes back that far off along the whole edge beside it).
 LOST_AREA_PER_MM = 1e-5
+# Vertices within this of the line through their neighbours are dropped before a width is
+# measured, mm (the outline's vertices sit on a 1e-9 mm grid; nothing real is this small).
+WIDTH_SIMPLIFY_MM = 1e-7
 AREA_TOL_MM2 = 1e-6
 MAX_MARKERS_PER_RULE = 200
 
@@ -194,7 +197,9 @@ def narrowest_widths(shapes: list[BaseGeometry], cap: float) -> np.ndarray:
     joins) loses no area: the width of its narrowest neck or strip, mm."""
     if not shapes:
         return np.zeros(0)
-    geoms = np.asarray(shapes, dtype=object)
+    # vertices off the line of their neighbours by round-off (a cut's corner rebuilt from two
+    # differences) leave micro-zigzags whose mitres the opening clips: drop them first
+    geoms = shapely.simplify(np.asarray(shapes, dtype=object), WIDTH_SIMPLIFY_MM)
     # the area an opening may lose and the shape still count as whole: round-off along every
     # edge (a long edge next to a sharp corner comes back a hair off), or a 10 um square
     allowed = np.maximum(LOST_AREA_TOL_MM2, LOST_AREA_PER_MM * shapely.length(geoms))
