@@ -3,7 +3,7 @@ to measure each piece and which YAML key each measurement sets (see :mod:`lamina
 
 from __future__ import annotations
 
-from export.dxf import COUPON_FILE
+from export.files import COUPON_FILE
 from export.pens import LIGHTBURN_LAYER, PROCESS_PENS
 from laminate.coupon import KERF_SQUARE_MM, RUNG_LENGTH_MM, build_coupon
 from laminate.geometry import Laminate

@@ -15,64 +15,26 @@ from __future__ import annotations
 
 import contextlib
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
 
 import ezdxf
-from ezdxf import appsettings
+import numpy as np
 from ezdxf.document import Drawing
 from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
 from shapely.geometry import LineString
 
+from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN, Pen
 from laminate.coupon import build_coupon
 from laminate.provenance import stamp
-from laminate.geometry import BARB_HOLES, RELEASE_LAYER, Circle, Laminate, Path as LaserPath, barb_hole_layers, rings
-from laminate.registration import FIXTURE_LAYER, REGISTRATION_LAYER, registration_frame
+from laminate.geometry import Circle, Laminate, Path as LaserPath, rings
+from laminate.registration import REGISTRATION_LAYER, registration_frame
 
 DXF_VERSION = "R2010"
 INSUNITS_MM = 4
 HAIRLINE = 0  # lineweight in 1/100 mm; 0 is the thinnest a DXF can say
 COORD_DIGITS = 6  # round coordinates to 1 nm so float noise cannot change the bytes
-RELEASE_FILE = "release.dxf"
-COUPON_FILE = "coupon.dxf"
-FIXTURE_FILE = "fixture.dxf"
-VIEW_FILE = "laminate.dxf"
-
-
-def cut_file_name(index: int, layer: str) -> str:
-    return f"{index:02d}_{layer}.dxf"
-
-
-def barb_hole_file_name(index: int, layer: str) -> str:
-    """The file of the barb holes cut in the outer ply of the pouch layer at ``index``."""
-    return f"{index:02d}_{layer}{BARB_HOLES}.dxf"
-
-
-@dataclass(frozen=True)
-class CutFile:
-    """One file of ``cut/``: its name, the laminate layer it holds (None: every layer, for
-    viewing), and what it is, as stamped into it."""
-
-    name: str
-    layer: str | None
-    contents: str
-
-
-def cut_files(laminate: Laminate) -> list[CutFile]:
-    """Every DXF the build writes, in job order: the fixture, the barb holes (cut before the plies
-    are pressed), the layers, the release, the view."""
-    files = [CutFile(FIXTURE_FILE, FIXTURE_LAYER, "fixture plate: pin holes and the scored sheet outline")]
-    files += [
-        CutFile(barb_hole_file_name(i, layer), holes, f"barb holes in the outer ply of layer {layer}, before pressing")
-        for i, layer, holes in barb_hole_layers(laminate)
-    ]
-    files += [CutFile(cut_file_name(i, layer.name), layer.name, f"layer {layer.name}") for i, layer in enumerate(laminate.layers, start=1)]
-    files.append(CutFile(RELEASE_FILE, RELEASE_LAYER, "release cut through the bonded stack"))
-    files.append(CutFile(VIEW_FILE, None, "every layer, for viewing"))
-    return files
-
 
 @contextlib.contextmanager
 def _fixed_metadata() -> Iterator[None]:
@@ -105,20 +67,41 @@ def _add_layer(doc: Drawing, name: str, pen: Pen, plot: bool = True) -> None:
         layer.dxf.plot = int(plot)
 
 
-def _ordered(paths: Iterable[LaserPath]) -> list[LaserPath]:
+def _sort_key(path: LaserPath) -> tuple:
+    shape = path.shape
+    if isinstance(shape, Circle):
+        size = math.pi * shape.radius_mm**2
+        where = shape.centre
+    elif isinstance(shape, LineString) and not shape.is_ring:
+        size, where = 0.0, shape.coords[0]  # an open line encloses nothing
+    else:
+        size = abs(ezdxf_area(shape.coords))
+        where = shape.coords[0]
+    return (PROCESS_ORDER.index(path.process), path.kind == "sheet", round(size, 6), round(where[0], 6), round(where[1], 6))
+
+
+class _Prepared:
+    """Each path's sort key and DXF vertices, made once per build: every path is written to its
+    layer's file and again to ``laminate.dxf``. Keyed by object identity, for one build's paths."""
+
+    def __init__(self) -> None:
+        self._keys: dict[int, tuple] = {}
+        self._vertices: dict[int, list] = {}
+
+    def key(self, path: LaserPath) -> tuple:
+        if id(path) not in self._keys:
+            self._keys[id(path)] = _sort_key(path)
+        return self._keys[id(path)]
+
+    def vertices(self, shape) -> list:  # type: ignore[no-untyped-def]
+        if id(shape) not in self._vertices:
+            self._vertices[id(shape)] = _vertices(shape.coords, shape.is_ring)
+        return self._vertices[id(shape)]
+
+
+def _ordered(paths: Iterable[LaserPath], prepared: _Prepared) -> list[LaserPath]:
     """Marks, then bonds, then cuts; within a process smaller paths first (inside-out)."""
-    def key(path: LaserPath) -> tuple:
-        shape = path.shape
-        if isinstance(shape, Circle):
-            size = math.pi * shape.radius_mm**2
-            where = shape.centre
-        elif isinstance(shape, LineString) and not shape.is_ring:
-            size, where = 0.0, shape.coords[0]  # an open line encloses nothing
-        else:
-            size = abs(ezdxf_area(shape.coords))
-            where = shape.coords[0]
-        return (PROCESS_ORDER.index(path.process), path.kind == "sheet", round(size, 6), round(where[0], 6), round(where[1], 6))
-    return sorted(paths, key=key)
+    return sorted(paths, key=prepared.key)
 
 
 def ezdxf_area(coords) -> float:
@@ -139,7 +122,7 @@ def _vertices(coords, closed: bool) -> list[tuple[float, float, float, float, fl
     return [(x, y, 0.0, 0.0, 0.0) for x, y in points]
 
 
-def _add_shape(doc: Drawing, shape, attribs: dict) -> None:
+def _add_shape(doc: Drawing, shape, attribs: dict, prepared: _Prepared | None = None) -> None:
     msp = doc.modelspace()
     if isinstance(shape, Circle):
         centre = (round(shape.centre[0], COORD_DIGITS), round(shape.centre[1], COORD_DIGITS))
@@ -148,16 +131,19 @@ def _add_shape(doc: Drawing, shape, attribs: dict) -> None:
     closed = shape.is_ring
     # set at once: ezdxf's append_points copies the whole vertex array for every point it adds
     # (quadratic in the points of a path)
-    msp.add_lwpolyline((), close=closed, dxfattribs=attribs).lwpoints.set(_vertices(shape.coords, closed))
+    points = prepared.vertices(shape) if prepared is not None else _vertices(shape.coords, closed)
+    msp.add_lwpolyline((), close=closed, dxfattribs=attribs).lwpoints.set(points)
 
 
-def add_paths(doc: Drawing, paths: Iterable[LaserPath], layer_name: Callable[[LaserPath], str]) -> None:
+def add_paths(doc: Drawing, paths: Iterable[LaserPath], layer_name: Callable[[LaserPath], str],
+              prepared: _Prepared | None = None) -> None:
     """Add each path to the modelspace on DXF layer ``layer_name(path)``."""
-    for path in _ordered(paths):
+    prepared = prepared if prepared is not None else _Prepared()
+    for path in _ordered(paths, prepared):
         pen = PROCESS_PENS[path.process]
         name = layer_name(path)
         _add_layer(doc, name, pen)
-        _add_shape(doc, path.shape, {"layer": name, "color": pen.aci, "true_color": pen.true_color, "lineweight": HAIRLINE})
+        _add_shape(doc, path.shape, {"layer": name, "color": pen.aci, "true_color": pen.true_color, "lineweight": HAIRLINE}, prepared)
 
 
 def add_registration(doc: Drawing, laminate: Laminate) -> None:
@@ -171,6 +157,22 @@ def add_registration(doc: Drawing, laminate: Laminate) -> None:
         _add_shape(doc, hole, attribs)
 
 
+def _extents(doc: Drawing) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """The smallest and largest corner of everything in the modelspace (its LWPOLYLINEs have no
+    bulges, so their vertices bound them; a CIRCLE is bounded by its centre +- radius): what
+    ``ezdxf.appsettings.update_extents`` finds, without building a path for every entity."""
+    corners = []
+    for entity in doc.modelspace():
+        if entity.dxftype() == "CIRCLE":
+            (x, y, _), r = entity.dxf.center, entity.dxf.radius
+            corners.append(np.array([[x - r, y - r], [x + r, y + r]]))
+        else:
+            corners.append(np.asarray(entity.lwpoints.values).reshape(-1, 5)[:, :2])
+    points = np.concatenate(corners)
+    (x0, y0), (x1, y1) = points.min(axis=0).tolist(), points.max(axis=0).tolist()
+    return (x0, y0, 0.0), (x1, y1, 0.0)
+
+
 def _save(doc: Drawing, path: Path) -> None:
     # ezdxf registers a CLASS per entity type in use from a set, whose order changes with the
     # interpreter's hash seed; registering them first in sorted order fixes the CLASSES section.
@@ -178,7 +180,11 @@ def _save(doc: Drawing, path: Path) -> None:
         doc.classes.add_class(name)
     for dxftype in sorted(doc.entitydb.dxf_types_in_use()):
         doc.classes.add_class(dxftype)
-    appsettings.update_extents(doc)  # $EXTMIN / $EXTMAX: laser software places a job by them
+    # $EXTMIN / $EXTMAX: laser software places a job by them
+    extmin, extmax = _extents(doc)
+    msp = doc.modelspace()
+    msp.dxf.extmin, msp.dxf.extmax = extmin, extmax
+    doc.header["$EXTMIN"], doc.header["$EXTMAX"] = extmin, extmax
     with _fixed_metadata():
         doc.saveas(path, encoding="utf-8")
 
@@ -197,11 +203,12 @@ def write_cut_files(laminate: Laminate, out: Path) -> None:
     folder = out / "cut"
     folder.mkdir(parents=True, exist_ok=True)
     write_coupon(laminate, folder)
+    prepared = _Prepared()
     for file in cut_files(laminate):
         doc = _new_document(laminate, file.contents)
         add_registration(doc, laminate)
         if file.layer is None:
-            add_paths(doc, laminate.paths, lambda p: f"{p.layer}_{p.process}")
+            add_paths(doc, laminate.paths, lambda p: f"{p.layer}_{p.process}", prepared)
         else:
-            add_paths(doc, laminate.paths_of(file.layer), lambda p: p.process)
+            add_paths(doc, laminate.paths_of(file.layer), lambda p: p.process, prepared)
         _save(doc, folder / file.name)

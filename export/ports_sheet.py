@@ -8,7 +8,7 @@ import math
 
 import shapely
 
-from export.dxf import barb_hole_file_name
+from export.files import barb_hole_file_name
 from laminate.channels import Channel
 from laminate.geometry import Laminate, barb_hole_layers
 

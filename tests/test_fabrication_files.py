@@ -15,7 +15,8 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 
 from conftest import SHIPPED, design_for, laminate_for
-from export.dxf import COUPON_FILE, write_cut_files
+from export.dxf import write_cut_files
+from export.files import COUPON_FILE
 from export.fabrication import write_fabrication_sheet
 from export.settings import write_settings
 

@@ -19,7 +19,8 @@ import yaml
 from shapely.geometry import LineString, Point, Polygon
 
 from conftest import DESIGNS
-from export.dxf import COUPON_FILE, RELEASE_FILE, barb_hole_file_name, write_cut_files
+from export.dxf import write_cut_files
+from export.files import COUPON_FILE, RELEASE_FILE, barb_hole_file_name
 from export.fabrication import fabrication_text
 from export.settings import write_settings
 from laminate.coupon import BOND_SPACINGS_MM, KERF_SQUARE_MM, build_coupon, coupon_materials
