@@ -12,7 +12,7 @@ import numpy as np
 
 from drawing.axes import Axes, LegendEntry, draw_legend, equal_aspect, legend_size
 from drawing.canvas import Canvas, Stroke
-from laminate.geometry import RELEASE_LAYER, Circle, Laminate, Path as LaserPath
+from laminate.geometry import RELEASE_LAYER, Circle, Laminate, Path as LaserPath, barb_hole_layers
 from laminate.registration import FIXTURE_LAYER
 
 # Line styles per process, px of the 1500 px wide picture: solid cuts, dashed cut-and-bond,
@@ -41,6 +41,8 @@ def process_stroke(colour: str, process: str) -> Stroke:
 def layer_colours(laminate: Laminate) -> dict[str, str]:
     colours = {layer.name: laminate.design.material_of(layer).colour.lower() for layer in laminate.layers}
     colours[RELEASE_LAYER] = RELEASE_COLOUR
+    for _, layer, holes in barb_hole_layers(laminate):  # cut in that layer's outer ply
+        colours[holes] = colours[layer]
     return colours
 
 
