@@ -80,10 +80,11 @@ def _chain_bench(laminate) -> dict[str, float]:
 
     from kinematics.robot.chain import build_chain
     from kinematics.sim.chain_tasks import sine_task
-    from kinematics.sim.chain import ChainSimConfig, chain_model, simulate_chain
+    from kinematics.sim.chain import ChainSimConfig, simulate_chain
+    from kinematics.sim.design_plant import chain_model
 
-    chain = build_chain(laminate)
-    model = chain_model(laminate, chain)
+    model = chain_model(laminate, build_chain(laminate))
+    chain = model.chain
     sim_s = 10.0
     traj = sine_task(chain, sim_s, 1e-3, np.full(chain.nq, 0.2), 0.5, model.default_stiffness())
     config = ChainSimConfig()

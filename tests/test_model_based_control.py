@@ -27,7 +27,8 @@ from kinematics.plant.pump import TABLE2_PUMP, PumpChannelParams
 from kinematics.plant.sensors import DEFAULT_SENSORS
 from kinematics.robot.chain import build_chain
 from kinematics.sim import defaults
-from kinematics.sim.chain import ChainSimConfig, chain_model, controller_bank, simulate_chain
+from kinematics.sim.chain import ChainSimConfig, controller_bank, simulate_chain
+from kinematics.sim.design_plant import chain_model
 from kinematics.sim.chain_tasks import circle_task, points_task, sine_task, step_task
 from kinematics.sim.errors import InfeasiblePath, TaskError
 from laminate.cli import app
@@ -134,7 +135,7 @@ def test_controller_bank_interface_from_measured_signals():
     chain, model = _model(control_chain_data(3))
     n = chain.nq
     bank = make_controller_bank(chain.joint_names, model.actuators, np.full(n, 1e-5),
-                                [estimator_params_for(DEFAULT_SENSORS)] * n, model.pump, model.default_stiffness())
+                                [estimator_params_for(DEFAULT_SENSORS)] * n, model.pumps, model.default_stiffness())
     volts_flat = np.full((2, n), [[0.5], [0.5]])  # both sensors at their offset: the joints are flat
     args = (volts_flat, np.zeros((2, n)), np.full(n, 0.3), model.default_stiffness(), np.zeros(n))
     first = bank.step(*args)

@@ -4,8 +4,8 @@ sensor volts and pouch pressures (2 x n each) once per sampling interval.
 
 The bank is made from what the design knows: each joint's identified values (else its pouch
 geometry's), its sensor lines (``identified.sensors``, else the simulator's default sensors'),
-the pump-channel (``identified.pump``, else Table 2's), the link inertia about each axis, and the
-stiffness it will be asked for; its gains are designed for the loop's period (the sampling
+its two pump-channels (``identified.pump``, else Table 2's), the link inertia about each axis, and
+the stiffness it will be asked for (:mod:`kinematics.sim.design_plant`, as ``laminate simulate``); its gains are designed for the loop's period (the sampling
 interval). The reference torque ``tau_ff`` is what the design's own model asks along the path:
 the chain's inverse dynamics under the bench's gravity (``pin.rnea``, as the chain simulator), or
 on the single-joint model its inertia times the path's acceleration.
@@ -22,7 +22,7 @@ from kinematics.bench.model import BenchModel
 from kinematics.control.bank import ControllerBank, make_controller_bank
 from kinematics.control.estimation import EstimatorParams, deterministic_estimate
 from kinematics.plant.chain_dynamics import gravity_vector
-from kinematics.plant.pump import V_MAX_V, PumpChannelParams, dc_gain_psi_per_v
+from kinematics.plant.pump import sustained_pressure_psi
 from kinematics.sim.feasibility import inverse_dynamics, path_derivatives
 
 BenchControllerName = Literal["model-based", "hierarchical"]
@@ -31,22 +31,16 @@ BENCH_CONTROLLERS = ("model-based", "hierarchical")
 BENCH_ESTIMATORS = ("kalman", "bayes")
 
 
-def bank_pump(model: BenchModel) -> PumpChannelParams:
-    """The bank has one pump-channel model for every pouch: the first joint's."""
-    return model.pumps[0]
-
-
-def p_max_psi(model: BenchModel) -> float:
-    """The most pressure the bank plans with: the pump's DC gain at the pumps' 12 V, psi."""
-    return dc_gain_psi_per_v(bank_pump(model)) * V_MAX_V
+def p_max_psi(model: BenchModel) -> np.ndarray:
+    """The most pressure the bank plans with per joint: its weaker pump's DC gain at 12 V, psi."""
+    return np.array([sustained_pressure_psi(pair) for pair in model.pumps])
 
 
 def make_bank(model: BenchModel, controller: str, estimator: str, stiffness_nm_per_rad: np.ndarray) -> ControllerBank:
     """The bank for the bench's joints at the sampling interval (``controller`` "none": estimates
     only, for a voltage program)."""
-    pump = bank_pump(model)
     inertia = np.array([j.inertia_kg_m2 for j in model.joints])
-    return make_controller_bank(model.names, model.actuators, inertia, list(model.estimators), pump,
+    return make_controller_bank(model.names, model.actuators, inertia, list(model.estimators), model.pumps,
                                 np.asarray(stiffness_nm_per_rad, dtype=float), controller,  # type: ignore[arg-type]
                                 estimator, model.hardware.sampling_interval_ms * 1e-3)  # type: ignore[arg-type]
 

@@ -15,7 +15,7 @@ from kinematics.bench.model import BenchModel
 from kinematics.bench.program import Program
 from kinematics.bench.runner import CommandSource, ProgramSource, TaskSource
 from kinematics.control.reference import sine_reference, step_reference
-from kinematics.sim.chain import DEFAULT_STIFFNESS_FRACTION
+from kinematics.sim.design_plant import DEFAULT_STIFFNESS_FRACTION
 from kinematics.sim.chain_tasks import sine_task, step_task
 
 BenchTaskName = Literal["step", "sine"]
@@ -45,7 +45,7 @@ class BenchTask:
     """per joint"""
 
 
-def default_stiffness(model: BenchModel, p_max_psi: float) -> np.ndarray:
+def default_stiffness(model: BenchModel, p_max_psi: np.ndarray) -> np.ndarray:
     """As the chain simulator: a fraction of the most the weaker pouch gives, N m/rad per joint."""
     weaker = np.minimum(model.actuators.c_k0_nm_per_rad_psi, model.actuators.c_k1_nm_per_rad_psi)
     return DEFAULT_STIFFNESS_FRACTION * weaker * p_max_psi

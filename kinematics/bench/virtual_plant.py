@@ -75,7 +75,8 @@ _JOINT_KEYS = {  # PLANT.yaml key -> (JointParams field, scale to its unit)
 }
 
 
-def make_truth(names: tuple[str, ...], design_joints: tuple[JointParams, ...], design_pumps: tuple[PumpChannelParams, ...],
+def make_truth(names: tuple[str, ...], design_joints: tuple[JointParams, ...],
+               design_pumps: tuple[tuple[PumpChannelParams, PumpChannelParams], ...],
                design_sensors: tuple[DualSensorParams, ...], chain: Chain | None, actuators: ChainActuators | None,
                gravity_direction: tuple[float, float, float], plant: PlantFile) -> Truth:
     """The design's joints, pumps and sensors (what it believes: identified values, else the
@@ -89,8 +90,7 @@ def make_truth(names: tuple[str, ...], design_joints: tuple[JointParams, ...], d
                 field, scale = _JOINT_KEYS[key]
                 values[field] = value * scale
         joints.append(replace(joint, **values))
-        pump = _pump(design_pump, plant.pump, given.pump if given else None)
-        pumps.append((pump, pump))
+        pumps.append(tuple(_pump(channel, plant.pump, given.pump if given else None) for channel in design_pump))
         sensors.append(_sensors(design_sensor, plant.sensors, given.sensors if given else None))
     if actuators is not None:
         arr = lambda f: np.array([getattr(j, f) for j in joints], dtype=float)  # noqa: E731

@@ -4,8 +4,9 @@ pumps; the bench runtime calls the same object with the Arduino's readings.
 
 Interface (stable; n joints, in the chain's joint order)::
 
-    bank = make_controller_bank(actuators, inertia_kg_m2, estimators, pump, stiffness_nm_per_rad,
-                                controller="model-based", estimator="kalman", dt_s=1e-3)
+    bank = make_controller_bank(joint_names, actuators, inertia_kg_m2, estimators, pumps,
+                                stiffness_nm_per_rad, controller="model-based", estimator="kalman",
+                                dt_s=1e-3)     # pumps: each joint's (top, bottom) pump-channels
     bank.reset()                       # before a run: forget every estimate and integral
     volts = bank.step(sensor_volts,    # 2 x n: (top, bottom) sensor voltages Vs0, Vs1, V
                       pressures_psi,   # 2 x n: (top, bottom) measured pouch pressures, psi
@@ -52,9 +53,12 @@ from kinematics.control.kalman import N_ESTIMATOR_STATE, X_OMEGA, X_STARTED, X_T
 from kinematics.plant.chain_dynamics import ChainActuators
 from kinematics.plant.compiled import kernel
 from kinematics.plant.pouch import TABLE2_JOINT, feedforward_pressures, torque_stiffness_pressures
-from kinematics.plant.pump import V_MAX_V, PumpChannelParams, dc_gain_psi_per_v
+from kinematics.plant.pump import PumpChannelParams, sustained_pressure_psi
 
 BankController = Literal["model-based", "hierarchical", "none"]
+PumpPair = tuple[PumpChannelParams, PumpChannelParams]
+"""a joint's (top, bottom) pump-channels"""
+SIDES = ("top", "bottom")
 BankEstimator = Literal["kalman", "bayes"]
 CONTROLLER_CODES = {"none": 0, "hierarchical": 1, "model-based": 2}
 ESTIMATOR_CODES = {"bayes": 0, "kalman": 1}
@@ -109,7 +113,8 @@ class JointGainDesign:
     """What :func:`kinematics.control.design` made of one joint."""
 
     name: str
-    pressure: PressureLoopGains
+    pressure: tuple[PressureLoopGains, PressureLoopGains]
+    """the (top, bottom) pump-channels' loops"""
     angle: AngleLoopGains
 
 
@@ -189,7 +194,7 @@ class ControllerBank:
                                      "p_max_psi": float(p[i, P_MAX]), "inertia_kg_m2": float(p[i, INERTIA])}
             if self.controller == "model-based":
                 design = self.designs[i]
-                joint["pressure_loop"] = asdict(design.pressure)
+                joint["pressure_loop"] = {side: asdict(loop) for side, loop in zip(SIDES, design.pressure)}
                 joint["angle_loop"] = design.angle.as_dict()
             elif self.controller == "hierarchical":
                 g = p[i, HIGH:HIGH + law.N_HIGH_GAINS]
@@ -199,9 +204,9 @@ class ControllerBank:
                                        "kp_k_psi_rad_per_nm": float(g[law.G_KP_K]),
                                        "ki_k_psi_rad_per_nm_s": float(g[law.G_KI_K])}
             if self.controller != "none":
-                low = p[i, LOW0:LOW0 + law.N_PID_GAINS]
-                joint["low_level"] = {"ff_v_per_psi": float(low[law.L_FF]), "kp_v_per_psi": float(low[law.L_KP]),
-                                      "ki_v_per_psi_s": float(low[law.L_KI])}
+                joint["low_level"] = {side: {"ff_v_per_psi": float(low[law.L_FF]), "kp_v_per_psi": float(low[law.L_KP]),
+                                             "ki_v_per_psi_s": float(low[law.L_KI])}
+                                      for side, low in zip(SIDES, (p[i, LOW0:LOW0 + law.N_PID_GAINS], p[i, LOW1:LOW1 + law.N_PID_GAINS]))}
             out["joints"][name] = joint
         return out
 
@@ -211,7 +216,7 @@ def make_controller_bank(
     actuators: ChainActuators,
     inertia_kg_m2: np.ndarray,
     estimators: Sequence[EstimatorParams],
-    pump: PumpChannelParams,
+    pumps: Sequence[PumpPair],
     stiffness_nm_per_rad: np.ndarray,
     controller: BankController = "model-based",
     estimator: BankEstimator = "kalman",
@@ -220,15 +225,16 @@ def make_controller_bank(
 ) -> ControllerBank:
     """A bank for these joints: ``actuators`` their pouch maps and limits, ``inertia_kg_m2`` each
     joint's link inertia about its axis at the working configuration (the diagonal of ``pin.crba``),
-    ``estimators`` each joint's sensor lines and variances, ``pump`` the pump-channel every pouch
-    has, ``stiffness_nm_per_rad`` the stiffness each joint will be asked for (the operating point
-    the gains are designed at)."""
+    ``estimators`` each joint's sensor lines and variances, ``pumps`` each joint's (top, bottom)
+    pump-channels, ``stiffness_nm_per_rad`` the stiffness each joint will be asked for (the
+    operating point the gains are designed at). Each pressure loop is designed for its own
+    pump-channel; each joint plans with the pressure both its pumps sustain."""
     if controller not in CONTROLLER_CODES or estimator not in ESTIMATOR_CODES:
         raise ValueError(f"unknown controller {controller!r} or estimator {estimator!r}")
     n = len(joint_names)
     a = actuators
     p = np.zeros((n, N_PARAMS))
-    p_max = dc_gain_psi_per_v(pump) * V_MAX_V
+    p_max = np.array([sustained_pressure_psi(pair) for pair in pumps])
     p[:, C0], p[:, C1], p[:, CB0], p[:, CB1] = a.c_k0_nm_per_rad_psi, a.c_k1_nm_per_rad_psi, a.c_b0_nms_per_rad_psi, a.c_b1_nms_per_rad_psi
     p[:, TH_MIN], p[:, TH_MAX] = a.theta_min_rad, a.theta_max_rad
     p[:, PASSIVE_K], p[:, PASSIVE_B] = a.passive_k_nm_per_rad, a.passive_b_nms_per_rad
@@ -240,34 +246,51 @@ def make_controller_bank(
 
     designs: list[JointGainDesign] = []
     if controller == "model-based":
-        pressure = design_pressure_loop(pump, dt_s)
+        loops: dict[PumpChannelParams, PressureLoopGains] = {}  # designed once per distinct pump-channel
         for i, name in enumerate(joint_names):
-            # damping at the operating point: (22)-(23) at mid-range for the commanded stiffness
-            p0, p1 = feedforward_pressures.py_func(0.5 * (a.theta_min_rad[i] + a.theta_max_rad[i]), stiffness_nm_per_rad[i],
-                                                   a.c_k0_nm_per_rad_psi[i], a.c_k1_nm_per_rad_psi[i], a.theta_min_rad[i],
-                                                   a.theta_max_rad[i])
-            b = a.c_b0_nms_per_rad_psi[i] * p0 + a.c_b1_nms_per_rad_psi[i] * p1 + a.passive_b_nms_per_rad[i]
-            k = stiffness_nm_per_rad[i] + a.passive_k_nm_per_rad[i]
-            # what the pouches add to either side at mid-range
-            authority = 0.25 * (a.c_k0_nm_per_rad_psi[i] + a.c_k1_nm_per_rad_psi[i]) * p_max * (a.theta_max_rad[i] - a.theta_min_rad[i])
-            angle = design_angle_loop(float(inertia_kg_m2[i]), float(k), float(b), pump, pressure, dt_s, float(authority))
-            designs.append(JointGainDesign(name, pressure, angle))
-            p[i, M_KP], p[i, M_KI], p[i, M_KD] = angle.kp_nm_per_rad, angle.ki_nm_per_rad_s, angle.kd_nms_per_rad
-            # a link whose inertia matters at the angle loop's bandwidth (J omega_b^2 beside its
-            # spring) moves in ways its decentralised model cannot foresee: trust the model less
-            omega_b = 2.0 * math.pi * angle.target_bandwidth_hz
-            p[i, E_TORQUE_STD] *= 1.0 + inertia_kg_m2[i] * omega_b * omega_b / k
-            low = pressure_pid_gains_for(pump, kp_v_per_psi=pressure.kp_v_per_psi, ki_v_per_psi_s=pressure.ki_v_per_psi_s)
-            p[i, LOW0:LOW0 + law.N_PID_GAINS] = p[i, LOW1:LOW1 + law.N_PID_GAINS] = pid_gain_vector(low, dt_s)
+            for channel in pumps[i]:
+                if channel not in loops:
+                    loops[channel] = design_pressure_loop(channel, dt_s)
+            pressure = (loops[pumps[i][0]], loops[pumps[i][1]])
+            designs.append(_design_joint(p[i], name, a, i, float(stiffness_nm_per_rad[i]), pumps[i], pressure, dt_s))
     else:
         k_scale = TABLE2_C_NM_PER_RAD_PSI / (0.5 * (a.c_k0_nm_per_rad_psi + a.c_k1_nm_per_rad_psi))
-        low_gains = pid_gain_vector(pressure_pid_gains_for(pump), dt_s)
         for i in range(n):
             p[i, HIGH:HIGH + law.N_HIGH_GAINS] = high_gain_vector(hierarchical_gains, dt_s, float(k_scale[i]))
-            p[i, LOW0:LOW0 + law.N_PID_GAINS] = p[i, LOW1:LOW1 + law.N_PID_GAINS] = low_gains
+            for column, channel in zip((LOW0, LOW1), pumps[i]):
+                p[i, column:column + law.N_PID_GAINS] = pid_gain_vector(pressure_pid_gains_for(channel), dt_s)
     scalars = np.array([dt_s, ESTIMATOR_CODES[estimator], CONTROLLER_CODES[controller],
                         law.filter_coefficient(BAYES_RATE_FILTER_S, dt_s)], dtype=float)
     return ControllerBank(joint_names, p, scalars, tuple(designs), controller, estimator)
+
+
+def _crossover_hz(loop: PressureLoopGains) -> float:
+    return loop.report.crossover_hz if loop.report.crossover_hz is not None else math.inf
+
+
+def _design_joint(row: np.ndarray, name: str, a: ChainActuators, i: int, stiffness_nm_per_rad: float, pumps: PumpPair,
+                  pressure: tuple[PressureLoopGains, PressureLoopGains], dt_s: float) -> JointGainDesign:
+    """Joint ``i``'s model-based gains into its ``row`` of the bank's parameters: each pump-channel's
+    PI (``pressure``), the angle loop placed with the slower of the two pressure loops inside it."""
+    # damping at the operating point: (22)-(23) at mid-range for the commanded stiffness
+    p0, p1 = feedforward_pressures.py_func(0.5 * (a.theta_min_rad[i] + a.theta_max_rad[i]), stiffness_nm_per_rad,
+                                           a.c_k0_nm_per_rad_psi[i], a.c_k1_nm_per_rad_psi[i], a.theta_min_rad[i],
+                                           a.theta_max_rad[i])
+    b = a.c_b0_nms_per_rad_psi[i] * p0 + a.c_b1_nms_per_rad_psi[i] * p1 + a.passive_b_nms_per_rad[i]
+    k = stiffness_nm_per_rad + a.passive_k_nm_per_rad[i]
+    # what the pouches add to either side at mid-range
+    authority = 0.25 * (a.c_k0_nm_per_rad_psi[i] + a.c_k1_nm_per_rad_psi[i]) * row[P_MAX] * (a.theta_max_rad[i] - a.theta_min_rad[i])
+    slow = 1 if _crossover_hz(pressure[1]) < _crossover_hz(pressure[0]) else 0
+    angle = design_angle_loop(float(row[INERTIA]), float(k), float(b), pumps[slow], pressure[slow], dt_s, float(authority))
+    row[M_KP], row[M_KI], row[M_KD] = angle.kp_nm_per_rad, angle.ki_nm_per_rad_s, angle.kd_nms_per_rad
+    # a link whose inertia matters at the angle loop's bandwidth (J omega_b^2 beside its spring)
+    # moves in ways its decentralised model cannot foresee: trust the model less
+    omega_b = 2.0 * math.pi * angle.target_bandwidth_hz
+    row[E_TORQUE_STD] *= 1.0 + row[INERTIA] * omega_b * omega_b / k
+    for column, channel, loop in zip((LOW0, LOW1), pumps, pressure):
+        low = pressure_pid_gains_for(channel, kp_v_per_psi=loop.kp_v_per_psi, ki_v_per_psi_s=loop.ki_v_per_psi_s)
+        row[column:column + law.N_PID_GAINS] = pid_gain_vector(low, dt_s)
+    return JointGainDesign(name, pressure, angle)
 
 
 @kernel

@@ -15,7 +15,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+import pinocchio as pin
 
+from kinematics.plant.pump import PumpChannelParams, dc_gain_psi_per_v, modes
 from kinematics.robot.chain import Chain, build_chain
 from kinematics.plant.chain_dynamics import (
     DEFAULT_GRAVITY_DIRECTION,
@@ -27,8 +29,9 @@ from kinematics.plant.chain_dynamics import (
 )
 from kinematics.jobs.trajectory_csv import ROW_PERIOD_S, TRAJECTORY_CSV, joint_columns, tip_columns, write_trajectory_csv
 from kinematics.sim import defaults
-from kinematics.sim.chain import ChainModel, ChainRun, ChainSimConfig, chain_model, simulate_chain
+from kinematics.sim.chain import ChainRun, ChainSimConfig, simulate_chain
 from kinematics.sim.chain_tasks import ChainTrajectory, circle_task, points_task, sine_task, step_task, via_task
+from kinematics.sim.design_plant import ChainModel, chain_model
 from kinematics.sim.errors import TaskError
 from kinematics.sim.feasibility import check_feasible, path_demand
 from kinematics.view.viewer import FPS
@@ -102,22 +105,31 @@ def make_trajectory(chain: Chain, model: ChainModel, job: ChainJob) -> ChainTraj
 
 
 def run_params(model: ChainModel, config: ChainSimConfig) -> dict[str, Any]:
-    """Every physical parameter of the run, by docs/model.md symbol where there is one."""
+    """Every physical parameter of the run, by docs/model.md symbol where there is one; per joint
+    its pump-channels, sensors, estimator and inertia, with where each came from."""
     a = model.actuators
+    inertia = np.diag(pin.crba(model.chain.model, model.chain.data(), model.chain.neutral()))
     joints = {}
     for i, name in enumerate(model.chain.joint_names):
+        top, bottom = model.pumps[i]
         joints[name] = {
             "c_k0": float(a.c_k0_nm_per_rad_psi[i]), "c_k1": float(a.c_k1_nm_per_rad_psi[i]),
             "c_b0": float(a.c_b0_nms_per_rad_psi[i]), "c_b1": float(a.c_b1_nms_per_rad_psi[i]),
             "theta_min": float(a.theta_min_rad[i]), "theta_max": float(a.theta_max_rad[i]),
+            "inertia_kg_m2": float(inertia[i]),
+            "pump": {"top": pump_symbols(top), "bottom": pump_symbols(bottom)},
+            "p_max_psi": float(model.p_max_psi[i]), "p_max_kpa": float(model.p_max_psi[i]) * KPA_PER_PSI,
+            "sensors": model.sensors[i].as_symbols(),
+            "estimator": model.estimators[i].as_symbols(),
             "sources": model.sources[name],
         }
     return {
         "units": {"pressure": "psi (the thesis's identified maps; kPa beside where a pressure is shown)", "angle": "rad",
-                  "stiffness": "N m/rad", "torque": "N m", "length": "m", "mass": "kg"},
-        "pump": model.pump.as_symbols(),
-        "p_max_psi": model.p_max_psi,
-        "p_max_kpa": model.p_max_psi * KPA_PER_PSI,
+                  "stiffness": "N m/rad", "torque": "N m", "length": "m", "mass": "kg",
+                  "inertia": "kg m^2 about the joint axis at the flat configuration (the diagonal of pin.crba)",
+                  "pump": "docs/model.md symbols (ohm, H, kg m^2, N m/A, V s/rad, N m s/rad, N s/m^5, m^5/N, psi/(N m)); "
+                          "dc_gain psi/V, natural frequency rad/s",
+                  "sensors": "V, V/rad, rad", "estimator": "V, V/rad, V^2, rad^2"},
         "joints": joints,
         "link_masses_kg": model.chain.link_masses_kg,
         "gravity_m_s2": gravity_vector(config.gravity, config.gravity_direction).tolist(),
@@ -128,6 +140,13 @@ def run_params(model: ChainModel, config: ChainSimConfig) -> dict[str, Any]:
         "control_rate_hz": 1.0 / config.dt_s,
         "plant_substeps": config.plant_substeps,
     }
+
+
+def pump_symbols(pump: PumpChannelParams) -> dict[str, float]:
+    """One pump-channel's parameters by docs/model.md symbol, its DC gain and its modes."""
+    m = modes(pump)
+    return {**pump.as_symbols(), "dc_gain_psi_per_v": dc_gain_psi_per_v(pump),
+            "natural_frequency_rad_s": m.pump_natural_frequency_rad_s, "damping_ratio": m.pump_damping_ratio}
 
 
 def animation_frames(run: ChainRun) -> np.ndarray:
@@ -141,8 +160,8 @@ def run_chain_job(laminate: Laminate, job: ChainJob, out_dir: Path, write_html: 
     from kinematics.view.chain_plots import plot_joints, plot_pressures, plot_tip
     from kinematics.view.viewer import standalone_html
 
-    chain = build_chain(laminate)
-    model = chain_model(laminate, chain)
+    model = chain_model(laminate, build_chain(laminate))
+    chain = model.chain  # with the joints' identified inertias
     trajectory = make_trajectory(chain, model, job)
     config = ChainSimConfig(dt_s=job.dt_s, plant_substeps=job.plant_substeps, gravity=job.gravity,
                             gravity_direction=job.gravity_direction, controller=job.controller,  # type: ignore[arg-type]

@@ -117,6 +117,12 @@ def dc_gain_psi_per_v(p: PumpChannelParams) -> float:
     )
 
 
+def sustained_pressure_psi(channels: tuple[PumpChannelParams, ...]) -> float:
+    """The most pressure every one of ``channels`` sustains: the weakest DC gain at the 12 V
+    supply, psi (a joint's p_max, both its pouches planned within it)."""
+    return min(dc_gain_psi_per_v(c) for c in channels) * V_MAX_V
+
+
 def steady_state(p: PumpChannelParams, v_in_v: float) -> np.ndarray:
     """Equilibrium [tau_m, w, P] at constant voltage (V); P clipped at zero."""
     a, b = continuous_matrices(p)

@@ -1,5 +1,6 @@
-"""The simulated hardware of every joint of a chain: its two sensors and its two pump-channels, as
-arrays, between which the controller bank (:mod:`kinematics.control.bank`) runs.
+"""The simulated hardware of every joint of a chain: its two sensors and its two pump-channels
+(each joint's own, :mod:`kinematics.sim.design_plant`), as arrays, between which the controller
+bank (:mod:`kinematics.control.bank`) runs.
 
 The sensors are (8) with the compression branch and a play operator for hysteresis
 (:func:`kinematics.plant.sensors.sensor_voltages`, :func:`kinematics.plant.sensors.play`), the
@@ -11,11 +12,12 @@ Pressures in psi.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 from kinematics.plant.compiled import kernel
-from kinematics.plant.pump import DiscretePumpChannel, zoh_step
+from kinematics.plant.pump import DiscretePumpChannel, PumpChannelParams, discretize, zoh_step
 from kinematics.plant.sensors import DualSensorParams, play, sensor_voltages
 
 # Columns of the sensor table (one row per joint).
@@ -24,15 +26,17 @@ from kinematics.plant.sensors import DualSensorParams, play, sensor_voltages
 
 @dataclass(frozen=True)
 class ChainHardware:
-    """Every joint's sensors and pump-channel, as the kernels below read them."""
+    """Every joint's sensors and pump-channels, as the kernels below read them."""
 
     sensors: np.ndarray
     """n x 8, by the column indices above"""
     noise_std_v: np.ndarray
     """2 x n sensor noise, V"""
     ad: np.ndarray
-    """3 x 3 ZOH transition of one pump-channel over the control period"""
+    """2n x 3 x 3 ZOH transitions over the control period, one per pump-channel (rows 0..n-1 the
+    joints' top pumps, n..2n-1 their bottom pumps)"""
     bd: np.ndarray
+    """2n x 3"""
 
     @property
     def n(self) -> int:
@@ -43,12 +47,22 @@ class ChainHardware:
         return rng.standard_normal((steps, 2, self.n)) * self.noise_std_v
 
 
-def chain_hardware(sensors: list[DualSensorParams], pump: DiscretePumpChannel) -> ChainHardware:
+def chain_hardware(sensors: Sequence[DualSensorParams], pumps: Sequence[tuple[PumpChannelParams, PumpChannelParams]],
+                   dt_s: float) -> ChainHardware:
+    """The hardware of joints with these sensors and (top, bottom) pump-channels, the channels
+    discretised over the control period ``dt_s`` (once per distinct channel)."""
     table = np.array([[s.top.offset_v, s.top.slope_extension_v_per_rad, s.top.slope_compression_v_per_rad,
                        s.top.hysteresis_rad, s.bottom.offset_v, s.bottom.slope_extension_v_per_rad,
                        s.bottom.slope_compression_v_per_rad, s.bottom.hysteresis_rad] for s in sensors], dtype=float)
     noise = np.array([[s.top.noise_std_v for s in sensors], [s.bottom.noise_std_v for s in sensors]])
-    return ChainHardware(table.reshape(len(sensors), 8), noise, np.array(pump.ad), np.array(pump.bd))
+    discrete: dict[PumpChannelParams, DiscretePumpChannel] = {}
+    for pair in pumps:
+        for p in pair:
+            if p not in discrete:
+                discrete[p] = discretize(p, dt_s)
+    channels = [discrete[pair[side]] for side in (0, 1) for pair in pumps]
+    return ChainHardware(table.reshape(len(sensors), 8), noise, np.array([c.ad for c in channels]),
+                         np.array([c.bd for c in channels]))
 
 
 @kernel
@@ -67,9 +81,10 @@ def sense(sensors, play_state, q, noise, volts):  # pragma: no cover - compiled
 
 @kernel
 def advance_pumps(ad, bd, pumps, volts):  # pragma: no cover - compiled
-    """Every pump-channel over one control period at ``volts`` (2 x n, V): ``pumps`` (3 x 2n: motor
-    torque N m, speed rad/s, pouch pressure psi; columns 0..n-1 top, n..2n-1 bottom) in place."""
+    """Every pump-channel over one control period at ``volts`` (2 x n, V), each by its own ZOH
+    matrices (``ad`` 2n x 3 x 3, ``bd`` 2n x 3): ``pumps`` (3 x 2n: motor torque N m, speed rad/s,
+    pouch pressure psi; columns 0..n-1 top, n..2n-1 bottom) in place."""
     n = volts.shape[1]
     for j in range(2 * n):
         u = volts[0, j] if j < n else volts[1, j - n]
-        pumps[0, j], pumps[1, j], pumps[2, j] = zoh_step(ad, bd, pumps[0, j], pumps[1, j], pumps[2, j], u)
+        pumps[0, j], pumps[1, j], pumps[2, j] = zoh_step(ad[j], bd[j], pumps[0, j], pumps[1, j], pumps[2, j], u)

@@ -34,36 +34,19 @@ from kinematics.control.bank import (
     make_controller_bank,
 )
 from kinematics.control.controllers import HierarchicalGains
-from kinematics.control.estimation import estimator_params_for
-from kinematics.plant.chain_dynamics import (
-    DEFAULT_GRAVITY_DIRECTION,
-    PASSIVE_DAMPING_NMS_PER_RAD,
-    PASSIVE_STIFFNESS_NM_PER_RAD,
-    ChainActuators,
-    ChainPlant,
-    gravity_vector,
-)
-from kinematics.plant.pouch import JointParams, joint_params_from_spec
-from kinematics.plant.pump import TABLE2_PUMP, V_MAX_V, PumpChannelParams, dc_gain_psi_per_v, discretize
-from kinematics.plant.sensors import DEFAULT_SENSORS, DualSensorParams
-from kinematics.robot.chain import Chain, build_chain
+from kinematics.plant.chain_dynamics import DEFAULT_GRAVITY_DIRECTION, ChainPlant, gravity_vector
+from kinematics.robot.chain import Chain
 from kinematics.sim.actuation import advance_pumps, chain_hardware, sense
 from kinematics.sim.chain_tasks import ChainTrajectory
 from kinematics.sim.defaults import OPEN_LOOP_VOLTAGES_V
+from kinematics.sim.design_plant import ChainModel
 from kinematics.sim.feasibility import path_demand
-from kinematics.sim.placement import ChainStrength
 from laminate.joint_physics.units import KPA_PER_PSI
-from laminate.geometry import Laminate, build_laminate
-from laminate.joint_physics import lumped_parameters
-from laminate.spec import Design
 
 
 ChainController = Literal["model-based", "hierarchical", "open-loop"]
 CHAIN_CONTROLLERS: tuple[str, ...] = ("model-based", "hierarchical", "open-loop")
 CHAIN_ESTIMATORS: tuple[str, ...] = ("kalman", "bayes")
-# Default desired stiffness: this fraction of the most the weaker pouch gives at the pumps' largest
-# sustained pressure, which leaves (22)-(23) room to reach either limit.
-DEFAULT_STIFFNESS_FRACTION = 0.6
 
 
 @dataclass(frozen=True)
@@ -130,53 +113,6 @@ class ChainRun:
         return out
 
 
-@dataclass(frozen=True)
-class ChainModel:
-    """Everything physical about a chain that the simulator needs, with where it came from."""
-
-    chain: Chain
-    actuators: ChainActuators
-    pump: PumpChannelParams
-    sensors: tuple[DualSensorParams, ...]
-    sources: dict[str, dict[str, str]]
-
-    @property
-    def p_max_psi(self) -> float:
-        """The pumps' largest sustained pressure: their DC gain at the 12 V supply, psi."""
-        return dc_gain_psi_per_v(self.pump) * V_MAX_V
-
-    def default_stiffness(self) -> np.ndarray:
-        """N m/rad per joint; see :data:`DEFAULT_STIFFNESS_FRACTION`."""
-        weaker = np.minimum(self.actuators.c_k0_nm_per_rad_psi, self.actuators.c_k1_nm_per_rad_psi)
-        return DEFAULT_STIFFNESS_FRACTION * weaker * self.p_max_psi
-
-    def strength(self, gravity_m_s2: np.ndarray) -> ChainStrength:
-        """What the pouches can do against the chain's weight under ``gravity_m_s2``."""
-        model = self.chain.model.copy()
-        model.gravity.linear = np.asarray(gravity_m_s2, dtype=float)
-        return ChainStrength(model, self.actuators, self.p_max_psi)
-
-
-def chain_model(laminate: Laminate, chain: Chain) -> ChainModel:
-    """Per-joint lumped parameters (identified values first, else pouch geometry) for ``chain``."""
-    design = laminate.design
-    lumped = [lumped_parameters(design, laminate.linkage.joint(name).spec) for name in chain.joint_names]
-    a = lambda f: np.array([f(p) for p in lumped], dtype=float)  # noqa: E731
-    n = len(lumped)
-    actuators = ChainActuators(
-        c_k0_nm_per_rad_psi=a(lambda p: p.c_k0_nm_per_rad_psi),
-        c_k1_nm_per_rad_psi=a(lambda p: p.c_k1_nm_per_rad_psi),
-        c_b0_nms_per_rad_psi=a(lambda p: p.c_b0_nms_per_rad_psi),
-        c_b1_nms_per_rad_psi=a(lambda p: p.c_b1_nms_per_rad_psi),
-        theta_min_rad=chain.lower_rad,
-        theta_max_rad=chain.upper_rad,
-        passive_k_nm_per_rad=np.full(n, PASSIVE_STIFFNESS_NM_PER_RAD),
-        passive_b_nms_per_rad=np.full(n, PASSIVE_DAMPING_NMS_PER_RAD),
-    )
-    sources = {name: dict(p.sources) for name, p in zip(chain.joint_names, lumped)}
-    return ChainModel(chain, actuators, TABLE2_PUMP, tuple(DEFAULT_SENSORS for _ in range(n)), sources)
-
-
 def working_inertia(chain: Chain, trajectory: ChainTrajectory) -> np.ndarray:
     """Each joint's link inertia about its axis (the diagonal of ``pin.crba``, kg m^2) at the
     working configuration: the median of the desired path over its tracking window."""
@@ -192,7 +128,7 @@ def controller_bank(model: ChainModel, trajectory: ChainTrajectory, config: Chai
     its stiffness."""
     controller = {"open-loop": "none"}.get(config.controller, config.controller)
     return make_controller_bank(model.chain.joint_names, model.actuators, working_inertia(model.chain, trajectory),
-                                [estimator_params_for(s) for s in model.sensors], model.pump,
+                                model.estimators, model.pumps,
                                 trajectory.k_nm_per_rad[trajectory.tracking][0], controller,  # type: ignore[arg-type]
                                 config.estimator, config.dt_s, config.hierarchical_gains)
 
@@ -209,7 +145,7 @@ def simulate_chain(model: ChainModel, trajectory: ChainTrajectory, config: Chain
     plant = ChainPlant(chain, act, gravity_vector(config.gravity, config.gravity_direction))
     sub_dt = dt / config.plant_substeps
     bank = controller_bank(model, trajectory, config)
-    hardware = chain_hardware(list(model.sensors), discretize(model.pump, dt))
+    hardware = chain_hardware(model.sensors, model.pumps, dt)
     demand = path_demand(plant.model, act, trajectory.q_rad, trajectory.k_nm_per_rad, dt)
     reference = np.stack([trajectory.q_rad, demand.omega_rad_s, trajectory.k_nm_per_rad, demand.tau_nm], axis=1)
     open_loop = config.controller == "open-loop"
@@ -258,36 +194,3 @@ def tip_positions(chain: Chain, q_rad: np.ndarray) -> np.ndarray:
         pin.framesForwardKinematics(chain.model, data, q)
         out[k] = data.oMf[frame].translation
     return out
-
-
-def single_joint_defaults(laminate: Laminate) -> JointParams:
-    """What the design's geometry says about its one joint, for the single-joint simulator to
-    fall back on where the joint has no identified values: c_k and the angle limits from the
-    pouch model (:mod:`laminate.joint_physics`), damping from its default, and the driven link's
-    inertia about the axis from the chain's real layers."""
-    chain = build_chain(laminate)
-    model = chain_model(laminate, chain)
-    a = model.actuators
-    data = chain.model.createData()
-    inertia = float(pin.crba(chain.model, data, chain.neutral())[0, 0])
-    name = chain.joint_names[0]
-    source = {"geometry": "pouch geometry (laminate.joint_physics)", "default": "default (Table 2 damping)",
-              "identified": "design identified"}
-    sources = {
-        "c_k0": source[model.sources[name]["c_k0_nm_per_rad_psi"]],
-        "c_k1": source[model.sources[name]["c_k1_nm_per_rad_psi"]],
-        "c_b0": source[model.sources[name]["c_b0_nms_per_rad_psi"]],
-        "c_b1": source[model.sources[name]["c_b1_nms_per_rad_psi"]],
-        "theta_min": source[model.sources[name]["theta_min_rad"]],
-        "theta_max": source[model.sources[name]["theta_max_rad"]],
-        "J_pm": "link inertia about the joint axis from the layers (kinematics.robot.inertia)",
-    }
-    return JointParams(float(a.c_k0_nm_per_rad_psi[0]), float(a.c_k1_nm_per_rad_psi[0]), float(a.c_b0_nms_per_rad_psi[0]),
-                       float(a.c_b1_nms_per_rad_psi[0]), float(a.theta_min_rad[0]), float(a.theta_max_rad[0]), inertia,
-                       sources=sources)
-
-
-def design_joint_params(design: Design) -> JointParams:
-    """The single-joint simulator's parameters for a one-joint design: its identified values,
-    and the geometry's (:func:`single_joint_defaults`) for the rest. Raises DesignError."""
-    return joint_params_from_spec(design.joints[0], single_joint_defaults(build_laminate(design)))

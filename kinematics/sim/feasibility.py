@@ -3,7 +3,7 @@
 Along the path the chain's inverse dynamics (``pin.rnea`` at the desired angles, rates and
 accelerations: gravity, coupling and inertia) is the torque each joint must exert; the pouch
 springs must supply it plus what the hinge's own spring and the damping take
-(:func:`spring_demand`). At the pumps' largest sustained pressure ``p_max`` (their DC gain times
+(:func:`spring_demand`). At its pumps' largest sustained pressure ``p_max`` (their DC gain times
 12 V) a joint's springs exert between ``-c1 p_max (theta - theta_min)`` and
 ``c0 p_max (theta_max - theta)`` (:func:`kinematics.plant.pouch.torque_range_nm`); a path may
 plan on :data:`FEEDFORWARD_HEADROOM` of that, leaving the rest to feedback. Pressures psi.
@@ -73,11 +73,12 @@ def path_demand(model: pin.Model, actuators: ChainActuators, q_rad: np.ndarray, 
     return PathDemand(q_rad, omega, accel, tau, spring_demand(actuators, q_rad, omega, tau, k_nm_per_rad))
 
 
-def check_feasible(chain: Chain, actuators: ChainActuators, demand: PathDemand, t_s: np.ndarray, p_max_psi: float,
+def check_feasible(chain: Chain, actuators: ChainActuators, demand: PathDemand, t_s: np.ndarray, p_max_psi: np.ndarray,
                    window: np.ndarray, parameter: str | None = None, headroom: float = FEEDFORWARD_HEADROOM) -> None:
     """Raise :class:`InfeasiblePath` at the first instant of ``window`` (a mask of the samples the
-    task must meet) where a joint's springs cannot give what the path asks, or a
-    :class:`TaskError` where the path leaves the joint limits."""
+    task must meet) where a joint's springs cannot give what the path asks at its pumps' largest
+    sustained pressure (``p_max_psi``, per joint), or a :class:`TaskError` where the path leaves
+    the joint limits."""
     q = demand.q_rad
     outside = ((q < chain.lower_rad - 1e-9) | (q > chain.upper_rad + 1e-9)) & window[:, None]
     if outside.any():
@@ -93,10 +94,10 @@ def check_feasible(chain: Chain, actuators: ChainActuators, demand: PathDemand, 
         k, i = np.argwhere(short)[0]
         available = hi[k, i] if need[k, i] > 0 else lo[k, i]
         raise InfeasiblePath(parameter, chain.joint_names[i], float(t_s[k]), float(q[k, i]), float(need[k, i]),
-                             float(available), p_max_psi, int(k))
+                             float(available), float(np.broadcast_to(p_max_psi, q.shape[1:])[i]), int(k))
 
 
-def load_ratio(actuators: ChainActuators, q_rad: np.ndarray, spring_nm: np.ndarray, p_max_psi: float) -> np.ndarray:
+def load_ratio(actuators: ChainActuators, q_rad: np.ndarray, spring_nm: np.ndarray, p_max_psi: np.ndarray) -> np.ndarray:
     """What each joint's springs must exert as a fraction of what they can that way (... x n)."""
     a = actuators
     lo, hi = torque_range_nm(q_rad, a.c_k0_nm_per_rad_psi, a.c_k1_nm_per_rad_psi, a.theta_min_rad, a.theta_max_rad,

@@ -7,8 +7,8 @@ Units as in :mod:`kinematics.plant.pouch` (SI, pressure in psi).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
-from typing import Any, Literal
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any, Literal, Mapping
 
 from kinematics.control.preview import PreviewInverseController
 from kinematics.control.controllers import (
@@ -66,6 +66,9 @@ class Plant:
     pumps: tuple[PumpChannelParams, PumpChannelParams] = (TABLE2_PUMP, TABLE2_PUMP)
     sensors: DualSensorParams = DEFAULT_SENSORS
     estimator: EstimatorParams | None = None  # default: matched to the sensors
+    # where the pump, sensor and estimator values came from, by docs/model.md symbol, where not
+    # from Table 2 and the default sensors (:func:`kinematics.sim.design_plant.design_joint_plant`)
+    sources: Mapping[str, str] = field(default_factory=dict, compare=False, hash=False)
 
     def estimator_params(self) -> EstimatorParams:
         return self.estimator if self.estimator is not None else estimator_params_for(self.sensors)
@@ -246,10 +249,11 @@ def plant_params(plant: Plant, task: JointTask | None = None) -> dict[str, Any]:
         a, b = pump_syms[0][key], pump_syms[1][key]
         out[key] = a if a == b else [a, b]
     out.update(plant.joint.as_symbols())
-    md = modes(pumps[0])
-    out["pump_natural_frequency"] = md.pump_natural_frequency_rad_s
-    out["pump_damping_ratio"] = md.pump_damping_ratio
-    out["channel_time_constant"] = md.channel_time_constant_s
+    md = [modes(p) for p in pumps]
+    for key, value in (("pump_natural_frequency", [m.pump_natural_frequency_rad_s for m in md]),
+                       ("pump_damping_ratio", [m.pump_damping_ratio for m in md]),
+                       ("channel_time_constant", [m.channel_time_constant_s for m in md])):
+        out[key] = value[0] if value[0] == value[1] else value
     out["A_p"] = model_pump_map(pumps).tolist()
     out["V_min"], out["V_max"] = 0.0, 12.0
     out.update(plant.sensors.as_symbols())
@@ -268,6 +272,7 @@ def plant_params(plant: Plant, task: JointTask | None = None) -> dict[str, Any]:
         "V_min": "thesis 5.2", "V_max": "thesis 5.2",
     }
     sources.update(dict(plant.joint.sources))
+    sources.update(dict(plant.sources))
     out["units"] = {k: UNITS[k] for k in out if k in UNITS}
     out["unit_system"] = UNIT_SYSTEM
     out["sources"] = sources

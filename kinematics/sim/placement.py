@@ -54,11 +54,11 @@ PATH_IK_ITERATIONS = 50
 @dataclass(frozen=True)
 class ChainStrength:
     """What a chain's pouches can do against its own weight: the model with gravity, the pouch
-    maps and the pumps' largest sustained pressure (psi)."""
+    maps and each joint's pumps' largest sustained pressure (psi)."""
 
     model: pin.Model
     actuators: ChainActuators
-    p_max_psi: float
+    p_max_psi: np.ndarray
 
     def static_load(self, q_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Per joint, (the share of its pouch torque that holding still at ``q_rad`` takes, the

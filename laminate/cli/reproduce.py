@@ -38,8 +38,7 @@ def reproduce(
     from rich.markup import escape
     from rich.table import Table
 
-    from kinematics.sim.chain import design_joint_params
-    from kinematics.sim.joint_tasks import Plant
+    from kinematics.sim.design_plant import design_joint_plant
     from kinematics.studies.report import write_report
     from kinematics.studies.reproduce import run_reproduction
     from kinematics.studies.results import QUICK_SETTINGS, ReproduceSettings
@@ -52,7 +51,7 @@ def reproduce(
         design = load_design(path)
         if len(design.joints) != 1:
             raise fail(f"{path}: the reproduction needs a single-joint design; {design.name!r} has {len(design.joints)} joints")
-        plant = Plant(joint=design_joint_params(design))
+        plant = design_joint_plant(design)
     settings = QUICK_SETTINGS if quick else ReproduceSettings()
     with output_folder(output, "reproduction", force) as tmp:  # a folder it may not write is refused first
         with console.status("running the reproduction..."):

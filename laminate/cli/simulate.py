@@ -1,10 +1,11 @@
 """``laminate simulate``: simulate a design under a controller and a task.
 
 A one-joint design with a joint task (step, sine) runs the single-joint simulator of thesis
-chapters 2-5 (:mod:`kinematics.jobs.joint_job`: Table 2 plant, no gravity). Everything else (any
-number of joints, tip tasks, gravity) runs the whole-chain simulator
+chapters 2-5 (:mod:`kinematics.jobs.joint_job`: the joint's own plant, no gravity). Everything
+else (any number of joints, tip tasks, gravity) runs the whole-chain simulator
 (:mod:`kinematics.jobs.chain_job`): every joint's pouch pair, pumps, sensors, estimator and
-decentralised controller driving the Pinocchio chain.
+decentralised controller driving the Pinocchio chain. Both read the design's identified values
+(:mod:`kinematics.sim.design_plant`).
 """
 
 from __future__ import annotations
@@ -261,13 +262,13 @@ def _print_summary(design_name: str, payload: dict, target: Path) -> None:
 def _single_joint(design, joint, controller, task, freq, amplitude, step_angle, stiffness, duration, volts, feedback,
                   seed, target, force):
     from kinematics.jobs.joint_job import run_joint_job
-    from kinematics.sim.chain import design_joint_params
-    from kinematics.sim.joint_tasks import JointTask, Plant, check_task
+    from kinematics.sim.design_plant import design_joint_plant
+    from kinematics.sim.joint_tasks import JointTask, check_task
     from laminate.cli.common import design_errors, fail
     from laminate.cli.output import output_folder, write_manifest
 
     with design_errors():
-        plant = Plant(joint=design_joint_params(design))
+        plant = design_joint_plant(design)
     try:
         spec = JointTask(
             controller=controller,
