@@ -1,9 +1,10 @@
 """A joint's ``identified:`` block: values measured on the hardware (by hand, or by
 ``laminate identify --write``), each one overriding what the pouch geometry predicts.
 
-The actuator values (docs/model.md §2) are read by both simulators and by ``laminate run``; the
-sensor lines of eq (8) (§3) and the pump map of eq (7) and pump-channel dynamics (§5) are read by
-``laminate run``'s estimator and controllers. Pressures in psi, as in the thesis's identified maps.
+The actuator values (docs/model.md §2), the sensor lines of eq (8) (§3) and the pump map of eq (7)
+with the pump-channel dynamics (§5) are read by both simulators, ``laminate emulate`` and
+``laminate run`` alike (``kinematics.sim.design_plant``, docs/model.md §8). Pressures in psi, as in
+the thesis's identified maps.
 """
 
 from __future__ import annotations

@@ -170,7 +170,7 @@ def with_identified_inertia(chain: Chain, inertia_kg_m2: dict[int, float]) -> tu
             continue
         model.inertias[i + 1] = pin.Inertia(body.mass, body.lever, rotational)
         sources[i] = "identified"
-    if not sources:
+    if "identified" not in sources.values():
         return chain, sources
     return replace(chain, model=model, _scratch={}), sources
 
