@@ -236,11 +236,15 @@ def design_joint_params(design: Design) -> JointParams:
     return joint_params_from_spec(design.joints[0], single_joint_defaults(build_laminate(design)))
 
 
-# The docs/model.md symbols an identified block sets, by sub-block and the field that sets them.
+# The docs/model.md symbols an identified block sets: the pump's, and the sensors' by what sets them.
 _PUMP_SYMBOLS = ("J_m", "b_m", "k_p", "A_p", "pump_natural_frequency", "pump_damping_ratio")
-_SENSOR_FIELDS = {"ct1": "ct1_v_per_rad", "ct2": "ct2_v", "cb1": "cb1_v_per_rad", "cb2": "cb2_v", "S_V0": "s_v0_v2",
-                  "S_V1": "s_v1_v2", "sensor_noise_std_top": "s_v0_v2", "sensor_noise_std_bottom": "s_v1_v2",
-                  "sensor_compression_slope_top": "ct1_v_per_rad", "sensor_compression_slope_bottom": "cb1_v_per_rad"}
+_SENSOR_SOURCES = {
+    "ct1": "ct1_v_per_rad", "ct2": "ct2_v", "cb1": "cb1_v_per_rad", "cb2": "cb2_v", "S_V0": "s_v0_v2", "S_V1": "s_v1_v2",
+    "sensor_noise_std_top": "s_v0_v2 less the hysteresis' share",
+    "sensor_noise_std_bottom": "s_v1_v2 less the hysteresis' share",
+    "sensor_compression_slope_top": "ct1_v_per_rad times the default sensors' compression ratio (assumption)",
+    "sensor_compression_slope_bottom": "cb1_v_per_rad times the default sensors' compression ratio (assumption)",
+}
 
 
 def design_joint_plant(design: Design) -> Plant:
@@ -254,5 +258,5 @@ def design_joint_plant(design: Design) -> Plant:
         sources.update({s: f"{where}.pump (A_p diagonal and mode, Table 2's R_m, L_m, K_t, K_v, channel)"
                         for s in _PUMP_SYMBOLS})
     if _block(ident, "sensors") is not None:
-        sources.update({s: f"{where}.sensors.{f}" for s, f in _SENSOR_FIELDS.items()})
+        sources.update({symbol: f"{where}.sensors.{what}" for symbol, what in _SENSOR_SOURCES.items()})
     return Plant(design_joint_params(design), pumps_of(ident), sensors_of(ident), estimator_of(ident), sources)
