@@ -1,14 +1,18 @@
 """meshcat views of the laminate robot: a live viewer and a standalone HTML file.
 
 Both draw the same scene (:func:`scene_commands`): every link's layer meshes
-(:func:`kinematics.robot.meshes.link_meshes`, shared with the URDF step by the build) coloured by material, under ``/meshcat/laminate/<link>``,
-each link group placed by forward kinematics.
+(:func:`kinematics.robot.meshes.link_meshes`, shared with the URDF step by the build) coloured by
+material, each in its link's group. The groups nest along the tree (:func:`scene_paths`:
+``/meshcat/laminate/base/link1/link2/...``, a link's pieces named ``@<piece>`` beside its child
+links), each placed relative to its parent link, so a joint's motion is one key on one group
+and everything beyond it follows.
 
 - :func:`standalone_html` / :func:`write_viewer_html` (``OUT/viewer.html``): one file that needs no
   server. It embeds meshcat's own viewer script and the scene as msgpack commands, decoded in order
   on load, plus an animation that sweeps each joint in turn from 0 to its upper limit, down to its
-  lower limit and back (looping). Deterministic bytes: object ids are derived from scene paths,
-  never random.
+  lower limit and back (looping). The commands are built as data (:mod:`kinematics.view.scene`),
+  so writing the page does not import the meshcat package. Deterministic bytes: object ids are
+  derived from scene paths, never random.
 - :class:`LiveViewer` (``laminate view``): a meshcat server bound to **127.0.0.1 only**. meshcat's
   own ``ZMQWebSocketBridge`` binds its ZeroMQ socket to its ``host`` (127.0.0.1 by default) but
   calls tornado's ``listen(port)`` without an address, which binds the web server on every
@@ -27,23 +31,29 @@ import os
 import signal
 import subprocess
 import sys
-import uuid
 from pathlib import Path
+from typing import Iterable
 
-import numpy as np
 import msgpack
+import numpy as np
 import pinocchio as pin
 import umsgpack
-from meshcat import geometry as g
-from meshcat.animation import Animation, AnimationClip, AnimationTrack
-from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
-from meshcat.path import Path as ScenePath
 
-from laminate.provenance import stamp_line
 from kinematics.robot.chain import Chain, build_chain
 from kinematics.robot.kinematics import link_placements
 from kinematics.robot.meshes import LinkMesh, link_meshes
+from kinematics.view.scene import (
+    Command,
+    Lowered,
+    set_animation,
+    set_line,
+    set_mesh,
+    set_property,
+    set_transform,
+    viewer_script,
+)
 from laminate.geometry import Laminate
+from laminate.provenance import stamp_line
 
 LOOPBACK = "127.0.0.1"
 VIEWER_HTML = "viewer.html"
@@ -65,38 +75,37 @@ SERVER_STOP_TIMEOUT_S = 5.0
 # How often the server checks that the viewer that started it is still alive, ms.
 ORPHAN_CHECK_MS = 1000
 
-_UUID_NAMESPACE = uuid.UUID("6f1c2a4e-4b7d-4c38-9a4e-2f0e6d3b8a11")
+_ROOT = "/meshcat/laminate"
+PIECE_MARK = "@"
+"""A piece's name in its link's group starts with this, which no link name can (names start with a
+letter): a link's pieces and its child links share the group without clashing."""
 
 
-def _uuid(key: str) -> str:
-    return str(uuid.uuid5(_UUID_NAMESPACE, key))
+def scene_paths(chain: Chain) -> dict[str, str]:
+    """Link name -> the path of its group, nested under its parent link's."""
+    paths = {chain.link_names[0]: f"{_ROOT}/{chain.link_names[0]}"}
+    for joint in chain.joints:  # depth first: a parent's path is made before its children's
+        paths[joint.child] = f"{paths[joint.parent]}/{joint.child}"
+    return paths
 
 
-_ROOT = ScenePath(("meshcat", "laminate"))
-
-
-def _link_path(link: str) -> ScenePath:
-    return ScenePath(_ROOT.entries + (link,))
+def relative_placements(chain: Chain, world: dict[str, pin.SE3]) -> dict[str, pin.SE3]:
+    """Each link's placement in its parent link's frame (the base's in the world), from world ones."""
+    out = {chain.link_names[0]: world[chain.link_names[0]]}
+    for joint in chain.joints:
+        out[joint.child] = world[joint.parent].actInv(world[joint.child])
+    return out
 
 
 def _colour(hex_colour: str) -> int:
     return int(hex_colour[1:], 16)
 
 
-def _mesh_object(piece: LinkMesh, key: str) -> g.Mesh:
-    vertices = np.asarray(piece.mesh.vertices, dtype=np.float32)
-    faces = np.asarray(piece.mesh.faces, dtype=np.uint32)
-    geometry = g.TriangularMeshGeometry(vertices, faces)
-    transparent = piece.opacity < 1.0
-    extra = {"flatShading": True}
-    if transparent:
+def _mesh_command(piece: LinkMesh, path: str) -> Command:
+    extra: dict = {"flatShading": True}
+    if piece.opacity < 1.0:
         extra["depthWrite"] = False  # translucent films must not hide what lies behind them
-    material = g.MeshLambertMaterial(
-        color=_colour(piece.colour), opacity=piece.opacity, transparent=transparent, **extra
-    )
-    obj = g.Mesh(geometry, material)
-    geometry.uuid, material.uuid, obj.uuid = _uuid(key + "#geometry"), _uuid(key + "#material"), _uuid(key)
-    return obj
+    return set_mesh(path, piece.mesh.vertices, piece.mesh.faces, _colour(piece.colour), piece.opacity, extra)
 
 
 def sweep_at(chain: Chain, phase: float) -> np.ndarray:
@@ -127,15 +136,15 @@ def frames_per_sweep(chain: Chain) -> int:
     return int(4 * max(1, frames // 4))
 
 
-def sweep_animation(chain: Chain, qs: np.ndarray) -> Animation:
-    """A meshcat animation of the link groups through configurations ``qs``, one per frame at
-    :data:`FPS`.
+def sweep_animation(chain: Chain, poses: np.ndarray) -> Command:
+    """meshcat's animation command moving the link groups through ``poses`` (frames x links x 7,
+    each link in its parent's frame, :func:`_link_poses`), one frame at :data:`FPS`, looping.
 
     A link's key is kept only where its pose changes on one side of it (linear interpolation
-    between the kept keys gives the same motion), so links at rest cost two keys a stretch.
+    between the kept keys gives the same motion): a group moves only while its own joint does.
     """
-    poses = _link_xyzquats(chain, qs)
-    animation = Animation(default_framerate=FPS)
+    paths = scene_paths(chain)
+    clips = {}
     for k, link in enumerate(chain.link_names):
         keys = poses[:, k, :]
         moving = np.any(keys[1:] != keys[:-1], axis=1)
@@ -143,45 +152,62 @@ def sweep_animation(chain: Chain, qs: np.ndarray) -> Animation:
         keep[1:-1] = moving[:-1] | moving[1:]
         frames = np.flatnonzero(keep).tolist()
         kept = keys[keep]
-        # tracks built whole (AnimationClip.set_property inserts key by key, with a bisect each)
-        clip = AnimationClip(fps=FPS)
-        clip.tracks["position"] = AnimationTrack("position", "vector3", frames, kept[:, :3].tolist())
-        clip.tracks["quaternion"] = AnimationTrack("quaternion", "quaternion", list(frames), kept[:, 3:].tolist())
-        animation.clips[_link_path(link)] = clip
-    return animation
+        clips[paths[link]] = {"position": ("vector3", frames, kept[:, :3].tolist()),
+                              "quaternion": ("quaternion", frames, kept[:, 3:].tolist())}
+    return set_animation(clips, FPS, play=True, repetitions=math.inf)
 
 
-def _link_xyzquats(chain: Chain, qs: np.ndarray) -> np.ndarray:
-    """Every link's world placement at each configuration of ``qs`` as (x, y, z, qx, qy, qz, qw)
-    (m; three.js's quaternion order is x, y, z, w, as pin's coeffs): frames x links x 7. The same
-    numbers as :func:`link_placements`, without a dict of SE3 copies per frame."""
+BOUNDS_FRAMES = 200
+"""About this many of the motion's frames are used to find the scene's bounding sphere."""
+
+
+def _link_poses(chain: Chain, qs: np.ndarray, with_keys: bool) -> tuple[np.ndarray | None, np.ndarray]:
+    """One forward-kinematics pass over the configurations ``qs``: every link's placement in its
+    parent link's frame (the base's in the world) at each as (x, y, z, qx, qy, qz, qw) (m;
+    three.js's quaternion order is x, y, z, w, as pin's coeffs), frames x links x 7 (None unless
+    ``with_keys``), and the world 4 x 4 placements at every ``len(qs) // BOUNDS_FRAMES``-th frame,
+    for the bounds. A link's frame is its joint's, so its relative placement is the joint's
+    ``liMi``, which changes only with that joint's angle: other links keep the previous frame's
+    numbers (a sweep moves one joint at a time)."""
     model = chain.model
     data = chain.scratch_data()
     ids = [chain.frame_id(name) for name in chain.link_names]
-    out = np.empty((len(qs), len(ids), 7))
-    for f, q in enumerate(qs):
-        pin.framesForwardKinematics(model, data, np.asarray(q, dtype=float))
-        oMf = data.oMf
-        for k, i in enumerate(ids):
-            out[f, k] = pin.SE3ToXYZQUAT(oMf[i])
-    return out
+    index = {name: k for k, name in enumerate(chain.link_names)}
+    joints = [(model.getJointId(j.name), index[j.child]) for j in chain.joints]  # in q order
+    step = max(1, len(qs) // BOUNDS_FRAMES)
+    keys = np.empty((len(qs), len(ids), 7)) if with_keys else None
+    placements = []
+    previous = None
+    for f, q in enumerate(np.asarray(qs, dtype=float)):
+        if keys is None and f % step:
+            continue
+        pin.framesForwardKinematics(model, data, q)
+        if keys is not None:
+            if previous is None:
+                keys[f, 0] = pin.SE3ToXYZQUAT(data.oMf[ids[0]])
+                changed: Iterable[int] = range(len(joints))
+            else:
+                keys[f] = keys[f - 1]
+                changed = np.flatnonzero(q != previous).tolist()
+            for j in changed:
+                jid, k = joints[j]
+                keys[f, k] = pin.SE3ToXYZQUAT(data.liMi[jid])
+            previous = q
+        if f % step == 0:
+            placements.append(np.stack([data.oMf[i].homogeneous for i in ids]))
+    return keys, np.stack(placements)
 
 
-def _scene_bounds(chain: Chain, meshes: dict[str, tuple[LinkMesh, ...]], qs: np.ndarray) -> tuple[np.ndarray, float]:
-    """Centre and radius (m) of a sphere holding every link through the configurations ``qs``."""
+def _scene_bounds(chain: Chain, meshes: dict[str, tuple[LinkMesh, ...]], placements: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre and radius (m) of a sphere holding every link at each of ``placements`` (frames x
+    links x 4 x 4)."""
     corners = {}
     for link, pieces in meshes.items():
         lo = np.min([p.mesh.bounds[0] for p in pieces], axis=0)
         hi = np.max([p.mesh.bounds[1] for p in pieces], axis=0)
         corners[link] = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     box = np.stack([corners[link].T for link in chain.link_names])  # links x 4 x 8
-    ids = [chain.frame_id(name) for name in chain.link_names]
-    data = chain.scratch_data()
-    points = []
-    for q in qs[:: max(1, len(qs) // 200)]:
-        pin.framesForwardKinematics(chain.model, data, np.asarray(q, dtype=float))
-        world = np.matmul(np.stack([data.oMf[i].homogeneous for i in ids]), box)  # one product per link
-        points.append(world.transpose(0, 2, 1)[:, :, :3].reshape(-1, 3))
+    points = [np.matmul(frame, box).transpose(0, 2, 1)[:, :, :3].reshape(-1, 3) for frame in placements]  # one product per link
     points = np.concatenate(points)
     lo, hi = points.min(axis=0), points.max(axis=0)
     return (lo + hi) / 2.0, float(np.linalg.norm(hi - lo) / 2.0)
@@ -195,64 +221,55 @@ def scene_commands(laminate: Laminate, chain: Chain, animate: bool = True, motio
     :func:`kinematics.robot.meshes.link_meshes` of the chain (made here when not given)."""
     meshes = meshes if meshes is not None else link_meshes(laminate, chain)
     qs = motion if motion is not None else sweep_configurations(chain, frames_per_sweep(chain))
-    centre, radius = _scene_bounds(chain, meshes, qs)
+    keys, placements = _link_poses(chain, qs, with_keys=animate)
+    centre, radius = _scene_bounds(chain, meshes, placements)
     direction = CAMERA_DIRECTION / np.linalg.norm(CAMERA_DIRECTION)
     eye = direction * CAMERA_DISTANCE_RADII * max(radius, 1e-3)
-    commands: list = [
-        SetProperty("visible", False, ScenePath(("Grid",))),
-        SetProperty("visible", False, ScenePath(("Axes",))),
+    commands: list[Command] = [
+        set_property("/Grid", "visible", False),
+        set_property("/Axes", "visible", False),
         # The orbit controls always aim at the scene origin, so the laminate is moved to put the
         # middle of its motion there (the camera stays on the origin).
-        SetTransform(pin.SE3(np.eye(3), -centre).homogeneous, _ROOT),
+        set_transform(_ROOT, pin.SE3(np.eye(3), -centre).homogeneous),
         # meshcat's camera sits in a frame turned +90 deg about x (three.js is y-up): world
         # (x, y, z) is (x, -z, y) there, so a world offset (x, y, z) is written (x, z, -y).
-        SetProperty("position", [float(eye[0]), float(eye[2]), float(-eye[1])],
-                    ScenePath(("Cameras", "default", "rotated", "<object>"))),
+        set_property("/Cameras/default/rotated/<object>", "position", [float(eye[0]), float(eye[2]), float(-eye[1])]),
     ]
-    rest = link_placements(chain, chain.neutral())
+    paths = scene_paths(chain)
+    rest = relative_placements(chain, link_placements(chain, chain.neutral()))
     for link in chain.link_names:
         for piece in meshes[link]:
-            path = _link_path(link).append(piece.name)
-            commands.append(SetObject(_mesh_object(piece, path.lower()), path=path))
-        commands.append(SetTransform(rest[link].homogeneous, _link_path(link)))
+            commands.append(_mesh_command(piece, f"{paths[link]}/{PIECE_MARK}{piece.name}"))
+        commands.append(set_transform(paths[link], rest[link].homogeneous))
     if path_m is not None:
-        commands.append(SetObject(_path_object(path_m), path=_ROOT.append(PATH_NAME)))
-    if animate:
-        commands.append(SetAnimation(sweep_animation(chain, qs), play=True, repetitions=math.inf))
+        commands.append(_path_command(path_m))
+    if keys is not None:
+        commands.append(sweep_animation(chain, keys))
     return commands
 
 
 PATH_NAME = "desired_path"
 PATH_COLOUR = 0x1F77B4
+PATH_WIDTH = 2  # an int, as meshcat writes it
 
 
-def _path_object(path_m: np.ndarray) -> g.Line:
+def _path_command(path_m: np.ndarray) -> Command:
     points = np.asarray(path_m, dtype=np.float32)
     points = points[np.all(np.isfinite(points), axis=1)]
-    geometry = g.PointsGeometry(points.T)
-    material = g.LineBasicMaterial(color=PATH_COLOUR, linewidth=2)
-    obj = g.Line(geometry, material)
-    geometry.uuid, material.uuid, obj.uuid = _uuid(PATH_NAME + "#geometry"), _uuid(PATH_NAME + "#material"), _uuid(PATH_NAME)
-    return obj
+    return set_line(f"{_ROOT}/{PATH_NAME}", points, PATH_COLOUR, PATH_WIDTH, PATH_NAME)
 
 
 def _ext(obj):
-    # meshcat lowers numpy arrays to umsgpack.Ext (typed-array extension types)
+    # meshcat's typed arrays are umsgpack.Ext values (msgpack extension types)
     if isinstance(obj, umsgpack.Ext):
         return msgpack.ExtType(obj.type, obj.data)
     raise TypeError(f"cannot pack {type(obj).__name__}")
 
 
-def _packed(command) -> bytes:
+def _packed(command: Command) -> bytes:
     """The command as meshcat's own (umsgpack) bytes, packed by the C ``msgpack`` (~20x faster on
     a long chain's animation keys): str as str, bytes as bin, floats as doubles, dicts in order."""
-    return msgpack.packb(command.lower(), default=_ext, use_bin_type=True)
-
-
-def _viewer_script() -> str:
-    import meshcat.servers.zmqserver as server
-
-    return (Path(server.VIEWER_ROOT) / "main.min.js").read_text(encoding="utf-8")
+    return msgpack.packb(command, default=_ext, use_bin_type=True)
 
 
 def standalone_html(laminate: Laminate, chain: Chain | None = None, motion: np.ndarray | None = None,
@@ -275,7 +292,7 @@ def standalone_html(laminate: Laminate, chain: Chain | None = None, motion: np.n
 <body>
 <div id="meshcat-pane"></div>
 <script>
-{_viewer_script()}
+{viewer_script()}
 </script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
@@ -343,7 +360,7 @@ class LiveViewer:
             with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its own banner
                 self.vis = meshcat.Visualizer(zmq_url=self.zmq_url)
             for command in scene_commands(laminate, self.chain, animate=False):
-                self.vis.window.send(command)
+                self.vis.window.send(Lowered(command))
         except BaseException:
             self.close()
             raise
@@ -376,12 +393,13 @@ class LiveViewer:
 
     def draw_path(self, path_m: np.ndarray) -> None:
         """Draw a line through ``path_m`` (N x 3, m), e.g. a desired tip path."""
-        self.vis.window.send(SetObject(_path_object(path_m), path=_ROOT.append(PATH_NAME)))
+        self.vis.window.send(Lowered(_path_command(path_m)))
 
     def show(self, q: np.ndarray) -> None:
         """Place every link at configuration ``q`` (rad)."""
-        for link, pose in link_placements(self.chain, q).items():
-            self.vis.window.send(SetTransform(pose.homogeneous, _link_path(link)))
+        paths = scene_paths(self.chain)
+        for link, pose in relative_placements(self.chain, link_placements(self.chain, q)).items():
+            self.vis.window.send(Lowered(set_transform(paths[link], pose.homogeneous)))
 
     def close(self) -> None:
         """Stop the server process (SIGTERM, then SIGKILL if it lingers)."""
