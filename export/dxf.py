@@ -24,8 +24,9 @@ from ezdxf.document import Drawing
 from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
 from shapely.geometry import LineString
 
-from export.files import cut_files
+from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN, Pen
+from laminate.coupon import build_coupon
 from laminate.provenance import stamp
 from laminate.geometry import Circle, Laminate, Path as LaserPath, rings
 from laminate.registration import REGISTRATION_LAYER, registration_frame
@@ -188,10 +189,20 @@ def _save(doc: Drawing, path: Path) -> None:
         doc.saveas(path, encoding="utf-8")
 
 
+def write_coupon(laminate: Laminate, folder: Path) -> None:
+    """``coupon.dxf``: the test coupon (see :mod:`laminate.coupon`), each material's pieces on
+    DXF layers ``<material>_<process>``. It is cut from scraps before anything else and
+    registers with nothing, so it has no registration layer."""
+    doc = _new_document(laminate, "test coupon: kerf squares, bond and channel ladders, a test pouch with its mouth")
+    add_paths(doc, build_coupon(laminate.design).paths, lambda p: f"{p.layer}_{p.process}")
+    _save(doc, folder / COUPON_FILE)
+
+
 def write_cut_files(laminate: Laminate, out: Path) -> None:
-    """Write every file of :func:`cut_files` into ``out/cut``."""
+    """Write every file of :func:`cut_files` into ``out/cut``, and the test coupon."""
     folder = out / "cut"
     folder.mkdir(parents=True, exist_ok=True)
+    write_coupon(laminate, folder)
     prepared = _Prepared()
     for file in cut_files(laminate):
         doc = _new_document(laminate, file.contents)
