@@ -15,7 +15,7 @@ from rich.console import Console
 from scipy.integrate import quad
 from typer.testing import CliRunner
 
-from export.joints_plot import DPI, PANEL_SIZE_IN, write_joints_png
+from export.joints_plot import PANEL_SIZE_PX, pressure_colours, write_joints_png
 from laminate.errors import DesignError
 from laminate.joint_physics import (
     DEFAULT_DAMPING_NMS_PER_RAD_PSI,
@@ -160,6 +160,56 @@ def test_zero_offset_stroke_limit_is_about_101_degrees():
     # a long pouch with an offset approaches it from below
     long = [math.degrees(angle_limits(pouch(l_mm=l, h_mm=0.444)).stroke_rad) for l in (10, 50, 250, 500)]
     assert all(np.diff(long) > 0) and long[-1] < math.degrees(expected) and long[-1] > 100.5
+
+
+def _random_pouches(n: int, seed: int) -> list[PouchGeometry]:
+    """Generated pouches: lengths 2-30 mm, gaps up to 90 % of the length, offsets 0-2 mm."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        l_mm = rng.uniform(2.0, 30.0)
+        out.append(pouch(l_mm=l_mm, w_mm=rng.uniform(2, 20), g_mm=rng.uniform(0.05, 0.9) * l_mm,
+                         h_mm=rng.uniform(0.0, 2.0), model=str(rng.choice(MODELS))))
+    return out
+
+
+def test_the_forward_model_agrees_with_scipy_optimize():
+    """The model's own root finds and peak search (laminate.joint_physics.roots, no scipy at run
+    time) against scipy.optimize's brentq and bounded minimisation."""
+    from scipy.optimize import brentq, minimize_scalar
+
+    from laminate.joint_physics import peak_torque_nm
+    from laminate.joint_physics.limits import stroke_limit_rad
+    from laminate.joint_physics.pouch import dsinc, sinc
+
+    ratios = np.concatenate([1 - np.logspace(-10, -1, 40), np.linspace(2 / math.pi + 1e-12, 0.99, 60)])
+    eps = np.finfo(float).eps
+    for r in ratios.tolist():
+        t = half_angle_for_ratio(r)
+        expected = brentq(lambda t: sinc(t) - r, 0.0, math.pi / 2, xtol=1e-15, rtol=1e-15)
+        assert abs(sinc(t) - r) <= 2 * eps, r  # as close as doubles allow
+        # the same root as brentq's, to what the ratio's last bit can tell apart (t ~ sqrt(1 - r))
+        assert abs(t - expected) <= 8 * eps / abs(dsinc(expected)) + 1e-15, r
+    for p in _random_pouches(60, seed=3):
+        target = 2 * p.length_m / math.pi
+        stroke = stroke_limit_rad(p)
+        if joint_chord_m(p, math.pi) >= target:
+            assert math.isinf(stroke)
+            continue
+        expected = brentq(lambda phi: joint_chord_m(p, phi) - target, 0.0, math.pi, xtol=1e-15, rtol=1e-15)
+        assert stroke == pytest.approx(expected, rel=1e-12), p
+        limit = angle_limits(p).limit_rad
+        peak, at = peak_torque_nm(p, 35 * KPA, limit)
+        phis = np.linspace(0.0, limit, 2001)
+        dense = [pouch_torque_nm(p, 35 * KPA, phi) for phi in phis]
+        i = int(np.argmax(dense))
+        lo, hi = phis[max(i - 1, 0)], phis[min(i + 1, len(phis) - 1)]
+        polished = minimize_scalar(lambda phi: -pouch_torque_nm(p, 35 * KPA, phi), bounds=(lo, hi), method="bounded",
+                                   options={"xatol": 1e-10})
+        best = max(dense[i], -polished.fun)
+        # a value of the curve (so no more than its true peak), no lower than scipy's polish
+        assert pouch_torque_nm(p, 35 * KPA, at) == peak
+        assert best * (1 - 1e-12) <= peak <= best * (1 + 1e-6), p
 
 
 def test_stroke_limit_is_where_the_pouch_is_round():
@@ -384,7 +434,7 @@ def test_joints_report_is_json_with_units_and_signs():
     assert "j1" in text and f"{e['theta_max_deg']:+.1f}" in text
 
 
-def test_joints_png_is_deterministic(tmp_path):
+def test_joints_png_is_deterministic_with_a_panel_per_joint_design(tmp_path):
     data = copy.deepcopy(MINIMAL)
     second = copy.deepcopy(data["linkage"]["chain"]["links"][0])
     second["name"], second["joint"]["name"], second["joint"]["model"] = "l2", "j2", "arc_flexure"
@@ -394,10 +444,15 @@ def test_joints_png_is_deterministic(tmp_path):
     write_joints_png(design, a)
     write_joints_png(design, b)
     assert a.read_bytes() == b.read_bytes()
-    image = Image.open(io.BytesIO(a.read_bytes()))
-    assert image.size == (round(PANEL_SIZE_IN[0] * DPI), round(PANEL_SIZE_IN[1] * DPI * 2))
+    image = Image.open(io.BytesIO(a.read_bytes())).convert("RGB")
+    # two joint designs (pin hinge, arc flexure): two panels stacked, a line of small print below
+    assert image.width == PANEL_SIZE_PX[0] and 2 * PANEL_SIZE_PX[1] < image.height < 2.2 * PANEL_SIZE_PX[1]
     assert b"Software" not in a.read_bytes()
-    assert len(set(np.asarray(image.convert("L")).ravel().tolist())) > 20  # something was drawn
+    pixels = np.asarray(image).reshape(-1, 3).astype(int)
+    for colour in pressure_colours():  # a curve at each of 25, 50, 75 and 100 % of the rated pressure
+        rgb = np.array([int(colour[i : i + 2], 16) for i in (1, 3, 5)])
+        for half in (pixels[: len(pixels) // 2], pixels[len(pixels) // 2 :]):  # in both panels
+            assert (np.abs(half - rgb).max(axis=1) <= 12).sum() > 100, colour
 
 
 def test_check_reports_joints_in_json_and_table():
