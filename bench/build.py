@@ -29,24 +29,25 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import math  # noqa: E402
-import os  # noqa: E402
-import resource  # noqa: E402
-import statistics  # noqa: E402
-import subprocess  # noqa: E402
+import itertools
+import math
+import os
+import resource
+import statistics
+import subprocess
 
-import yaml  # noqa: E402
-from processes import bytecode_env  # noqa: E402
+import yaml
+from processes import bytecode_env
 
-from laminate.channels import route_channels  # noqa: E402
-from laminate.cli.common import without_cycle_collection  # noqa: E402
-from laminate.examples import chain_data  # noqa: E402
-from laminate.geometry import build_laminate, build_layers  # noqa: E402
-from laminate.joint_regions import build_regions  # noqa: E402
-from laminate.lanes import plan_lanes  # noqa: E402
-from laminate.linkage import build_linkage  # noqa: E402
-from laminate.pipeline import BuildContext, write_outputs  # noqa: E402
-from laminate.spec import design_from_data  # noqa: E402
+from laminate.channels import route_channels
+from laminate.cli.common import without_cycle_collection
+from laminate.examples import chain_data
+from laminate.geometry import build_laminate, build_layers
+from laminate.joint_regions import build_regions
+from laminate.lanes import plan_lanes
+from laminate.linkage import build_linkage
+from laminate.pipeline import BuildContext, write_outputs
+from laminate.spec import design_from_data
 
 STAGES = ("linkage", "regions", "lanes", "routes", "layers")
 
@@ -156,7 +157,8 @@ def main() -> None:
     rows = {}
     for n in JOINT_COUNTS:
         t = rows[n] = time_build(n)
-        print(f"{n:>6} {t['validate']:>10.3f} {t['geometry']:>10.3f} {t['drc']:>7.3f} {t['files']:>8.3f} {t['total']:>8.3f} {1000 * t['total'] / n:>9.1f}")
+        print(f"{n:>6} {t['validate']:>10.3f} {t['geometry']:>10.3f} {t['drc']:>7.3f} {t['files']:>8.3f} {t['total']:>8.3f} "
+              f"{1000 * t['total'] / n:>9.1f}")
     print()
     print("geometry stages and DRC, seconds")
     print(f"{'joints':>6} " + " ".join(f"{s:>8}" for s in (*STAGES, "drc")))
@@ -166,7 +168,7 @@ def main() -> None:
     print("growth exponent b (t ~ n^b) between consecutive joint counts")
     print(f"{'joints':>9} " + " ".join(f"{s:>8}" for s in (*STAGES, "drc", "total")))
     counts = list(rows)
-    for a, b in zip(counts, counts[1:]):
+    for a, b in itertools.pairwise(counts):
         exps = []
         for s in (*STAGES, "drc", "total"):
             ta, tb = rows[a][s], rows[b][s]

@@ -4,10 +4,12 @@ labels, a grid, legends and a colour bar. Sizes are pixels of the final picture.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Literal, Sequence
+from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from drawing.canvas import Canvas, Stroke, text_width_px
 
@@ -25,12 +27,9 @@ def nice_ticks(lo: float, hi: float, most: int = 8) -> list[float]:
     if not span > 0 or not math.isfinite(span):
         return [lo]
     magnitude = 10.0 ** math.floor(math.log10(span / most))
-    for factor in (1.0, 2.0, 2.5, 5.0, 10.0):
-        step = factor * magnitude
-        if span / step <= most:
-            break
+    step = next((f * magnitude for f in (1.0, 2.0, 2.5, 5.0) if span / (f * magnitude) <= most), 10.0 * magnitude)
     first = math.ceil(lo / step - 1e-9)
-    count = int(math.floor(hi / step + 1e-9)) - first + 1
+    count = math.floor(hi / step + 1e-9) - first + 1
     return [round((first + i) * step, 12) for i in range(count)]
 
 
@@ -73,7 +72,7 @@ class Axes:
     xlim: tuple[float, float]
     ylim: tuple[float, float]
 
-    def px(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    def px(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """Data coordinates to pixels: N x 2."""
         left, top, right, bottom = self.box
         (x0, x1), (y0, y1) = self.xlim, self.ylim
@@ -81,7 +80,7 @@ class Axes:
         py = bottom - (np.asarray(y, dtype=float) - y0) * (bottom - top) / (y1 - y0)
         return np.column_stack([np.ravel(px), np.ravel(py)])
 
-    def line(self, x: Sequence[float], y: Sequence[float], stroke: Stroke, group: str | None = None) -> None:
+    def line(self, x: ArrayLike, y: ArrayLike, stroke: Stroke, group: str | None = None) -> None:
         self.canvas.lines([self.px(x, y)], stroke, group)
 
     def hline(self, y: float, stroke: Stroke) -> None:
@@ -95,8 +94,8 @@ class Axes:
         """The box, ticks with labels (``size_px``), the axis labels, the grid and the title
         (each line of ``title`` centred above the box)."""
         left, top, right, bottom = self.box
-        xticks = nice_ticks(*sorted(self.xlim))
-        yticks = nice_ticks(*sorted(self.ylim))
+        xticks = nice_ticks(min(self.xlim), max(self.xlim))
+        yticks = nice_ticks(min(self.ylim), max(self.ylim))
         if grid:
             for x in xticks:
                 self.vline(x, GRID)
@@ -116,8 +115,10 @@ class Axes:
             self.canvas.text(left - TICK_PX - LABEL_GAP_PX, py + 0.35 * size_px, label, size_px, anchor="end")
         self.canvas.lines(ticks, FRAME)
         label_px = size_px * 1.1
-        self.canvas.text((left + right) / 2.0, bottom + TICK_PX + 2 * LABEL_GAP_PX + size_px + 1.3 * label_px, xlabel, label_px, anchor="middle")
-        self.canvas.text(left - TICK_PX - 2 * LABEL_GAP_PX - widest - 0.6 * label_px, (top + bottom) / 2.0, ylabel, label_px, vertical=True)
+        self.canvas.text((left + right) / 2.0, bottom + TICK_PX + 2 * LABEL_GAP_PX + size_px + 1.3 * label_px, xlabel, label_px,
+                         anchor="middle")
+        self.canvas.text(left - TICK_PX - 2 * LABEL_GAP_PX - widest - 0.6 * label_px, (top + bottom) / 2.0, ylabel, label_px,
+                         vertical=True)
         if title:
             lines = title.split("\n")
             for i, line in enumerate(lines):
@@ -175,7 +176,8 @@ def draw_marker(canvas: Canvas, xy: np.ndarray, colour: str, marker: Literal["o"
         canvas.dots(xy, [colour] * len(xy), radius_px, group)
         return
     r = radius_px
-    strokes = [np.array([[x - r, y - r], [x + r, y + r]]) for x, y in xy] + [np.array([[x - r, y + r], [x + r, y - r]]) for x, y in xy]
+    strokes = ([np.array([[x - r, y - r], [x + r, y + r]]) for x, y in xy]
+               + [np.array([[x - r, y + r], [x + r, y - r]]) for x, y in xy])
     canvas.lines(strokes, Stroke(colour, max(1.5, r / 3.0)), group)
 
 
@@ -200,4 +202,5 @@ def draw_colour_bar(canvas: Canvas, box: tuple[float, float, float, float], limi
         widest = max(widest, text_width_px(text, size_px))
         canvas.text(right + TICK_PX + LABEL_GAP_PX, y + 0.35 * size_px, text, size_px)
     canvas.lines(marks, FRAME)
-    canvas.text(right + TICK_PX + 2 * LABEL_GAP_PX + widest + 0.7 * size_px, (top + bottom) / 2.0, label, size_px * 1.1, vertical=True)
+    canvas.text(right + TICK_PX + 2 * LABEL_GAP_PX + widest + 0.7 * size_px, (top + bottom) / 2.0, label, size_px * 1.1,
+                vertical=True)

@@ -13,11 +13,13 @@ from __future__ import annotations
 import functools
 import importlib.util
 import io
+import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import TYPE_CHECKING, Literal, Protocol, Sequence
 from html import escape
+from pathlib import Path
+from typing import TYPE_CHECKING, Literal, Protocol
 
 import numpy as np
 
@@ -40,8 +42,8 @@ FONT_FILE = ("mpl-data", "fonts", "ttf", "DejaVuSans.ttf")
 its package; found without importing matplotlib (~0.1 s)."""
 
 
-@functools.lru_cache(maxsize=None)
-def font(size_px: float) -> "ImageFont.FreeTypeFont":
+@functools.cache
+def font(size_px: float) -> ImageFont.FreeTypeFont:
     """The font every picture is set in, at ``size_px`` pixels: the same file on every machine
     (:data:`FONT_FILE`; Pillow's own font, which lacks dashes and minus signs, if it is missing)."""
     from PIL import ImageFont
@@ -105,7 +107,7 @@ def dash_runs(points: np.ndarray, pattern: Sequence[float]) -> list[np.ndarray]:
     runs: list[list[list[float]]] = []
     phase, left, on = 0, pattern[0], True
     current = [xy[0]] if xy else []
-    for (x0, y0), (x1, y1) in zip(xy, xy[1:]):
+    for (x0, y0), (x1, y1) in itertools.pairwise(xy):
         length = math.hypot(x1 - x0, y1 - y0)
         if length == 0.0:
             continue
@@ -130,7 +132,7 @@ def dash_runs(points: np.ndarray, pattern: Sequence[float]) -> list[np.ndarray]:
 class _Item(Protocol):
     def svg(self) -> str: ...
 
-    def paint(self, image: "Image.Image", draw: "ImageDraw.ImageDraw", scale: int) -> None: ...
+    def paint(self, image: Image.Image, draw: ImageDraw.ImageDraw, scale: int) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -142,7 +144,7 @@ class _Lines:
         paths = "".join(f'<polyline points="{_points_text(p)}"/>' for p in self.polylines)
         return f'<g fill="none" {self.stroke.svg_attributes()} stroke-linejoin="round">{paths}</g>'
 
-    def paint(self, image, draw, scale) -> None:  # type: ignore[no-untyped-def]
+    def paint(self, image: Image.Image, draw: ImageDraw.ImageDraw, scale: int) -> None:
         fill, width = _rgb(self.stroke.colour, self.stroke.opacity), self.stroke.pil_width(scale)
         for line in self.polylines:
             pieces = dash_runs(line * scale, [d * scale for d in self.stroke.dash_px]) if self.stroke.dash_px else [line * scale]
@@ -157,12 +159,13 @@ class _Circles:
     stroke: Stroke
 
     def svg(self) -> str:
-        circles = "".join(f'<circle cx="{_num(x)}" cy="{_num(y)}" r="{_num(r)}"/>' for (x, y), r in zip(self.centres, self.radii))
+        circles = "".join(f'<circle cx="{_num(x)}" cy="{_num(y)}" r="{_num(r)}"/>'
+                          for (x, y), r in zip(self.centres, self.radii, strict=True))
         return f'<g fill="none" {self.stroke.svg_attributes()}>{circles}</g>'
 
-    def paint(self, image, draw, scale) -> None:  # type: ignore[no-untyped-def]
+    def paint(self, image: Image.Image, draw: ImageDraw.ImageDraw, scale: int) -> None:
         fill, width = _rgb(self.stroke.colour, self.stroke.opacity), self.stroke.pil_width(scale)
-        for (x, y), r in zip(self.centres * scale, self.radii * scale):
+        for (x, y), r in zip(self.centres * scale, self.radii * scale, strict=True):
             if self.stroke.dash_px:
                 angles = np.linspace(0.0, 2.0 * np.pi, max(24, int(r)) + 1)
                 ring = np.column_stack([x + r * np.cos(angles), y + r * np.sin(angles)])
@@ -183,7 +186,7 @@ class _Polygons:
         polygons = "".join(f'<polygon points="{_points_text(r)}"/>' for r in self.rings)
         return f'<g fill="{self.fill}" fill-opacity="{_num(self.opacity)}" {stroke}>{polygons}</g>'
 
-    def paint(self, image, draw, scale) -> None:  # type: ignore[no-untyped-def]
+    def paint(self, image: Image.Image, draw: ImageDraw.ImageDraw, scale: int) -> None:
         for ring in self.rings:
             xy = [tuple(p) for p in (ring * scale).tolist()]
             draw.polygon(xy, fill=_rgb(self.fill, self.opacity))
@@ -204,7 +207,7 @@ class _Rect:
         return (f'<rect x="{_num(x0)}" y="{_num(y0)}" width="{_num(x1 - x0)}" height="{_num(y1 - y0)}" '
                 f'fill="{self.fill or "none"}" {stroke}/>')
 
-    def paint(self, image, draw, scale) -> None:  # type: ignore[no-untyped-def]
+    def paint(self, image: Image.Image, draw: ImageDraw.ImageDraw, scale: int) -> None:
         x0, y0, x1, y1 = (v * scale for v in self.box)
         outline = _rgb(self.stroke.colour, self.stroke.opacity) if self.stroke else None
         width = self.stroke.pil_width(scale) if self.stroke else 0
@@ -219,12 +222,12 @@ class _Dots:
 
     def svg(self) -> str:
         return "".join(f'<circle cx="{_num(x)}" cy="{_num(y)}" r="{_num(self.radius_px)}" fill="{c}"/>'
-                       for (x, y), c in zip(self.xy, self.colours))
+                       for (x, y), c in zip(self.xy, self.colours, strict=True))
 
-    def paint(self, image, draw, scale) -> None:  # type: ignore[no-untyped-def]
+    def paint(self, image: Image.Image, draw: ImageDraw.ImageDraw, scale: int) -> None:
         r = self.radius_px * scale
         inks = {c: _rgb(c)[:3] for c in set(self.colours)}  # Pillow parses a colour string per call
-        for (x, y), colour in zip((self.xy * scale).tolist(), self.colours):
+        for (x, y), colour in zip((self.xy * scale).tolist(), self.colours, strict=True):
             draw.ellipse((x - r, y - r, x + r, y + r), fill=inks[colour])
 
 
@@ -247,7 +250,7 @@ class _Text:
                     f'transform="rotate(-90 {x} {y})">{escape(self.text, quote=False)}</text>')
         return f'<text x="{x}" y="{y}" {common} text-anchor="{self.anchor}">{escape(self.text, quote=False)}</text>'
 
-    def paint(self, image, draw, scale) -> None:  # type: ignore[no-untyped-def]
+    def paint(self, image: Image.Image, draw: ImageDraw.ImageDraw, scale: int) -> None:
         from PIL import Image, ImageDraw
 
         face = font(self.size_px * scale)
@@ -282,7 +285,8 @@ class Canvas:
 
     def circles(self, centres: np.ndarray, radii: np.ndarray, stroke: Stroke, group: str | None = None) -> None:
         if len(centres):
-            self.items.append((group, _Circles(np.asarray(centres, dtype=float).reshape(-1, 2), np.asarray(radii, dtype=float).ravel(), stroke)))
+            xy = np.asarray(centres, dtype=float).reshape(-1, 2)
+            self.items.append((group, _Circles(xy, np.asarray(radii, dtype=float).ravel(), stroke)))
 
     def polygons(self, rings: Sequence[np.ndarray], fill: str, opacity: float = 1.0, stroke: Stroke | None = None,
                  group: str | None = None) -> None:

@@ -7,11 +7,12 @@ from export.files import COUPON_FILE
 from export.pens import LIGHTBURN_LAYER, PROCESS_PENS
 from laminate.coupon import KERF_SQUARE_MM, RUNG_LENGTH_MM, build_coupon
 from laminate.geometry import Laminate
+from laminate.stack import PathProcess
 
 
-def _pens(material: str, processes: list[str]) -> str:
+def _pens(material: str, processes: list[PathProcess]) -> str:
     return ", ".join(
-        f"`{material}_{p}` ({PROCESS_PENS[p].name}, LightBurn {LIGHTBURN_LAYER[PROCESS_PENS[p].name]})" for p in processes  # type: ignore[index]
+        f"`{material}_{p}` ({PROCESS_PENS[p].name}, LightBurn {LIGHTBURN_LAYER[PROCESS_PENS[p].name]})" for p in processes
     )
 
 
@@ -44,7 +45,8 @@ def coupon_section(laminate: Laminate) -> list[str]:
         m = block.material
         lines += [
             f"| film block (press two plies first) | {m} | {where} | {_pens(m, processes)} | — | — |",
-            f"| its kerf square | {m} | lower right of the block | cut_bond | the square's side s: kerf = {KERF_SQUARE_MM:g} − s; "
+            f"| its kerf square | {m} | lower right of the block | cut_bond | the square's side s: "
+            f"kerf = {KERF_SQUARE_MM:g} − s; "
             f"the width of the weld along its edge, under a loupe | `materials.{m}.kerf_mm`; "
             f"`materials.{m}.laser.cut_bond.bond_width_mm` |",
             f"| bond ladder | {m} | lower left: rungs of two {RUNG_LENGTH_MM:g} mm bond lines "

@@ -14,21 +14,24 @@ every file has the same extents and each job can be placed where the last one wa
 from __future__ import annotations
 
 import contextlib
+import itertools
 import math
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import Callable, Iterable, Iterator
 
 import ezdxf
 import numpy as np
 from ezdxf.document import Drawing
+from ezdxf.entities import LWPolyline
 from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
 from shapely.geometry import LineString
 
 from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN, Pen
 from laminate.coupon import build_coupon
+from laminate.geometry import Circle, Laminate, rings
+from laminate.geometry import Path as LaserPath
 from laminate.provenance import stamp
-from laminate.geometry import Circle, Laminate, Path as LaserPath, rings
 from laminate.registration import REGISTRATION_LAYER, registration_frame
 
 DXF_VERSION = "R2010"
@@ -69,10 +72,11 @@ def _add_layer(doc: Drawing, name: str, pen: Pen, plot: bool = True) -> None:
 
 def _sort_key(path: LaserPath) -> tuple:
     shape = path.shape
+    where: Sequence[float]
     if isinstance(shape, Circle):
         size = math.pi * shape.radius_mm**2
         where = shape.centre
-    elif isinstance(shape, LineString) and not shape.is_ring:
+    elif not shape.is_ring:  # a LineString (a LinearRing is one too)
         size, where = 0.0, shape.coords[0]  # an open line encloses nothing
     else:
         size = abs(ezdxf_area(shape.coords))
@@ -93,7 +97,7 @@ class _Prepared:
             self._keys[id(path)] = _sort_key(path)
         return self._keys[id(path)]
 
-    def vertices(self, shape) -> list:  # type: ignore[no-untyped-def]
+    def vertices(self, shape: LineString) -> list:
         if id(shape) not in self._vertices:
             self._vertices[id(shape)] = _vertices(shape.coords, shape.is_ring)
         return self._vertices[id(shape)]
@@ -104,12 +108,12 @@ def _ordered(paths: Iterable[LaserPath], prepared: _Prepared) -> list[LaserPath]
     return sorted(paths, key=prepared.key)
 
 
-def ezdxf_area(coords) -> float:
+def ezdxf_area(coords: Iterable[Sequence[float]]) -> float:
     pts = list(coords)
-    return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(pts, pts[1:]))
+    return 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in itertools.pairwise(pts))
 
 
-def _vertices(coords, closed: bool) -> list[tuple[float, float, float, float, float]]:
+def _vertices(coords: Iterable[Sequence[float]], closed: bool) -> list[tuple[float, float, float, float, float]]:
     """Rounded (x, y, start width, end width, bulge) vertices, none repeating the one before
     it (a zero-length segment), and for a closed path without the closing repeat of the first."""
     points: list[tuple[float, float]] = []
@@ -122,7 +126,7 @@ def _vertices(coords, closed: bool) -> list[tuple[float, float, float, float, fl
     return [(x, y, 0.0, 0.0, 0.0) for x, y in points]
 
 
-def _add_shape(doc: Drawing, shape, attribs: dict, prepared: _Prepared | None = None) -> None:
+def _add_shape(doc: Drawing, shape: Circle | LineString, attribs: dict, prepared: _Prepared | None = None) -> None:
     msp = doc.modelspace()
     if isinstance(shape, Circle):
         centre = (round(shape.centre[0], COORD_DIGITS), round(shape.centre[1], COORD_DIGITS))
@@ -143,7 +147,8 @@ def add_paths(doc: Drawing, paths: Iterable[LaserPath], layer_name: Callable[[La
         pen = PROCESS_PENS[path.process]
         name = layer_name(path)
         _add_layer(doc, name, pen)
-        _add_shape(doc, path.shape, {"layer": name, "color": pen.aci, "true_color": pen.true_color, "lineweight": HAIRLINE}, prepared)
+        _add_shape(doc, path.shape, {"layer": name, "color": pen.aci, "true_color": pen.true_color, "lineweight": HAIRLINE},
+                   prepared)
 
 
 def add_registration(doc: Drawing, laminate: Laminate) -> None:
@@ -167,6 +172,7 @@ def _extents(doc: Drawing) -> tuple[tuple[float, float, float], tuple[float, flo
             (x, y, _), r = entity.dxf.center, entity.dxf.radius
             corners.append(np.array([[x - r, y - r], [x + r, y + r]]))
         else:
+            assert isinstance(entity, LWPolyline)  # the only other entity the writer adds
             corners.append(np.asarray(entity.lwpoints.values).reshape(-1, 5)[:, :2])
     points = np.concatenate(corners)
     (x0, y0), (x1, y1) = points.min(axis=0).tolist(), points.max(axis=0).tolist()

@@ -5,16 +5,20 @@ layers and their settings, and the steps from a blank plate to a released, plumb
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 
+from shapely.geometry import LineString
+
+from export.coupon_sheet import coupon_section
 from export.files import FIXTURE_FILE, RELEASE_FILE, VIEW_FILE, cut_file_name
 from export.jobs import job_table, jobs
 from export.pens import LIGHTBURN_LAYER, REGISTRATION_PEN
-from export.coupon_sheet import coupon_section
 from export.ports_sheet import barb_step, ports_section, tube_step
 from export.settings import setting_rows
-from laminate.provenance import stamp_line
 from laminate.geometry import RELEASE_LAYER, Laminate
+from laminate.geometry import Path as LaserPath
+from laminate.provenance import stamp_line
 from laminate.registration import REGISTRATION_FRAME_MARGIN_MM, REGISTRATION_LAYER, registration_frame
 from laminate.release import release_weld_width_mm
 from laminate.stack import TABLE_1_LASER, TABLE_1_LENS
@@ -40,7 +44,8 @@ def _order_notes(laminate: Laminate) -> list[str]:
         "job order (marks, then bonds, then cuts from the inside out, the sheet outline last), so import each DXF whole "
         "at 1:1 in millimetres, do not re-order or sort it, and switch off any vector sorting the driver offers. Give "
         "each pen its row of `cut/cut_settings.csv`.",
-        f"- *LightBurn*: each colour becomes a layer of its palette ({', '.join(f'{c} {n}' for n, c in LIGHTBURN_LAYER.items())}), "
+        "- *LightBurn*: each colour becomes a layer of its palette "
+        f"({', '.join(f'{c} {n}' for n, c in LIGHTBURN_LAYER.items())}), "
         "and the layers run in the order of the Cuts / Layers list, by default the palette order: the blue cut-and-bond "
         "(C01) would cut a pouch sheet free before its green bonds (C03) were welded. Move the layers (arrow buttons) "
         "into the order of the *pens* column above, keep *Order by layer* and *Cut inner shapes first* on in the "
@@ -77,11 +82,13 @@ def _layers_table(laminate: Laminate) -> list[str]:
     lines = ["## Layers, top to bottom", "", "| # | layer | material | thickness | file |", "|---|---|---|---|---|"]
     for index, layer in enumerate(design.layers, start=1):
         thickness = f"{layer.plies} x {layer.thickness_mm:g} mm" if layer.plies > 1 else f"{layer.thickness_mm:g} mm"
-        lines.append(f"| {index} | {layer.name} | {design.material_of(layer).description or layer.material} | {thickness} | `cut/{cut_file_name(index, layer.name)}` |")
+        what = design.material_of(layer).description or layer.material
+        lines.append(f"| {index} | {layer.name} | {what} | {thickness} | `cut/{cut_file_name(index, layer.name)}` |")
     total = sum(layer.total_thickness_mm for layer in design.layers)
     lines += [
         f"| - | release | the bonded stack | {total:.3f} mm | `cut/{RELEASE_FILE}` |",
-        f"| - | fixture | {design.fixtures.plate.material} plate | {design.fixtures.plate.thickness_mm:g} mm | `cut/{FIXTURE_FILE}` |",
+        f"| - | fixture | {design.fixtures.plate.material} plate | {design.fixtures.plate.thickness_mm:g} mm "
+        f"| `cut/{FIXTURE_FILE}` |",
         "",
     ]
     return lines
@@ -105,6 +112,11 @@ def _settings_table(laminate: Laminate) -> list[str]:
     return lines
 
 
+def _length_mm(paths: Iterable[LaserPath]) -> float:
+    """The total length of the lines among ``paths`` (every release cut is one), mm."""
+    return sum(p.shape.length for p in paths if isinstance(p.shape, LineString))
+
+
 def _compensation_notes(laminate: Laminate) -> list[str]:
     design = laminate.design
     pouch = next(layer for layer in design.layers if layer.role == "pouch")
@@ -124,8 +136,8 @@ def _compensation_notes(laminate: Laminate) -> list[str]:
         f"between their edges. The release film cut leaves a {release_weld_width_mm(design):g} mm melt along the part edge. "
         "Measure your welds on a test strip and set `bond_width_mm` on each bond setting.",
         "",
-        f"Release: the film cut follows the whole part outline ({sum(p.shape.length for p in film):.1f} mm); the FR4 cut "
-        f"runs only across the {len(laminate.bridges)} bridges ({sum(p.shape.length for p in bridges):.1f} mm in all, "
+        f"Release: the film cut follows the whole part outline ({_length_mm(film):.1f} mm); the FR4 cut "
+        f"runs only across the {len(laminate.bridges)} bridges ({_length_mm(bridges):.1f} mm in all, "
         f"{design.fixtures.release.bridge_overlap_mm:g} mm past each side of a bridge), where the moat left FR4 to cut.",
         "",
     ]
@@ -140,22 +152,26 @@ def _steps(laminate: Laminate) -> list[str]:
     return [
         "## Steps",
         "",
-        f"1. **Fixture** (once per bed set-up). Tape a {fixtures.plate.thickness_mm:g} mm {fixtures.plate.material} blank to the bed, "
+        f"1. **Fixture** (once per bed set-up). Tape a {fixtures.plate.thickness_mm:g} mm {fixtures.plate.material} blank "
+        "to the bed, "
         f"cut `cut/{FIXTURE_FILE}` and leave the plate there. Press {len(laminate.holes)} dowel pins into its holes from below, "
         f"about {PIN_PROUD_MM:g} mm proud; pull them out for the sheet jobs ({min(sheet_jobs)}-{max(sheet_jobs)}), "
         "each sheet laid flat over the scored outline.",
         f"2. **Pouch sheets.**{barb_step(laminate)} For each pouch layer, heat-press two TPU plies together at {HEAT_PRESS}. "
         "Cut it with its file: the green `bond` paths seal each pouch and its channel, the blue `cut_bond` paths cut the sheet, "
         "the alignment holes and the sensor windows while sealing their edges.",
-        f"3. **Rigid sheet.** Cut the FR4 with its file. Each link stays held to the frame by its bridges; the gaps ({gaps}) are cut through.",
-        "4. **Adhesive sheets.** Cut each adhesive sheet on its liner; weed the cut-outs, which include every pouch's inflating region.",
+        "3. **Rigid sheet.** Cut the FR4 with its file. Each link stays held to the frame by its bridges; "
+        f"the gaps ({gaps}) are cut through.",
+        "4. **Adhesive sheets.** Cut each adhesive sheet on its liner; weed the cut-outs, which include every pouch's "
+        "inflating region.",
         "5. **Stack on the fixture's pins**, in the laser, pins in. From the bottom: "
         + ", ".join(layer.name for layer in reversed(design.layers))
         + ", each face up as it was cut. Remove each adhesive liner just before the next layer goes on and roll each layer "
         "down firmly. Nothing else goes on yet: the bottom windows face the plate, and anything in them would stop the "
         "stack lying flat on the pins.",
         f"6. **Release.** Without moving the stack, run `cut/{RELEASE_FILE}`: the yellow film cut along the part outline, "
-        f"then the orange cut across each of the {len(laminate.bridges)} bridges. Lift the part out; the frame stays on the pins.",
+        f"then the orange cut across each of the {len(laminate.bridges)} bridges. Lift the part out; "
+        "the frame stays on the pins.",
         f"7. **Sensors.** Bond one liquid-metal sensor in each window ({n_sensors} in all), on the adhesive exposed through it, "
         "across the gap, on the mark of the rigid layer; run the leads away from the part edge.",
         tube_step(laminate),

@@ -43,7 +43,8 @@ def cut_files(laminate: Laminate) -> list[CutFile]:
         CutFile(barb_hole_file_name(i, layer), holes, f"barb holes in the outer ply of layer {layer}, before pressing")
         for i, layer, holes in barb_hole_layers(laminate)
     ]
-    files += [CutFile(cut_file_name(i, layer.name), layer.name, f"layer {layer.name}") for i, layer in enumerate(laminate.layers, start=1)]
+    files += [CutFile(cut_file_name(i, layer.name), layer.name, f"layer {layer.name}")
+              for i, layer in enumerate(laminate.layers, start=1)]
     files.append(CutFile(RELEASE_FILE, RELEASE_LAYER, "release cut through the bonded stack"))
     files.append(CutFile(VIEW_FILE, None, "every layer, for viewing"))
     return files

@@ -68,10 +68,7 @@ def _provenance(rows: list[SettingRow]) -> str:
     groups: dict[str, list[str]] = {}
     for row in rows:
         groups.setdefault(kind(row), []).append(row.process)
-    if len(groups) == 1:
-        where = next(iter(groups))
-    else:
-        where = "; ".join(f"{k} ({', '.join(v)})" for k, v in groups.items())
+    where = next(iter(groups)) if len(groups) == 1 else "; ".join(f"{k} ({', '.join(v)})" for k, v in groups.items())
     return f"{LASER}, {LENS}: {where}"
 
 
@@ -89,17 +86,18 @@ def _what(laminate: Laminate, layer: str) -> tuple[str, str, float, str]:
         text = design.material_library[plate.material].description or plate.material
         return "fixture", f"{text}, at least 20 mm larger than the frame each way", plate.thickness_mm, "either"
     if layer == RELEASE_LAYER:
-        total = sum(l.total_thickness_mm for l in design.layers)
+        total = sum(layer.total_thickness_mm for layer in design.layers)
         return "release", "the bonded stack, on the pins", total, f"{design.layers[0].name} up, as stacked"
     barbs = {holes: pouch for _, pouch, holes in barb_hole_layers(laminate)}
     if layer in barbs:
-        spec = next(l for l in design.layers if l.name == barbs[layer])
+        spec = next(s for s in design.layers if s.name == barbs[layer])
         outer = "upper" if face_of_layer(design, spec.name) == "top" else "lower"
         return (
-            "pouch", f"a single ply of {spec.material} film, not pressed: the {outer} (outer) ply of layer {spec.name}", spec.thickness_mm,
+            "pouch", f"a single ply of {spec.material} film, not pressed: the {outer} (outer) ply of layer {spec.name}",
+            spec.thickness_mm,
             "as drawn; it goes on the outside when the plies are pressed",
         )
-    spec = next(l for l in design.layers if l.name == layer)
+    spec = next(s for s in design.layers if s.name == layer)
     material = design.material_of(spec)
     what = material.description or spec.material
     if spec.role == "adhesive":
@@ -120,19 +118,22 @@ def jobs(laminate: Laminate) -> list[Job]:
         role, what, thickness, side = _what(laminate, file.layer)  # type: ignore[arg-type]
         pens, passes = _pens(mine)
         focus = FOCUS.get(role, FOCUS_DEFAULT)
-        out.append(Job(order, file.name, what, thickness, _provenance(mine), focus, pens, passes, AIR_ASSIST[role], BACKING[role], side))
+        out.append(Job(order, file.name, what, thickness, _provenance(mine), focus, pens, passes, AIR_ASSIST[role], BACKING[role],
+                       side))
     return out
 
 
 def job_table(laminate: Laminate) -> list[str]:
     """The job table as Markdown lines, with the file that is never cut last."""
     lines = [
-        "| # | file | on the bed | thickness to enter | settings made on | focus on | pens, in the order they run | passes | air assist | backing | side up |",
+        "| # | file | on the bed | thickness to enter | settings made on | focus on | pens, in the order they run | passes "
+        "| air assist | backing | side up |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for job in jobs(laminate):
         lines.append(
-            f"| {job.order} | `cut/{job.file}` | {job.on_the_bed} | {job.thickness_mm:.3g} mm | {job.settings_from} | {job.focus} "
+            f"| {job.order} | `cut/{job.file}` | {job.on_the_bed} | {job.thickness_mm:.3g} mm | {job.settings_from} "
+            f"| {job.focus} "
             f"| {job.pens} | {job.passes} | {job.air_assist} | {job.backing} | {job.side_up} |"
         )
     lines.append(f"| - | `cut/{VIEW_FILE}` | never cut: every layer together, for viewing | - | - | - | - | - | - | - | - |")

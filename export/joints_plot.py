@@ -74,10 +74,10 @@ def joint_names_text(names: list[str]) -> str:
     i = 0
     while i < len(names):
         j = i
-        if numbered[i]:
-            prefix, first = numbered[i].group(1), int(numbered[i].group(2))
-            while j + 1 < len(names) and numbered[j + 1] and numbered[j + 1].group(1) == prefix \
-                    and int(numbered[j + 1].group(2)) == first + j + 1 - i:
+        if (head := numbered[i]) is not None:
+            prefix, first = head.group(1), int(head.group(2))
+            while j + 1 < len(names) and (after := numbered[j + 1]) is not None and after.group(1) == prefix \
+                    and int(after.group(2)) == first + j + 1 - i:
                 j += 1
         parts.append(f"{names[i]}–{names[j]}" if j - i >= 2 else names[i])
         i = j + 1 if j - i >= 2 else i + 1
@@ -116,15 +116,16 @@ def _panel(canvas: Canvas, top_px: float, height_px: float, analysis: JointAnaly
     xs = np.concatenate([x for side in curves for x, _ in side])
     ys = np.concatenate([y for side in curves for _, y in side])
     m = PANEL_MARGIN_PX
-    box = (m["left"], top_px + m["top"] + TITLE_LINE_PX * title.count("\n"), PANEL_SIZE_PX[0] - m["right"], top_px + height_px - m["bottom"])
+    box = (m["left"], top_px + m["top"] + TITLE_LINE_PX * title.count("\n"), PANEL_SIZE_PX[0] - m["right"],
+           top_px + height_px - m["bottom"])
     axes = Axes(canvas, box, padded(xs), padded(ys))
     axes.frame("joint angle (deg; + toward the top face)", "pouch torque (N mm)", title, grid=True,
                size_px=TICK_PX, title_px=TITLE_PX)
     axes.hline(0.0, ZERO_STROKE)
     axes.vline(0.0, ZERO_STROKE)
     colours = pressure_colours()
-    for (side, sign), side_curves in zip(sides, curves):
-        for (x, y), colour in zip(side_curves, colours):
+    for (side, sign), side_curves in zip(sides, curves, strict=True):
+        for (x, y), colour in zip(side_curves[:-1], colours, strict=True):  # the pressures; the spring after
             axes.line(x, y, Stroke(colour, CURVE_WIDTH_PX))
         x, y = side_curves[-1]
         axes.line(x, y, Stroke(colours[-1], 1.6, (5.0, 3.0)))
@@ -135,10 +136,12 @@ def _panel(canvas: Canvas, top_px: float, height_px: float, analysis: JointAnaly
         label = f"{limit_deg:+.1f}\N{DEGREE SIGN} {side.limits.binding.replace('_', ' ')}"
         at_y = box[1] + 1.4 * NOTE_PX if sign > 0 else box[3] - 0.6 * NOTE_PX
         canvas.text(px - 4.0 * sign, at_y, label, NOTE_PX, "#4d4d4d", anchor="end" if sign > 0 else "start")
-    entries = [LegendEntry(f"{f * rated / PA_PER_KPA:g} kPa", Stroke(c, CURVE_WIDTH_PX)) for f, c in zip(PRESSURE_FRACTIONS, colours)]
+    entries = [LegendEntry(f"{f * rated / PA_PER_KPA:g} kPa", Stroke(c, CURVE_WIDTH_PX))
+               for f, c in zip(PRESSURE_FRACTIONS, colours, strict=True)]
     entries.append(LegendEntry("linear, work-equivalent (rated)", Stroke(colours[-1], 1.6, (5.0, 3.0))))
     width, height = legend_size(entries, LEGEND_PX)
-    draw_legend(canvas, entries, (box[2] - width - 4.0, box[3] - height - 4.0), LEGEND_PX, frame=False)  # the quadrant no pouch uses
+    draw_legend(canvas, entries, (box[2] - width - 4.0, box[3] - height - 4.0), LEGEND_PX,
+                frame=False)  # the quadrant no pouch uses
 
 
 def write_joints_png(design: Design, path: Path, footer: str | None = None) -> None:
@@ -158,7 +161,7 @@ def write_joints_png(design: Design, path: Path, footer: str | None = None) -> N
     lines = [note] if footer is None else [note, footer]
     canvas = Canvas(PANEL_SIZE_PX[0], sum(heights) + FOOTER_LINE_PX * len(lines) + 4)
     top = 0.0
-    for (_names, analysis), title, height in zip(groups, titles, heights):
+    for (_names, analysis), title, height in zip(groups, titles, heights, strict=True):
         _panel(canvas, top, height, analysis, title)
         top += height
     for i, line in enumerate(lines):
@@ -166,7 +169,7 @@ def write_joints_png(design: Design, path: Path, footer: str | None = None) -> N
     Path(path).write_bytes(canvas.png())
 
 
-def write_joints_plot(laminate: "Laminate", folder: Path) -> None:
+def write_joints_plot(laminate: Laminate, folder: Path) -> None:
     """Build step: ``OUT/joints.png``."""
     from laminate.provenance import stamp_line
 

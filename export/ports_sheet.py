@@ -26,7 +26,7 @@ def ports_section(laminate: Laminate) -> list[str]:
     channels = sorted(laminate.channels, key=lambda c: (round(c.port_along_mm, 6), c.face))
     first = channels[0]
     if ports.style == "edge":
-        weld = max(design.material_of(l).weld_width_mm("bond") for l in laminate.layers if l.role == "pouch")
+        weld = max(design.material_of(layer).weld_width_mm("bond") for layer in laminate.layers if layer.role == "pouch")
         width = min(_crossing(laminate, c) for c in laminate.channels) - weld
         intro = [
             f"Every channel ends in a mouth on the edge of link `{design.port_link}` from {_edge_words(first)}, opened by "

@@ -17,13 +17,14 @@ from pathlib import Path
 
 from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS
-from laminate.provenance import stamp
+from laminate.coupon import build_coupon
 from laminate.geometry import RELEASE_LAYER, Laminate, barb_hole_layers
 from laminate.ports import barb_hole_setting
+from laminate.provenance import stamp
 from laminate.registration import FIXTURE_LAYER
 from laminate.release import BRIDGE_CUT, FILM_CUT, release_settings, release_weld_width_mm
-from laminate.coupon import build_coupon
-from laminate.stack import BOND_PROCESSES, LaserSetting, Material, film_cut_setting
+from laminate.stack import BOND_PROCESSES, LaserSetting, Material, PathProcess, ReleaseProcess, film_cut_setting
+from laminate.yamlio import FieldPath
 
 
 @dataclass(frozen=True)
@@ -45,15 +46,19 @@ class SettingRow:
     source: str
 
 
-def _used(laminate: Laminate, layer: str) -> list[str]:
+RELEASE_PROCESSES: tuple[ReleaseProcess, ...] = (FILM_CUT, BRIDGE_CUT)
+"""the release layer's processes, in PROCESS_ORDER's order"""
+
+
+def _used(laminate: Laminate, layer: str) -> list[PathProcess]:
     used = {p.process for p in laminate.paths_of(layer)}
     return [process for process in PROCESS_ORDER if process in used]
 
 
-def _material_rows(laminate: Laminate, file: str, layer: str, key: str, material: Material, where) -> list[SettingRow]:
+def _material_rows(laminate: Laminate, file: str, layer: str, key: str, material: Material, where: FieldPath) -> list[SettingRow]:
     rows = []
     for process in _used(laminate, layer):
-        setting = material.laser.get(process)  # type: ignore[call-overload]
+        setting = material.laser.get(process)  # type: ignore[arg-type]  # a release process is not a key: None
         if setting is None:
             raise laminate.design.error(
                 f"layer {layer!r} needs a {process!r} laser setting but material {key!r} has none", where,
@@ -76,14 +81,17 @@ def setting_rows(laminate: Laminate) -> list[SettingRow]:
             continue
         if file.layer == FIXTURE_LAYER:
             key = design.fixtures.plate.material
-            rows += _material_rows(laminate, file.name, file.layer, key, design.material_library[key], ("fixtures", "plate", "material"))
+            rows += _material_rows(laminate, file.name, file.layer, key, design.material_library[key],
+                                   ("fixtures", "plate", "material"))
         elif file.layer == RELEASE_LAYER:
             settings = release_settings(design)
             kerfs = {FILM_CUT: laminate.kerf_mm[RELEASE_LAYER], BRIDGE_CUT: laminate.kerf_mm[rigid.name]}
             what = {FILM_CUT: "pouch films and adhesive edge (bonded stack)", BRIDGE_CUT: "whole bonded stack at each bridge"}
             weld = {FILM_CUT: release_weld_width_mm(design), BRIDGE_CUT: None}
-            for process in _used(laminate, RELEASE_LAYER):
-                rows.append(_row(file.name, RELEASE_LAYER, what[process], process, settings[process], kerfs[process], weld[process]))
+            used = _used(laminate, RELEASE_LAYER)  # the release layer has only the release processes
+            for process in (p for p in RELEASE_PROCESSES if p in used):
+                rows.append(_row(file.name, RELEASE_LAYER, what[process], process, settings[process], kerfs[process],
+                                 weld[process]))
         elif file.layer in barb_layers:
             pouch = layers[barb_layers[file.layer]]
             setting = barb_hole_setting(design.material_of(pouch))
@@ -91,7 +99,8 @@ def setting_rows(laminate: Laminate) -> list[SettingRow]:
             rows.append(_row(file.name, file.layer, material, "cut", setting, laminate.kerf_mm[file.layer], None))
         else:
             layer = layers[file.layer]
-            rows += _material_rows(laminate, file.name, layer.name, layer.material, design.material_of(layer), ("materials", layer.material, "laser"))
+            rows += _material_rows(laminate, file.name, layer.name, layer.material, design.material_of(layer),
+                                   ("materials", layer.material, "laser"))
     return rows + coupon_rows(laminate)
 
 
@@ -109,16 +118,19 @@ def coupon_rows(laminate: Laminate) -> list[SettingRow]:
                 setting = film_cut_setting(library[material].laser["cut_bond"], 1, False)
                 weld: float | None = release_weld_width_mm(design)
             else:
-                setting = library[material].laser.get(process)  # type: ignore[call-overload]
-                if setting is None:
-                    raise design.error(f"the coupon needs a {process!r} laser setting for material {material!r}", ("materials", material, "laser"))
+                own = library[material].laser.get(process)  # type: ignore[arg-type]  # a release process is not a key: None
+                if own is None:
+                    raise design.error(f"the coupon needs a {process!r} laser setting for material {material!r}",
+                                       ("materials", material, "laser"))
+                setting = own
                 weld = library[material].weld_width_mm(process) if process in BOND_PROCESSES else None
             rows.append(_row(COUPON_FILE, material, material, process, setting, 0.0, weld))
     return rows
 
 
-def _row(file: str, layer: str, material: str, process: str, setting: LaserSetting, kerf_mm: float, bond_width_mm: float | None) -> SettingRow:
-    pen = PROCESS_PENS[process]  # type: ignore[index]
+def _row(file: str, layer: str, material: str, process: PathProcess, setting: LaserSetting, kerf_mm: float,
+         bond_width_mm: float | None) -> SettingRow:
+    pen = PROCESS_PENS[process]
     return SettingRow(
         file=file, layer=layer, material=material, process=process, colour=pen.name,
         rgb="{},{},{}".format(*pen.rgb), aci=pen.aci, power_pct=setting.power_pct,

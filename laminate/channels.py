@@ -94,7 +94,7 @@ def _between(curve: LineString, start: LineString | None, end: LineString | None
     b = curve.length if end is None else first_crossing(curve, end, a)
     if b is None:
         return []
-    return [tuple(c) for c in substring(curve, a, b).coords]
+    return [(x, y) for x, y in substring(curve, a, b).coords]
 
 
 def _entry(plan: LanePlan, name: str, lane: list[Vec]) -> list[Vec]:
@@ -122,7 +122,7 @@ def _entry(plan: LanePlan, name: str, lane: list[Vec]) -> list[Vec]:
     q = curve.interpolate(at)
     sq, tq = frame.to_local((q.x, q.y))
     tq = min(tq, pouch.length_mm / 2.0 - w / 2.0)
-    head = [tuple(c) for c in substring(curve, 0.0, at).coords] if at > 0 else [lane[0]]
+    head = [(x, y) for x, y in substring(curve, 0.0, at).coords] if at > 0 else [lane[0]]
     if len(head) >= 3:
         # a lane that runs along the axis just below the run (along a step of the outline)
         # runs on into the pouch at its own height, not up a riser shorter than a channel
@@ -206,6 +206,7 @@ def _check_inside(plan: LanePlan, channels: list[Channel]) -> None:
     edge = design.channels.min_bond_mm
     boundary = linkage.outline.exterior
     mouth_edge = plan.fan.mouth_edge
+    against: BaseGeometry
     for channel in channels:
         shape, against = shapely.union_all([channel.polygon, channel.port]), boundary
         if mouth_edge is not None:  # the mouth crosses the edge; everything else keeps the bond from it
@@ -221,7 +222,7 @@ def _check_inside(plan: LanePlan, channels: list[Channel]) -> None:
         else:
             depth = edge + float(outside.hausdorff_distance(outside.intersection(boundary.buffer(1e-9))))
             spot = outside.representative_point()
-        link = min(linkage.links, key=lambda l: l.polygon.distance(spot)).name
+        link = min(linkage.links, key=lambda candidate: candidate.polygon.distance(spot)).name
         raise design.error(
             f"the channel of joint {channel.joint!r} does not fit in link {link!r}: at "
             f"({spot.x:.1f}, {spot.y:.1f}) mm it comes {round_up(depth):.2f} mm too close to the edge "

@@ -30,7 +30,7 @@ from laminate.channels import channel_polygon
 from laminate.geometry import Path, rings
 from laminate.linkage import Vec
 from laminate.port_shapes import port_shape
-from laminate.ports import FACES, Fan, port_sizes
+from laminate.ports import FACES, Fan, PortSizes, port_sizes
 from laminate.spec import Design
 
 # A kerf square's nominal side, mm: long enough that calipers read it to 0.02 mm, small enough
@@ -153,14 +153,15 @@ def _film_block(design: Design, material: str, x0: float) -> Coupon:
     paths = [Path(material, "film_cut", _ring(box), "coupon_outline", material)]
     past = design.ports.mouth_past_mm
     channel_rungs = []
-    for left, w in zip(top_x, widths):
+    for left, w in zip(top_x, widths, strict=False):  # top_x ends with the test pouch's place
         slot = shapely.box(left, height - CHANNEL_LENGTH_MM, left + w, height + past)
         paths.append(Path(material, "bond", _ring(slot), "coupon_channel", f"{w:g}"))
         channel_rungs.append((w, (left + w / 2.0, height)))
     bond_rungs = []
-    for left, s in zip(low_x, BOND_SPACINGS_MM):
+    for left, s in zip(low_x, BOND_SPACINGS_MM, strict=False):  # low_x ends with the kerf square's place
         for at in (left, left + s):
-            paths.append(Path(material, "bond", LineString([(at, margin), (at, margin + RUNG_LENGTH_MM)]), "coupon_bond", f"{s:g}"))
+            paths.append(Path(material, "bond", LineString([(at, margin), (at, margin + RUNG_LENGTH_MM)]), "coupon_bond",
+                              f"{s:g}"))
         bond_rungs.append((s, (left, margin)))
     square = _square(square_x, margin)
     paths.append(Path(material, "cut_bond", _ring(square), "kerf_square", material))
@@ -170,7 +171,7 @@ def _film_block(design: Design, material: str, x0: float) -> Coupon:
     return Coupon(tuple(paths), blocks, tuple(bond_rungs), tuple(channel_rungs), pouch, box)
 
 
-def _test_pouch(design: Design, sizes, centre_x: float, edge_y: float, x0: float) -> Polygon:
+def _test_pouch(design: Design, sizes: PortSizes, centre_x: float, edge_y: float, x0: float) -> Polygon:
     """The first joint's pouch below the block's top edge, its channel up to a mouth there."""
     spec = design.joints[0].pouch
     name = "test"

@@ -31,7 +31,8 @@ def chain_data(n_joints: int, oblique: bool = True, **overrides: Any) -> dict[st
     ports = Ports()
     # the base's back edge holds a mouth per pouch and face, the two faces' mouths alternating a
     # tube and its clearance apart (barb pads need less)
-    pad = max(2.0 * (ports.tube_od_mm + ports.face_clearance_mm), ports.tube_od_mm + 2 * ports.pad_margin_mm + Channels().min_bond_mm)
+    pad = max(2.0 * (ports.tube_od_mm + ports.face_clearance_mm),
+              ports.tube_od_mm + 2 * ports.pad_margin_mm + Channels().min_bond_mm)
     # an oblique axis is longer across the same strip; 1/sin(70 deg) < 1.07
     width = JOINT_BASE_WIDTH_MM + n_joints * pitch * 1.1
     width = max(width, n_joints * pad + 10.0)
@@ -114,7 +115,7 @@ def control_chain_data(n_joints: int) -> dict[str, Any]:
     turning -25 deg at its second joint and +35 deg at its third."""
     if n_joints < 3:
         return chain_data(n_joints, oblique=False)
-    axes = {i: OBLIQUE_AXIS_DEG for i in range(1, n_joints, 2)}
+    axes = dict.fromkeys(range(1, n_joints, 2), OBLIQUE_AXIS_DEG)
     headings = {i: h for i, h in ((1, -25.0), (2, 35.0)) if i < n_joints}
     return varied_chain_data(n_joints, axes, headings, name=f"control_chain_{n_joints}")
 

@@ -131,8 +131,8 @@ def polygons(geometry: BaseGeometry) -> list[Polygon]:
 def rings(geometry: BaseGeometry) -> list[LinearRing]:
     """Every boundary ring of a (multi)polygon, normalised: exteriors CCW, holes CW."""
     out = []
-    for polygon in polygons(geometry):
-        polygon = shapely.geometry.polygon.orient(polygon, 1.0)
+    for piece in polygons(geometry):
+        polygon = shapely.geometry.polygon.orient(piece, 1.0)
         out.append(LinearRing(polygon.exterior.coords))
         out.extend(LinearRing(interior.coords) for interior in polygon.interiors)
     return out
@@ -192,7 +192,7 @@ def build_layers(routes: Routes) -> Laminate:
         name = layer.name
         layer_material = design.material_of(layer)
         kerf = kerfs[name] = layer_material.kerf_mm
-        cut = "cut_bond" if layer.role == "pouch" else "cut"
+        cut: PathProcess = "cut_bond" if layer.role == "pouch" else "cut"
         paths.append(Path(name, cut, _ring(grow_kept(sheet, kerf)), "sheet"))
         paths += [Path(name, cut, Circle(h.centre, hole_radius(h.radius_mm, kerf)), "hole") for h in holes]
         if layer.role == "pouch":
@@ -266,18 +266,19 @@ def barb_hole_layer(layer: str) -> str:
 def barb_hole_layers(laminate: Laminate) -> list[tuple[int, str, str]]:
     """(stack position, pouch layer, its barb-hole layer) for every pouch layer with barb holes."""
     used = {p.layer for p in laminate.paths if p.kind == "barb"}
-    return [(i, l.name, barb_hole_layer(l.name)) for i, l in enumerate(laminate.layers, start=1) if barb_hole_layer(l.name) in used]
+    return [(i, layer.name, barb_hole_layer(layer.name))
+            for i, layer in enumerate(laminate.layers, start=1) if barb_hole_layer(layer.name) in used]
 
 
 def _face(design: Design, layer: Layer) -> str:
-    names = [l.name for l in design.layers]
-    rigid = [l.role for l in design.layers].index("rigid")
+    names = [layer.name for layer in design.layers]
+    rigid = [layer.role for layer in design.layers].index("rigid")
     return "top" if names.index(layer.name) < rigid else "bottom"
 
 
 def face_of_layer(design: Design, layer_name: str) -> str:
     """``top`` for layers above the rigid layer, ``bottom`` below, ``middle`` for the rigid layer."""
-    layer = next(l for l in design.layers if l.name == layer_name)
+    layer = next(s for s in design.layers if s.name == layer_name)
     return "middle" if layer.role == "rigid" else _face(design, layer)
 
 
@@ -285,7 +286,7 @@ def _pads(layouts: dict[str, JointLayout]) -> dict[tuple[str, str], Polygon]:
     return {(name, face): pad for name, layout in layouts.items() for face, pad in layout.sensor_pads.items()}
 
 
-def _ring(polygon: Polygon) -> LinearRing:
+def _ring(polygon: BaseGeometry) -> LinearRing:
     return rings(polygon)[0]
 
 

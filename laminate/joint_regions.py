@@ -15,7 +15,9 @@ outward) to the other side; when the port link is the base (the default) it is t
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import shapely
@@ -33,6 +35,14 @@ WINDOW_CLEARANCE_MM = 0.5
 BOX_MARGIN_MM = 5.0
 # Closing applied to a union of pieces that share edges, so round-off cracks vanish, mm.
 CRACK_MM = 1e-7
+
+
+class LocalFrame(Protocol):
+    """A plane frame (``s``, ``t``) that draws rectangles in it and takes points into it."""
+
+    def rect(self, s0: float, s1: float, t0: float, t1: float) -> Polygon: ...
+
+    def locals(self, coords: np.ndarray) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -58,7 +68,7 @@ class RouteFrame:
     def normal(self) -> Vec:
         return (self.sign * self.joint.normal[0], self.sign * self.joint.normal[1])
 
-    def to_local(self, point: Vec) -> Vec:
+    def to_local(self, point: Sequence[float]) -> Vec:
         s, t = self.joint.to_local(point)
         return (self.sign * s, self.sign * t)
 
@@ -123,7 +133,8 @@ def joint_half_length_mm(design: Design, spec: JointBase) -> float:
     return max(pouch.length_mm / 2.0 + pouch.seal_margin_mm, window)
 
 
-def full_height_intervals(frame: RouteFrame, shape: BaseGeometry, s0: float, s1: float, t0: float, t1: float) -> list[tuple[float, float]]:
+def full_height_intervals(frame: LocalFrame, shape: BaseGeometry, s0: float, s1: float, t0: float,
+                          t1: float) -> list[tuple[float, float]]:
     """The intervals of ``s`` in [s0, s1] at which the whole segment from ``t0`` to ``t1`` lies in
     ``shape``: the complement of the shadow along ``t`` of what the box lacks, mm. Exact but for
     :data:`CRACK_MM` at the box's ends in ``t`` (where its edges would lie on the shape's own)."""

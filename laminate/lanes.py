@@ -32,9 +32,11 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.errors import DesignError
 from laminate.joint_layout import JointLayout, entry_t, lanes_band, place_pouch
-from laminate.joint_regions import JointRegions, RouteFrame
+from laminate.joint_regions import JointRegion, JointRegions, RouteFrame
+from laminate.linkage import FlatLinkage
 from laminate.ports import Fan, place_fan
 from laminate.shortfall import too_narrow
+from laminate.spec import Design, JointBase
 from laminate.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to
 
 # A lane within this of its straight line along the ports' edge still runs along it, mm (a
@@ -87,11 +89,11 @@ class LanePlan:
     layouts: dict[str, JointLayout]
 
     @property
-    def design(self):
+    def design(self) -> Design:
         return self.regions.design
 
     @property
-    def linkage(self):
+    def linkage(self) -> FlatLinkage:
         return self.regions.linkage
 
 
@@ -152,7 +154,7 @@ def near_cut(regions: JointRegions, joint: str) -> Polygon:
     return frame.rect(c0 - 0.5, c1 + 0.5, t_low - design.channels.min_bond_mm, gap / 2.0 + 0.5)
 
 
-def bottom_t(design, spec, half_length: float) -> float:
+def bottom_t(design: Design, spec: JointBase, half_length: float) -> float:
     """The lowest ``t`` of what a joint holds on its near side: its region, and its own channel's
     run into the pouch from below (see :func:`entry_t`), mm."""
     return min(-half_length, entry_t(design, spec) - design.channels.width_mm / 2.0)
@@ -173,7 +175,8 @@ def plan_lanes(regions: JointRegions) -> LanePlan:
         # the port link's bundles leave it clockwise from its ports
         at = ring.project(Point(fan.start))
         length = ring.length
-        order[regions.port_link] = tuple(sorted(roots, key=lambda r: ((ring.project(Point(_left_end(regions.frame(r)))) - at) % length, r)))
+        order[regions.port_link] = tuple(sorted(
+            roots, key=lambda r: ((ring.project(Point(_left_end(regions.frame(r)))) - at) % length, r)))
         lanes = lane_orders(regions, order)
         channels = tuple(c for r in order[regions.port_link] for c in lanes[r] + (r,))
         fan = fan.rekeyed(channels)
@@ -183,10 +186,10 @@ def plan_lanes(regions: JointRegions) -> LanePlan:
             break
         extra += short
     else:
-        x, y = fan.origin
+        x, y = fan.origin  # type: ignore[possibly-undefined]  # FAN_ATTEMPTS >= 1: the loop has run
         raise design.error(
             f"link {regions.port_link!r}: its ports on the edge from ({x:.1f}, {y:.1f}) mm cannot be laid out "
-            f"where the channels run straight along its wall (still {short:.2f} mm short after "
+            f"where the channels run straight along its wall (still {short:.2f} mm short after "  # type: ignore[possibly-undefined]
             f"{FAN_ATTEMPTS} tries); lengthen the link",
             ("linkage",),
         )
@@ -194,7 +197,8 @@ def plan_lanes(regions: JointRegions) -> LanePlan:
     return LanePlan(regions, order, lanes, tuple(corridors), legs, fan, layouts)
 
 
-def _corridors(regions: JointRegions, order, lanes, ring: LineString, fan: Fan):
+def _corridors(regions: JointRegions, order: dict[str, tuple[str, ...]], lanes: dict[str, tuple[str, ...]], ring: LineString,
+               fan: Fan) -> tuple[list[Corridor], dict[str, tuple[int, ...]]]:
     """Every corridor, from the ports outward, and each channel's corridors in order."""
     design = regions.design
     linkage = regions.linkage
@@ -202,7 +206,7 @@ def _corridors(regions: JointRegions, order, lanes, ring: LineString, fan: Fan):
     corridors: list[Corridor] = []
     legs: dict[str, list[int]] = {name: [] for name in lanes}
 
-    def run_from(link: str, joint: str, walls: BaseGeometry | None, start: tuple[float, float]) -> None:
+    def run_from(link: str, joint: str, walls: Polygon | None, start: tuple[float, float]) -> None:
         """The corridor of the bundle through ``joint`` out of ``link``, then what follows it."""
         path = [joint]
         while len(order[regions.frame(path[-1]).far]) == 1:
@@ -253,7 +257,7 @@ SPLIT_STEP_MM = 0.5
 SPLIT_REACH_MM = 300.0
 
 
-def _split_start(region, ring: LineString, depth: float) -> tuple[float, float]:
+def _split_start(region: JointRegion, ring: LineString, depth: float) -> tuple[float, float]:
     """Where the bundles leaving a link beyond the joint of ``region`` begin on the wall: just
     behind the joint's region, and far enough back that the deepest of them (``depth`` mm in
     from the wall) still begins behind the joint's axis (behind an oblique axis the wall's
@@ -271,7 +275,7 @@ def _split_start(region, ring: LineString, depth: float) -> tuple[float, float]:
     return (first.x, first.y)
 
 
-def _staircase_short(design, fan: Fan, corridors: list[Corridor], legs) -> float:
+def _staircase_short(design: Design, fan: Fan, corridors: list[Corridor], legs: dict[str, tuple[int, ...]]) -> float:
     """How much further from the joints the ports must go, mm (0 when they need not): every
     channel must still run straight along the fan's edge where it turns off toward its pad, and
     where its lane leaves that edge (a nested bundle turning below a joint), it must keep clear
@@ -316,7 +320,7 @@ def _place_fan(regions: JointRegions, roots: tuple[str, ...], ring: LineString, 
     raise first
 
 
-def _place_pouches(regions: JointRegions, lanes, corridors: list[Corridor]):
+def _place_pouches(regions: JointRegions, lanes: dict[str, tuple[str, ...]], corridors: list[Corridor]) -> dict[str, JointLayout]:
     """Each joint's pouch beside the lanes of the corridor crossing it."""
     design = regions.design
     crossing = {}

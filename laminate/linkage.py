@@ -22,6 +22,7 @@ the child toward +z, the top face, which is the face whose pouch (pouch 0) drive
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -72,7 +73,7 @@ class FlatJoint:
     def chord_length_mm(self) -> float:
         return float(self.chord.length)
 
-    def to_local(self, point: Vec) -> Vec:
+    def to_local(self, point: Sequence[float]) -> Vec:
         """(s along the axis, t across it toward the child) of a plane point, mm."""
         dx, dy = point[0] - self.origin[0], point[1] - self.origin[1]
         return (dx * self.axis[0] + dy * self.axis[1], dx * self.normal[0] + dy * self.normal[1])

@@ -14,9 +14,10 @@ wrote.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Optional
+from typing import TYPE_CHECKING
 
 from laminate.geometry import Laminate
 from laminate.rules import RuleResult, run_rules
@@ -39,21 +40,21 @@ class BuildContext:
         return run_rules(self.laminate)
 
     @cached_property
-    def solids(self) -> "dict[str, tuple[Solid, ...]]":
+    def solids(self) -> dict[str, tuple[Solid, ...]]:
         """Every link's prisms of material (:func:`kinematics.robot.inertia.link_solids`)."""
         from kinematics.robot.inertia import link_solids
 
         return link_solids(self.laminate)
 
     @cached_property
-    def chain(self) -> "Chain":
+    def chain(self) -> Chain:
         """The Pinocchio chain (:func:`kinematics.robot.chain.build_chain`)."""
         from kinematics.robot.chain import build_chain
 
         return build_chain(self.laminate, self.solids)
 
     @cached_property
-    def meshes(self) -> "dict[str, tuple[LinkMesh, ...]]":
+    def meshes(self) -> dict[str, tuple[LinkMesh, ...]]:
         """Every link's meshes with the pouch lenses (:func:`kinematics.robot.meshes.link_meshes`);
         shared by the steps, so read them and do not modify them."""
         from kinematics.robot.meshes import link_meshes
@@ -127,7 +128,7 @@ def build_steps() -> list[tuple[str, Step]]:
     ]
 
 
-def write_outputs(context: BuildContext, folder: Path, on_step: Optional[Callable[[str], None]] = None) -> None:
+def write_outputs(context: BuildContext, folder: Path, on_step: Callable[[str], None] | None = None) -> None:
     """Run every build step into ``folder``, then write the manifest over what they wrote."""
     from export.manifest import write_manifest
 

@@ -36,7 +36,8 @@ def mouth_span(design: Design, fan: Fan, channel: str, face: str) -> tuple[float
     its walls meets it) and where it ends (``mouth_past_mm`` past the farther), along ``u``."""
     pv, pu = fan.port_v[face][channel], fan.port_u[face][channel]
     half = fan.sizes.mouth_drawn / 2.0
-    walls = [LineString([fan.point(pu - 1e3, pv + s), fan.point(pu + 1e3, pv + s)]).intersection(fan.mouth_edge) for s in (-half, half)]
+    walls = [LineString([fan.point(pu - 1e3, pv + s), fan.point(pu + 1e3, pv + s)]).intersection(fan.mouth_edge)
+             for s in (-half, half)]
     at = [_along(fan, g) if isinstance(g, Point) else pu for g in walls]
     return (min(at) - design.ports.mouth_depth_mm, max(at) + design.ports.mouth_past_mm)
 

@@ -49,7 +49,8 @@ class Ports(Strict):
     )
     tube: str = Field(default="1/16 in OD silicone tube", description="tube the ports are sized for")
     tube_od_mm: float = Field(default=1.6, gt=0, le=20, description="tube outer diameter, mm")
-    mouth_margin_mm: float = Field(default=MOUTH_MARGIN_MM, ge=0, le=20, description="edge style: open mouth width beyond pi OD / 2, mm")
+    mouth_margin_mm: float = Field(default=MOUTH_MARGIN_MM, ge=0, le=20,
+                                   description="edge style: open mouth width beyond pi OD / 2, mm")
     mouth_width_mm: float | None = Field(
         default=None, gt=0, le=50,
         description="edge style: each mouth's open width at the edge (inside its welds), mm; default pi OD / 2 + mouth_margin_mm "
@@ -60,10 +61,16 @@ class Ports(Strict):
         description="centre to centre of neighbouring ports of one face, mm (edge: the two faces' mouths alternate, half "
         "this apart), e.g. to match a manifold; default: the least that keeps the welds, labels and port_separation",
     )
-    mouth_depth_mm: float = Field(default=MOUTH_DEPTH_MM, gt=0, le=50, description="edge style: full-width mouth length the tube goes into, mm")
-    mouth_past_mm: float = Field(default=MOUTH_PAST_MM, gt=0, le=20, description="edge style: how far the mouth runs past the outline, mm")
-    face_clearance_mm: float = Field(default=FACE_CLEARANCE_MM, ge=0, le=50, description="top and bottom ports at least tube OD plus this apart, mm")
+    mouth_depth_mm: float = Field(default=MOUTH_DEPTH_MM, gt=0, le=50,
+                                  description="edge style: full-width mouth length the tube goes into, mm")
+    mouth_past_mm: float = Field(default=MOUTH_PAST_MM, gt=0, le=20,
+                                 description="edge style: how far the mouth runs past the outline, mm")
+    face_clearance_mm: float = Field(default=FACE_CLEARANCE_MM, ge=0, le=50,
+                                     description="top and bottom ports at least tube OD plus this apart, mm")
     pad_margin_mm: float = Field(default=1.0, ge=0, le=20, description="barb style: pad beyond the barb's flange, radially, mm")
-    barb_od_mm: float = Field(default=BARB_OD_MM, gt=0, le=20, description="barb style: barb stem diameter, the hole cut in the outer ply, mm")
-    barb_flange_mm: float = Field(default=BARB_FLANGE_MM, gt=0, le=30, description="barb style: flange diameter, held between the plies in the pad, mm")
-    barb_land_mm: float = Field(default=BARB_LAND_MM, ge=0, le=20, description="barb style: least film between the hole and the pad's weld, mm")
+    barb_od_mm: float = Field(default=BARB_OD_MM, gt=0, le=20,
+                              description="barb style: barb stem diameter, the hole cut in the outer ply, mm")
+    barb_flange_mm: float = Field(default=BARB_FLANGE_MM, gt=0, le=30,
+                                  description="barb style: flange diameter, held between the plies in the pad, mm")
+    barb_land_mm: float = Field(default=BARB_LAND_MM, ge=0, le=20,
+                                description="barb style: least film between the hole and the pad's weld, mm")

@@ -22,14 +22,17 @@ the length along it and width across it that are missing there.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from dataclasses import dataclass
+from typing import TypeAlias
 
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from laminate.errors import DesignError
 from laminate.joint_regions import JointRegions, RouteFrame, full_height_intervals
 from laminate.linkage import Vec
 from laminate.spec import Design
@@ -59,6 +62,9 @@ STRAIGHT_RAD = 1e-7
 MOUTH_EDGE_SKEW_DEG = 45.0
 # Slack when testing that the fan lies inside the link's edge bond, mm.
 FIT_TOL_MM = 1e-6
+
+_PortLines: TypeAlias = dict[str, dict[str, float]]
+"""face -> channel -> mm"""
 
 
 def barb_hole_setting(material: Material) -> LaserSetting:
@@ -106,7 +112,7 @@ def port_sizes(design: Design, n_labels: int) -> PortSizes:
     ports = design.ports
     ch = design.channels
     w, b = ch.width_mm, ch.min_bond_mm
-    weld = max(design.material_of(l).weld_width_mm("bond") for l in design.layers if l.role == "pouch")
+    weld = max(design.material_of(layer).weld_width_mm("bond") for layer in design.layers if layer.role == "pouch")
     label = max(label_length_mm(f"{n_labels}{letter}") for letter in FACE_LETTERS.values())
     between_labels = w + 2 * b + LABEL_HEIGHT_MM  # a label between two runs, a bond from each
     if ports.style == "edge":
@@ -179,9 +185,9 @@ class Fan:
         """A wall point just beyond the outermost turn, where the bundle's wall walk begins."""
         return self.point(self.turn_u[self.channels[0]] + 1.0, 0.0)
 
-    def rekeyed(self, channels: tuple[str, ...]) -> "Fan":
+    def rekeyed(self, channels: tuple[str, ...]) -> Fan:
         """The same fan with its per-channel values given to ``channels`` by position."""
-        by = lambda values: dict(zip(channels, (values[c] for c in self.channels)))  # noqa: E731
+        by = lambda values: dict(zip(channels, (values[c] for c in self.channels), strict=True))  # noqa: E731
         return dataclasses.replace(
             self, channels=channels, turn_u=by(self.turn_u), lane_v=by(self.lane_v),
             port_v={f: by(v) for f, v in self.port_v.items()}, port_u={f: by(u) for f, u in self.port_u.items()},
@@ -224,7 +230,7 @@ def _straight_edges_back(ring: LineString, start: Vec, stop: float) -> list[_Edg
             points.append(vertex)
         k -= 1
     edges: list[list] = []
-    for a, b in zip(points[1:], points[2:]):
+    for a, b in itertools.pairwise(points[1:]):
         if edges:
             pa, pb = edges[-1]
             d0, d1 = (pb - pa) / np.linalg.norm(pb - pa), (b - a) / np.linalg.norm(b - a)
@@ -242,7 +248,7 @@ def _straight_edges_back(ring: LineString, start: Vec, stop: float) -> list[_Edg
     return out
 
 
-def _rect(near, u, v, u0, u1, v0, v1) -> Polygon:
+def _rect(near: np.ndarray, u: np.ndarray, v: np.ndarray, u0: float, u1: float, v0: float, v1: float) -> Polygon:
     return Polygon([tuple(near + u * a + v * c) for a, c in ((u0, v0), (u1, v0), (u1, v1), (u0, v1))])
 
 
@@ -258,12 +264,18 @@ class _EdgeFrame:
         p = self.near + self.v * s + self.u * t
         return (float(p[0]), float(p[1]))
 
-    def rect(self, s0, s1, t0, t1) -> Polygon:
+    def rect(self, s0: float, s1: float, t0: float, t1: float) -> Polygon:
         return Polygon([self.to_plane(s0, t0), self.to_plane(s1, t0), self.to_plane(s1, t1), self.to_plane(s0, t1)])
 
     def locals(self, coords: np.ndarray) -> np.ndarray:
         d = np.asarray(coords, dtype=float) - self.near
         return np.stack([d @ self.v, d @ self.u], axis=1)
+
+
+_FanFrame: TypeAlias = tuple[_Edge, np.ndarray, np.ndarray, float, float]
+"""a candidate fan's edge, its u and v, the lowest u its staircase reaches and how far in its rows reach, mm"""
+_Placed: TypeAlias = tuple[_PortLines | None, Polygon | None, float, float, LineString | None]
+"""port_u (None when the edge does not take them), footprint, length needed and given along the edge, mouth line"""
 
 
 @dataclass(frozen=True)
@@ -345,7 +357,8 @@ def _candidates(design: Design, sizes: PortSizes, edges: list[_Edge]) -> list[tu
     those whose mouths are on the edge nearest that point."""
     if sizes.style == "barb":
         return [(e, None, "pads") for e in edges]
-    out = [(e, m, "corner") for e, m in zip(edges, edges[1:])] + [(e, e, "side") for e in edges]
+    out: list[tuple[_Edge, _Edge | None, str]] = [(e, m, "corner") for e, m in itertools.pairwise(edges)]
+    out += [(e, e, "side") for e in edges]
     if design.ports.side_at_mm is not None and edges:
         target = Point(design.ports.side_at_mm)
         chosen = min(edges, key=lambda e: LineString([e.near, e.far]).distance(target))
@@ -353,7 +366,8 @@ def _candidates(design: Design, sizes: PortSizes, edges: list[_Edge]) -> list[tu
     return out
 
 
-def _port_lines(design, sizes: PortSizes, channels, mode: str, lane_v) -> tuple[dict, float]:
+def _port_lines(design: Design, sizes: PortSizes, channels: tuple[str, ...], mode: str,
+                lane_v: dict[str, float]) -> tuple[_PortLines, float]:
     """face -> channel -> the line across the row each port stands on; and how far in the rows
     reach (their labels included), mm."""
     ch = design.channels
@@ -372,7 +386,8 @@ def _port_lines(design, sizes: PortSizes, channels, mode: str, lane_v) -> tuple[
     return port_v, last + max(sizes.pitch / 2.0 + LABEL_HEIGHT_MM / 2.0, sizes.pad_radius, sizes.mouth_drawn / 2.0)
 
 
-def _try_edge(design, sizes: PortSizes, channels, link, candidate, keep_out, inner, extra_mm):
+def _try_edge(design: Design, sizes: PortSizes, channels: tuple[str, ...], link: str, candidate: tuple[_Edge, _Edge | None, str],
+              keep_out: BaseGeometry, inner: BaseGeometry, extra_mm: float) -> Fan | _Try:
     """A Fan on this edge, or a _Try saying what it needs and what it offered."""
     edge, mouths, mode = candidate
     ch = design.channels
@@ -394,7 +409,9 @@ def _try_edge(design, sizes: PortSizes, channels, link, candidate, keep_out, inn
     runs_from = turn_u[channels[0]] + w / 2.0 + b
     low_u = min(turn_u.values()) - w / 2.0
     frame = (edge, u, v, low_u, reach_v)
+    placed: _Placed
     if mode == "corner":
+        assert mouths is not None  # a corner candidate has its mouth edge
         placed = _edge_ports(design, sizes, mouths, frame, port_v, runs_from)
     elif mode == "side":
         placed = _side_ports(design, sizes, frame, channels, runs_from)
@@ -402,7 +419,7 @@ def _try_edge(design, sizes: PortSizes, channels, link, candidate, keep_out, inn
         placed = _barb_ports(sizes, frame, port_v, runs_from)
     port_u, footprint, need_u, have_u, mouth_line = placed
     fits = port_u is not None and need_u <= have_u + FIT_TOL_MM and turn_u[channels[0]] + 1.0 <= edge.length + FIT_TOL_MM
-    if fits:
+    if fits and port_u is not None and footprint is not None:  # fits only with ports, which have a footprint
         fan = Fan(
             channels[0], link, (float(edge.near[0]), float(edge.near[1])), (float(u[0]), float(u[1])), (float(v[0]), float(v[1])),
             channels, turn_u, lane_v, port_v, port_u, footprint, sizes, mouth_line, mode,
@@ -415,7 +432,7 @@ def _try_edge(design, sizes: PortSizes, channels, link, candidate, keep_out, inn
     return _Try(edge, need_u, reach_v, have_u, min(top, 1e4))
 
 
-def _u_start(design, edge: _Edge, v_top: float, keep_out: BaseGeometry, extra_mm: float, span_u: float) -> float:
+def _u_start(design: Design, edge: _Edge, v_top: float, keep_out: BaseGeometry, extra_mm: float, span_u: float) -> float:
     """Where the staircase can begin along the edge: clear of the wall's corner at its near end
     and of everything in ``keep_out`` it would overlap, nearest first."""
     ch = design.channels
@@ -436,7 +453,7 @@ def _u_start(design, edge: _Edge, v_top: float, keep_out: BaseGeometry, extra_mm
     return start + extra_mm
 
 
-def _fits_link(design, fan: Fan, inner: BaseGeometry) -> bool:
+def _fits_link(design: Design, fan: Fan, inner: BaseGeometry) -> bool:
     """The staircase, runs and labels inside the link's edge bond (the mouths cross its edge)."""
     b = design.channels.min_bond_mm
     body = fan.footprint.intersection(_rect(np.asarray(fan.origin), np.asarray(fan.u), np.asarray(fan.v), -1e4, 1e4, b, 1e4))
@@ -445,7 +462,8 @@ def _fits_link(design, fan: Fan, inner: BaseGeometry) -> bool:
     return inner.covers(body)
 
 
-def _edge_ports(design, sizes: PortSizes, mouths: _Edge, frame, port_v, runs_from):
+def _edge_ports(design: Design, sizes: PortSizes, mouths: _Edge, frame: _FanFrame, port_v: _PortLines,
+                runs_from: float) -> _Placed:
     """Edge style: where each port line meets the mouth edge. (port_u, footprint, the length
     along the edge the staircase, labels and mouths need, what the edge gives, mouth line);
     port_u None when the mouth edge does not take them."""
@@ -476,7 +494,7 @@ def _edge_ports(design, sizes: PortSizes, mouths: _Edge, frame, port_v, runs_fro
     return port_u if on_edge else None, _rect(edge.near, u, v, low_u, end_u, 0.0, reach_v), need, nearest, line
 
 
-def _side_ports(design, sizes: PortSizes, frame, channels, runs_from):
+def _side_ports(design: Design, sizes: PortSizes, frame: _FanFrame, channels: tuple[str, ...], runs_from: float) -> _Placed:
     """Side mouths, on the fan's own edge: past the staircase, each port line steps down to the
     edge in turn, the wall side first, top and bottom faces half a pitch apart."""
     edge, u, v, low_u, reach_v = frame
@@ -496,16 +514,17 @@ def _cross(a: np.ndarray, b: np.ndarray) -> float:
     return float(a[0] * b[1] - a[1] * b[0])
 
 
-def _barb_ports(sizes: PortSizes, frame, port_v, runs_from):
+def _barb_ports(sizes: PortSizes, frame: _FanFrame, port_v: _PortLines, runs_from: float) -> _Placed:
     """Barb style: a row of pads across the edge per face, the bottom's behind the top's."""
     edge, u, v, low_u, reach_v = frame
     row = runs_from + sizes.pad_radius
-    port_u = {face: {c: row + (sizes.face_shift_u if face == "bottom" else 0.0) for c in port_v[face]} for face in FACES}
+    port_u = {face: dict.fromkeys(port_v[face], row + (sizes.face_shift_u if face == "bottom" else 0.0)) for face in FACES}
     end_u = row + sizes.face_shift_u + sizes.pad_radius + LABEL_GAP_MM + sizes.label
     return port_u, _rect(edge.near, u, v, low_u, end_u, 0.0, reach_v), end_u, edge.length, None
 
 
-def _no_room(regions: JointRegions, root: str, channels, frame: RouteFrame, failure: _Try | None):
+def _no_room(regions: JointRegions, root: str, channels: tuple[str, ...], frame: RouteFrame,
+             failure: _Try | None) -> DesignError:
     design = regions.design
     link = regions.port_link
     n = len(channels)
@@ -524,7 +543,8 @@ def _no_room(regions: JointRegions, root: str, channels, frame: RouteFrame, fail
         if abs(a @ v) > 1e-9:
             short_u += max(0.0, -(short_v / 2.0) / float(a @ v) * float(a @ u))
     near, far = edge.near, edge.far
-    what = "the staircase, the mouths and their labels" if design.ports.style == "edge" else "the staircase, the pads and their labels"
+    what = ("the staircase, the mouths and their labels" if design.ports.style == "edge"
+            else "the staircase, the pads and their labels")
     return design.error(
         f"link {link!r} has no room for its {n} port(s) per face: on its edge from ({near[0]:.1f}, {near[1]:.1f}) to "
         f"({far[0]:.1f}, {far[1]:.1f}) mm behind joint {root!r}, {what} need {failure.need_u:.2f} mm along the edge and "

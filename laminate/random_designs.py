@@ -43,9 +43,12 @@ from __future__ import annotations
 import math
 import random
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from laminate.spec import design_from_data, Design
+from laminate.spec import Design, design_from_data
+
+if TYPE_CHECKING:
+    from shapely.geometry import Polygon
 
 FAMILIES = ("chain", "tree", "polygon")
 # Clearance round a sensor package in its window (joint_layout.WINDOW_CLEARANCE_MM), mm.
@@ -266,8 +269,8 @@ def random_chain(rng: random.Random, name: str = "gen_chain") -> dict[str, Any]:
         spread = 90.0 - abs(heading) / 2.0 - MIN_AXIS_ANGLE_DEG
         axes.append(None if rng.random() < 0.3 else round(90.0 + heading / 2.0 + rng.uniform(-spread, spread), 2))
     # angle of joint k's axis to the link before it and the link after it
-    before = [a if a is not None else 90.0 + h / 2.0 for a, h in zip(axes, headings)]
-    after = [b - h for b, h in zip(before, headings)]
+    before = [a if a is not None else 90.0 + h / 2.0 for a, h in zip(axes, headings, strict=True)]
+    after = [b - h for b, h in zip(before, headings, strict=True)]
     widths = [0.0] * (n + 1)
     for k, joint in enumerate(joints):
         need = _axis_need_mm(rng, common, joint, n - 1 - k)
@@ -418,7 +421,8 @@ def random_tree(rng: random.Random, name: str = "gen_tree") -> dict[str, Any]:
     return _tree_data(rng, common, name, hub_w, hub_h, arms, stem_side)
 
 
-def _tree_data(rng, common, name, hub_w, hub_h, arms: list[_Arm], stem_side) -> dict[str, Any]:
+def _tree_data(rng: random.Random, common: _Common, name: str, hub_w: float, hub_h: float, arms: list[_Arm],
+               stem_side: int | None) -> dict[str, Any]:
     hx, hy = hub_w / 2, hub_h / 2
     rects = [[(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]]
     links = [{"name": "hub", "at_mm": [0.0, 0.0]}]
@@ -429,13 +433,14 @@ def _tree_data(rng, common, name, hub_w, hub_h, arms: list[_Arm], stem_side) -> 
         half_side = hx if arm.side % 2 == 0 else hy
         root = (out[0] * half_side + along[0] * arm.offset, out[1] * half_side + along[1] * arm.offset)
 
-        def at(u: float, v: float, root=root, out=out, along=along) -> tuple[float, float]:
+        def at(u: float, v: float, root: tuple[float, float] = root, out: tuple[float, float] = out,
+               along: tuple[float, float] = along) -> tuple[float, float]:
             return (root[0] + out[0] * u + along[0] * v, root[1] + out[1] * u + along[1] * v)
 
         w = arm.width / 2
         rects.append([at(0, -w), at(arm.length, -w), at(arm.length, w), at(0, w)])
         marks = list(arm.distances) + [arm.length]
-        for i, (joint, d, tilt) in enumerate(zip(arm.joints, arm.distances, arm.tilts)):
+        for i, (joint, d, tilt) in enumerate(zip(arm.joints, arm.distances, arm.tilts, strict=True)):
             lean = w * math.tan(math.radians(tilt))
             joints.append(_outline_joint(joint, at(d - lean, -w), at(d + lean, w)))
             mid = (d + marks[i + 1]) / 2
@@ -499,13 +504,15 @@ def random_polygon(rng: random.Random, name: str = "gen_polygon") -> dict[str, A
     bounds = [xs[k] for k in range(n)] + [length]
     for k, joint in enumerate(joints):
         lean = (w + bulge + 2.0) * math.tan(math.radians(tilts[k]))
-        joints_data.append(_outline_joint(joint, (xs[k] - lean / 4, -(w + bulge + 2.0) / 4), (xs[k] + lean / 4, (w + bulge + 2.0) / 4)))
+        joints_data.append(_outline_joint(joint, (xs[k] - lean / 4, -(w + bulge + 2.0) / 4),
+                                          (xs[k] + lean / 4, (w + bulge + 2.0) / 4)))
         links.append({"name": f"link{k + 1}", "at_mm": [round((bounds[k] + bounds[k + 1]) / 2, 4), 0.0]})
     linkage = {"outline": {"points_mm": _ring(points), "links": links, "base": "base", "joints": joints_data}}
     return _envelope(rng, common, name, linkage)
 
 
-def _notch(rng, common, joints, xs, tilts, w, bulge, length):
+def _notch(rng: random.Random, common: _Common, joints: list[_Joint], xs: list[float], tilts: list[float], w: float,
+           bulge: float, length: float) -> Polygon | None:
     """A rectangular notch from one long side, between two joint regions (or past the last),
     shallow enough to leave the channels passing there their lanes (sizing rule), or None."""
     import shapely

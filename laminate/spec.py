@@ -15,25 +15,24 @@ from typing import Any, Literal
 from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from laminate.errors import DesignError, LocatedProblems, Problem
+from laminate.fields import NAME_PATTERN, Name, Point
+from laminate.hardware import Hardware, hardware_problems
+from laminate.identified import Identified
+from laminate.port_spec import Ports
 from laminate.stack import (
     BUILTIN_MATERIALS,
     MEASURED_WELD_WIDTH_MM,
     MIN_CHANNEL_WIDTH_MM,
     PLATE_THICKNESS_MM,
     PRESETS,
-    Layer,
     LaserSetting,
+    Layer,
     Material,
     MaterialRules,
     Process,
     Strict,
 )
-from laminate.hardware import Hardware, hardware_problems
-from laminate.identified import Identified
 from laminate.yamlio import FieldPath, format_loc, line_of, load_yaml
-
-from laminate.fields import NAME_PATTERN, Name, Point
-from laminate.port_spec import Ports
 
 # Pinocchio names its world body "universe"; a link or joint called that would clash with it.
 RESERVED_NAMES = frozenset({"universe"})
@@ -129,7 +128,7 @@ class AxisLine(Strict):
     to_mm: Point
 
     @model_validator(mode="after")
-    def _distinct(self) -> "AxisLine":
+    def _distinct(self) -> AxisLine:
         if self.from_mm == self.to_mm:
             raise ValueError("from_mm and to_mm must differ")
         return self
@@ -192,7 +191,7 @@ class Linkage(Strict):
     outline: Outline | None = None
 
     @model_validator(mode="after")
-    def _exactly_one(self) -> "Linkage":
+    def _exactly_one(self) -> Linkage:
         if (self.chain is None) == (self.outline is None):
             raise ValueError("give exactly one of 'chain' or 'outline'")
         return self
@@ -279,7 +278,7 @@ class Stack(Strict):
     layers: tuple[Layer, ...] | None = Field(default=None, description="layers top to bottom")
 
     @model_validator(mode="after")
-    def _one_source(self) -> "Stack":
+    def _one_source(self) -> Stack:
         if self.layers is not None and self.preset not in (None, "thesis"):
             raise ValueError("give either 'preset' or 'layers', not both")
         if self.layers is None and self.preset not in PRESETS:
@@ -327,7 +326,7 @@ class Design(Strict):
         return {"preset": value} if isinstance(value, str) else value
 
     @model_validator(mode="after")
-    def _cross_checks(self) -> "Design":
+    def _cross_checks(self) -> Design:
         try:
             library = merge_materials(self.materials)
         except ValueError as err:  # an incomplete new material
@@ -369,16 +368,19 @@ class Design(Strict):
             ))
         plate = self.fixtures.plate.material
         if plate not in library:
-            problems.append((f"unknown plate material {plate!r}; known: {', '.join(sorted(library))}", ("fixtures", "plate", "material")))
+            problems.append((f"unknown plate material {plate!r}; known: {', '.join(sorted(library))}",
+                             ("fixtures", "plate", "material")))
         else:
             missing = [p for p in ("cut", "mark") if p not in library[plate].laser]
             if missing:
                 problems.append((
-                    f"plate material {plate!r} needs laser settings for {' and '.join(missing)} (pin holes are cut, the sheet outline scored)",
+                    f"plate material {plate!r} needs laser settings for {' and '.join(missing)} "
+                    "(pin holes are cut, the sheet outline scored)",
                     ("fixtures", "plate", "material"),
                 ))
         if self.ports.link is not None and self.ports.link not in link_names:
-            problems.append((f"ports.link {self.ports.link!r} is not one of the links: {', '.join(link_names)}", ("ports", "link")))
+            problems.append((f"ports.link {self.ports.link!r} is not one of the links: {', '.join(link_names)}",
+                             ("ports", "link")))
         if self.end_effector is not None and self.end_effector.link not in link_names:
             problems.append((f"end_effector.link {self.end_effector.link!r} is not a link", ("end_effector", "link")))
         if self.hardware is not None:
@@ -389,7 +391,8 @@ class Design(Strict):
 
     def _joint_name_fields(self) -> list[tuple[str, FieldPath]]:
         if self.linkage.chain is not None:
-            return [(l.joint.name, ("linkage", "chain", "links", i, "joint", "name")) for i, l in enumerate(self.linkage.chain.links)]
+            return [(link.joint.name, ("linkage", "chain", "links", i, "joint", "name"))
+                    for i, link in enumerate(self.linkage.chain.links)]
         assert self.linkage.outline is not None
         return [(j.name, ("linkage", "outline", "joints", i, "name")) for i, j in enumerate(self.linkage.outline.joints)]
 
@@ -397,10 +400,10 @@ class Design(Strict):
         if self.linkage.chain is not None:
             chain = self.linkage.chain
             return [(chain.base.name, ("linkage", "chain", "base", "name"))] + [
-                (l.name, ("linkage", "chain", "links", i, "name")) for i, l in enumerate(chain.links)
+                (link.name, ("linkage", "chain", "links", i, "name")) for i, link in enumerate(chain.links)
             ]
         assert self.linkage.outline is not None
-        return [(l.name, ("linkage", "outline", "links", i, "name")) for i, l in enumerate(self.linkage.outline.links)]
+        return [(link.name, ("linkage", "outline", "links", i, "name")) for i, link in enumerate(self.linkage.outline.links)]
 
     # --- derived views -------------------------------------------------------------------
 

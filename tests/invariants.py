@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Iterable
 
 import pytest
 import shapely
-from shapely.geometry import Point, Polygon
+from shapely.geometry import LineString, Point, Polygon
 
 from laminate.bridges import bridge_tabs
-from laminate.geometry import Laminate, face_of_layer, polygons
+from laminate.geometry import Laminate, Path, face_of_layer, polygons
 from laminate.joint_regions import WINDOW_CLEARANCE_MM
 from laminate.ports import FACES
 from laminate.rules import narrowest_widths, run_rules
@@ -25,12 +26,23 @@ from laminate.rules import narrowest_widths, run_rules
 TOL_MM = 1e-6
 
 
+def lines_of(paths: Iterable[Path]) -> list[LineString]:
+    """The shapes of ``paths``, every one a ring or an open line (no circle)."""
+    out = []
+    for p in paths:
+        assert isinstance(p.shape, LineString), p
+        out.append(p.shape)
+    return out
+
+
 def systems(laminate: Laminate) -> dict[tuple[str, str], Polygon]:
     """(joint, face) -> its pouch interior united with its channel and port (mouth or pad)."""
-    return {
-        (c.joint, c.face): shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
-        for c in laminate.channels
-    }
+    out: dict[tuple[str, str], Polygon] = {}
+    for c in laminate.channels:
+        system = shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
+        assert isinstance(system, Polygon), f"joint {c.joint!r}, {c.face} face: pouch, channel and port are not one region"
+        out[(c.joint, c.face)] = system
+    return out
 
 
 def check_routing(laminate: Laminate) -> None:
@@ -61,7 +73,7 @@ def check_routing(laminate: Laminate) -> None:
             assert narrowest_widths([c.polygon], 4 * width)[0] == pytest.approx(width, abs=2e-3), (joint, face)
         same_face = [regions[(j, face)] for j in mine]
         tree = shapely.STRtree(same_face)
-        for i, j in zip(*tree.query(same_face, predicate="dwithin", distance=bond)):
+        for i, j in zip(*tree.query(same_face, predicate="dwithin", distance=bond), strict=True):
             if i < j:
                 assert same_face[i].distance(same_face[j]) >= bond - TOL_MM, (face, i, j)
     windows = [pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre") for pad in laminate.sensor_pads.values()]
@@ -82,7 +94,7 @@ def check_routing(laminate: Laminate) -> None:
                 assert channel.distance(interior) >= bond - TOL_MM, (c.joint, c.face, other)
     # the pouch itself keeps the films' clear land between its weld and a sensor window's (its
     # seal and the sensor spacing are the design's to choose), and the edge bond from the edge
-    for layer in (l for l in laminate.layers if l.role == "pouch"):
+    for layer in (s for s in laminate.layers if s.role == "pouch"):
         material = design.material_of(layer)
         welds = (material.weld_width_mm("bond") + material.weld_width_mm("cut_bond")) / 2.0
         for name, interior in interiors.items():
@@ -101,7 +113,7 @@ def check_ports(laminate: Laminate) -> None:
     design = laminate.design
     ports = design.ports
     regions = systems(laminate)
-    weld = max(design.material_of(l).weld_width_mm("bond") for l in laminate.layers if l.role == "pouch")
+    weld = max(design.material_of(layer).weld_width_mm("bond") for layer in laminate.layers if layer.role == "pouch")
     if ports.style == "edge":
         need = math.pi * ports.tube_od_mm / 2.0 + ports.mouth_margin_mm
         for (joint, face), region in regions.items():
@@ -125,8 +137,8 @@ def check_ports(laminate: Laminate) -> None:
 def check_bond_rings(laminate: Laminate) -> None:
     """On every pouch layer each pouch interior lies in exactly one bond ring, which also holds
     its channel and port and no other pouch, and no two rings overlap."""
-    for layer in (l for l in laminate.layers if l.role == "pouch"):
-        rings = [Polygon(p.shape) for p in laminate.paths_of(layer.name, "bond") if p.kind == "pouch"]
+    for layer in (s for s in laminate.layers if s.role == "pouch"):
+        rings = [Polygon(line) for line in lines_of(p for p in laminate.paths_of(layer.name, "bond") if p.kind == "pouch")]
         for a, b in itertools.combinations(rings, 2):
             assert a.intersection(b).area < 1e-6, layer.name
         for c in laminate.channels_on(face_of_layer(laminate.design, layer.name)):
@@ -134,7 +146,8 @@ def check_bond_rings(laminate: Laminate) -> None:
             holders = [r for r in rings if r.buffer(TOL_MM).covers(interior)]
             assert len(holders) == 1, (layer.name, c.joint)
             assert holders[0].buffer(TOL_MM).covers(c.polygon) and holders[0].buffer(TOL_MM).covers(c.port), (layer.name, c.joint)
-            others = [n for n, l in laminate.layouts.items() if n != c.joint and holders[0].intersects(l.pouch_interior)]
+            others = [n for n, layout in laminate.layouts.items()
+                      if n != c.joint and holders[0].intersects(layout.pouch_interior)]
             assert not others, (layer.name, c.joint, others)
 
 
@@ -142,7 +155,7 @@ def check_bridges(laminate: Laminate) -> None:
     """Each link has at least two bridges, each joining it to the frame with a web's width of
     rigid material across the moat."""
     design = laminate.design
-    rigid = next(l for l in laminate.layers if l.role == "rigid")
+    rigid = next(layer for layer in laminate.layers if layer.role == "rigid")
     web = design.material_of(rigid).rules.min_web_mm
     tabs = bridge_tabs(design, laminate.linkage, laminate.bridges, laminate.removed[rigid.name], laminate.sheet)
     for link in laminate.linkage.links:
@@ -185,5 +198,6 @@ def lane_crossings(laminate: Laminate, joint: str) -> tuple[float, ...]:
         hit = c.centreline.intersection(chord)
         for point in getattr(hit, "geoms", [hit]):
             if point.geom_type == "Point":
+                assert layout.frame is not None
                 out.append(layout.frame.to_local((point.x, point.y))[0])
     return tuple(sorted(out))

@@ -28,6 +28,7 @@ def _broken(text: str) -> list[str]:
         broken.append(f"module of {lines} lines")
     for node in ast.walk(ast.parse(text)):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            assert node.end_lineno is not None  # ast.parse sets it
             length = node.end_lineno - node.lineno + 1
             if length > MAX_FUNCTION_LINES:
                 broken.append(f"{node.name}() of {length} lines (line {node.lineno})")
@@ -57,7 +58,7 @@ def test_the_size_check_sees_long_functions_and_modules():
     body = "\n".join(f"    x{i} = {i}" for i in range(MAX_FUNCTION_LINES))
     assert _broken(f"class A:\n    def long(self):\n    {body.replace(chr(10), chr(10) + '    ')}\n") == [
         f"long() of {MAX_FUNCTION_LINES + 1} lines (line 2)"]
-    assert _broken(f"def short():\n    pass\n") == []
+    assert _broken("def short():\n    pass\n") == []
     assert _broken("x = 1\n" * (MAX_MODULE_LINES + 1)) == [f"module of {MAX_MODULE_LINES + 1} lines"]
 
 
@@ -72,7 +73,9 @@ def _cycles(graph: grimp.ImportGraph) -> list[str]:
     for module in sorted(graph.modules):
         for imported in sorted(graph.find_modules_directly_imported_by(module)):
             if graph.chain_exists(imported, module):
-                cycles.append(" -> ".join((module,) + tuple(graph.find_shortest_chain(imported, module))))
+                chain = graph.find_shortest_chain(imported, module)
+                assert chain is not None  # there is one
+                cycles.append(" -> ".join((module,) + tuple(chain)))
     return cycles
 
 

@@ -108,7 +108,8 @@ def test_previews_and_fabrication_sheet_read_back(name, shipped_builds):
         pixels = {tuple(c) for c in np.asarray(image.convert("RGB")).reshape(-1, 3).tolist()}
     for layer in design.layers:
         stroke = design.material_of(layer).colour.lower()
-        assert any(g[0].get("stroke") == stroke for name, g in groups.items() if name.startswith(layer.name + "_"))
+        assert any(g[0].get("stroke") == stroke
+                   for name, g in groups.items() if name is not None and name.startswith(layer.name + "_"))
         assert tuple(int(stroke[i : i + 2], 16) for i in (1, 3, 5)) in pixels, layer.name
     sheet = (out / "fabrication.md").read_text(encoding="utf-8")
     for index, layer in enumerate(design.layers, start=1):
@@ -166,7 +167,7 @@ def test_check_reports_the_linkage_and_writes_nothing(tmp_path, monkeypatch):
 
 
 def test_module_entry_point_runs_the_cli():
-    result = subprocess.run([*cli_command(), "--help"], capture_output=True, text=True, cwd=REPO, timeout=60)
+    result = subprocess.run([*cli_command(), "--help"], capture_output=True, text=True, cwd=REPO, timeout=60, check=False)
     assert result.returncode == 0, result.stderr
     assert "build" in result.stdout and "check" in result.stdout
 
@@ -178,7 +179,8 @@ PROBE_SETS = "print(list({'CIRCLE', 'LWPOLYLINE'}))\nprint(list({'CIRCLE', 'LWPO
 
 def set_orders(seed: str) -> list[str]:
     env = {**os.environ, "PYTHONHASHSEED": seed}
-    return subprocess.run([sys.executable, "-c", PROBE_SETS], capture_output=True, text=True, env=env, check=True).stdout.splitlines()
+    return subprocess.run([sys.executable, "-c", PROBE_SETS], capture_output=True, text=True, env=env,
+                          check=True).stdout.splitlines()
 
 
 def two_reordering_seeds() -> tuple[str, str]:
@@ -186,7 +188,7 @@ def two_reordering_seeds() -> tuple[str, str]:
     order, so output that depends on set order differs between the two builds."""
     first = set_orders("1")
     for seed in range(2, 50):
-        if all(a != b for a, b in zip(first, set_orders(str(seed)))):
+        if all(a != b for a, b in zip(first, set_orders(str(seed)), strict=True)):
             return "1", str(seed)
     raise AssertionError("no hash seed reorders the probe sets")
 
@@ -205,7 +207,7 @@ def test_builds_are_byte_identical_across_processes_and_hash_seeds(tmp_path):
             jobs.append((name, seed, out, process))
     trees: dict[str, list[dict[str, bytes]]] = {}
     for name, seed, out, process in jobs:
-        stdout, stderr = process.communicate(timeout=120)
+        _stdout, stderr = process.communicate(timeout=120)
         assert process.returncode == 0, (name, seed, stderr)
         trees.setdefault(name, []).append(tree_bytes(out))
     for name, (first, second) in trees.items():
@@ -297,11 +299,10 @@ def test_successful_rebuild_replaces_the_old_folder(tmp_path):
 def test_the_build_context_makes_each_shared_piece_once_and_steps_write_the_same_bytes_in_any_order(tmp_path):
     """Each step reads the context and writes only its own files: run in reverse order, on a fresh
     context, they give the same bytes; the chain, meshes and rule results are made once."""
+    from export.manifest import write_manifest
     from laminate.geometry import build_laminate
     from laminate.pipeline import BuildContext, build_steps, write_outputs
     from laminate.spec import load_design
-
-    from export.manifest import write_manifest
 
     laminate = build_laminate(load_design(DESIGNS / "manipulator_3dof.yaml"))
     (tmp_path / "forward").mkdir()

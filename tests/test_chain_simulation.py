@@ -171,8 +171,8 @@ def test_bank_of_one_runs_the_single_joint_law(theta_des, k_des):
                                one(joint.c_b0_nms_per_rad_psi), one(joint.c_b1_nms_per_rad_psi),
                                one(joint.theta_min_rad), one(joint.theta_max_rad), one(0.0), one(0.0))
     estimator = estimator_params_for(DEFAULT_SENSORS)
-    bank = make_controller_bank(("j",), actuators, one(joint.inertia_kg_m2), [estimator], [(TABLE2_PUMP, TABLE2_PUMP)], one(k_des),
-                                controller="hierarchical", estimator="bayes")
+    bank = make_controller_bank(("j",), actuators, one(joint.inertia_kg_m2), [estimator], [(TABLE2_PUMP, TABLE2_PUMP)],
+                                one(k_des), controller="hierarchical", estimator="bayes")
     hardware = chain_hardware([DEFAULT_SENSORS], [(TABLE2_PUMP, TABLE2_PUMP)], 1e-3)
     play_state, pumps, volts_sensed = np.zeros((2, 1)), np.zeros((3, 2)), np.zeros((2, 1))
     scalar_pumps = [(0.0, 0.0, 0.0), (0.0, 0.0, 0.0)]

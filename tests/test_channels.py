@@ -14,10 +14,10 @@ import pytest
 import shapely
 import yaml
 from shapely import affinity
-from shapely.geometry import Point, Polygon
+from shapely.geometry import Polygon
 
 from conftest import DESIGNS, laminate_for
-from invariants import check_routing, lane_crossings, systems
+from invariants import check_routing, lane_crossings, lines_of, systems
 from laminate.errors import DesignError
 from laminate.examples import chain_data, chain_design
 from laminate.geometry import Laminate, build_laminate, face_of_layer, rings
@@ -116,7 +116,7 @@ def test_lanes_at_each_joint_are_the_channels_passing_it():
         assert len(lanes) == len(orders[joint.name]), joint.name
         pitch = laminate.design.channels.width_mm + laminate.design.channels.min_bond_mm
         # crossings along an oblique axis are further apart than the pitch, never closer
-        assert all(b - a >= pitch - TOL_MM for a, b in zip(lanes, lanes[1:])), joint.name
+        assert all(b - a >= pitch - TOL_MM for a, b in itertools.pairwise(lanes)), joint.name
 
 
 def test_routing_is_deterministic():
@@ -133,13 +133,13 @@ def test_every_port_is_labelled_with_its_number_and_face_on_its_own_layer(style)
     design = laminate.design
     regions = systems(laminate)
     base = laminate.linkage.link(design.port_link).polygon
-    for layer in (l for l in design.layers if l.role == "pouch"):
+    for layer in (s for s in design.layers if s.role == "pouch"):
         face = face_of_layer(design, layer.name)
         mine = laminate.channels_on(face)
         labels = [p for p in laminate.paths_of(layer.name, "mark") if p.kind == "label"]
         assert sorted({p.owner for p in labels}) == sorted(c.joint for c in mine)
         for c in mine:
-            strokes_of = [Polygon(p.shape) for p in labels if p.owner == c.joint]
+            strokes_of = [Polygon(line) for line in lines_of(p for p in labels if p.owner == c.joint)]
             expected = glyphs(c.label_text())
             # the same glyph outlines, moved into place: the same rings, closed and valid
             assert sorted(round(m.area, 9) for m in strokes_of) == sorted(round(Polygon(r).area, 9) for r in rings(expected))
@@ -163,11 +163,11 @@ def _reads_forward(strokes, expected, mirrored: bool) -> bool:
     turned left (not mirrored) and ``d`` runs left to right, or upward."""
     pts = shapely.get_coordinates(strokes)
     x0, y0 = expected.bounds[:2]
-    edge = next(b - a for a, b in zip(pts, pts[1:]) if np.hypot(*(b - a)) > 1e-3)  # every stroke edge runs along d or up
+    edge = next(b - a for a, b in itertools.pairwise(pts) if np.hypot(*(b - a)) > 1e-3)  # every stroke edge runs along d or up
     for side in (edge, np.array((-edge[1], edge[0]))):
         along = side / np.hypot(*side)
-        for d, up in itertools.product((along, -along), repeat=2):
-            up = np.array((-up[1], up[0]))
+        for d, normal in itertools.product((along, -along), repeat=2):
+            up = np.array((-normal[1], normal[0]))
             base = d * ((pts @ d).min() - x0) + up * ((pts @ up).min() - y0)
             placed = affinity.affine_transform(expected, [d[0], up[0], d[1], up[1], base[0], base[1]])
             if placed.symmetric_difference(strokes).area < 1e-6:
@@ -214,7 +214,7 @@ def _apply_widening(data: dict[str, Any], message: str) -> dict[str, Any]:
     out = copy.deepcopy(data)
     chain = out["linkage"]["chain"]
     for name, _, width in changes:
-        target = chain["base"] if chain["base"]["name"] == name else next(l for l in chain["links"] if l["name"] == name)
+        target = chain["base"] if chain["base"]["name"] == name else next(link for link in chain["links"] if link["name"] == name)
         target["width_mm"] = float(width)
     return out
 
@@ -257,8 +257,9 @@ def test_a_too_narrow_joint_reports_the_widening_that_fits(axis_deg):
     assert "joint 'j2' is too narrow" in text
     check_routing(build_laminate(design_from_data(_apply_widening(data, text))))
     short = _apply_widening(data, text)
-    for name, amount, width in WIDER.findall(text):
-        target = next(l for l in short["linkage"]["chain"]["links"] + [short["linkage"]["chain"]["base"]] if l["name"] == name)
+    for name, _amount, width in WIDER.findall(text):
+        chain = short["linkage"]["chain"]
+        target = next(link for link in chain["links"] + [chain["base"]] if link["name"] == name)
         target["width_mm"] = float(width) - 0.05
     with pytest.raises(DesignError):
         build_laminate(design_from_data(short))
@@ -303,7 +304,8 @@ def _notched_mid(depth: float) -> dict[str, Any]:
         "name": "notched_mid",
         "linkage": {"outline": {
             "points_mm": [[0, 0], [60, 0], [60, depth], [64, depth], [64, 0], [130, 0], [130, 36], [0, 36]],
-            "links": [{"name": "base", "at_mm": [10, 18]}, {"name": "mid", "at_mm": [75, 18]}, {"name": "tip", "at_mm": [120, 18]}],
+            "links": [{"name": "base", "at_mm": [10, 18]}, {"name": "mid", "at_mm": [75, 18]},
+                      {"name": "tip", "at_mm": [120, 18]}],
             "base": "base",
             "joints": [joint("j1", 40), joint("j2", 90)],
         }},

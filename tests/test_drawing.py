@@ -37,7 +37,8 @@ def test_ticks_are_round_values_inside_the_range(seed):
     assert np.allclose(np.diff(ticks), step)
     labels = [tick_label(t, ticks) for t in ticks]
     assert len(set(labels)) == len(labels)  # enough decimals to tell them apart
-    assert all(float(label.replace("\u2212", "-")) == pytest.approx(t, abs=step * 1e-6) for label, t in zip(labels, ticks))
+    assert all(float(label.replace("\u2212", "-")) == pytest.approx(t, abs=step * 1e-6)
+               for label, t in zip(labels, ticks, strict=True))
 
 
 def test_equal_aspect_makes_one_unit_as_long_both_ways():

@@ -15,8 +15,8 @@ from ezdxf.entities import LWPolyline
 from shapely.geometry import LineString, Point, Polygon
 
 from conftest import SHIPPED, laminate_for
-from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN
 from export.files import COUPON_FILE
+from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN
 from laminate.geometry import RELEASE_LAYER, Circle
 from laminate.registration import FIXTURE_LAYER, REGISTRATION_LAYER
 from laminate.stack import PathProcess

@@ -18,8 +18,8 @@ from shapely.geometry.base import BaseGeometry
 
 from conftest import SHIPPED, design_for, laminate_for
 from export.dxf import write_cut_files
-from export.files import COUPON_FILE
 from export.fabrication import write_fabrication_sheet
+from export.files import COUPON_FILE
 from export.settings import write_settings
 
 KEYS = (*SHIPPED, "chain_1", "chain_3", "chain_8", "outline_oblique", "outline_three")

@@ -57,7 +57,7 @@ def kerf_of(laminate: Laminate, layer: str) -> float:
         return max(kerf_of(laminate, name) for name in layer_of_role(laminate, "pouch"))
     if layer == FIXTURE_LAYER:
         return design.material_library[design.fixtures.plate.material].kerf_mm
-    return design.material_of(next(l for l in laminate.layers if l.name == layer)).kerf_mm
+    return design.material_of(next(s for s in laminate.layers if s.name == layer)).kerf_mm
 
 
 def max_half_kerf(laminate: Laminate) -> float:
@@ -325,7 +325,8 @@ def test_sensor_pads_sit_in_their_joint_region_and_in_a_pouch_layer_window(lamin
             assert window.intersection(ring_polygon(bond)).area < AREA_TOL_MM2, (joint_name, face)
         rigid = layer_of_role(laminate, "rigid")[0]
         marks = [ring_polygon(p) for p in laminate.paths_of(rigid, "mark")]
-        assert any(m.symmetric_difference(pad).area < AREA_TOL_MM2 for m in marks), (joint_name, "placement mark on the rigid layer")
+        assert any(m.symmetric_difference(pad).area < AREA_TOL_MM2 for m in marks), \
+            (joint_name, "placement mark on the rigid layer")
 
 
 # --- rigid layer, bridges and release -------------------------------------------------------
@@ -388,6 +389,7 @@ def test_chain_joints_sit_where_the_chain_puts_them(key):
     design = design_for(key)
     linkage = laminate_for(key).linkage
     chain = design.linkage.chain
+    assert chain is not None
     heading = 0.0
     point = (chain.base.length_mm, 0.0)
     width = chain.base.width_mm
@@ -433,7 +435,9 @@ def test_oblique_axis_line_is_extended_to_the_outline():
     half_gap = joint.chord_length_mm * OBLIQUE_GAP_MM / 2
     assert linkage.link("base").polygon.area == pytest.approx(left - half_gap, rel=1e-9)
     assert linkage.link("arm").polygon.area == pytest.approx(width * height - left - half_gap, rel=1e-9)
-    for named in design_for("outline_oblique").linkage.outline.links:
+    outline = design_for("outline_oblique").linkage.outline
+    assert outline is not None
+    for named in outline.links:
         assert linkage.link(named.name).polygon.contains(Point(named.at_mm))
 
 
@@ -442,7 +446,7 @@ def test_three_link_outline_tree_comes_from_adjacency_and_the_named_base(outline
     width, height = THREE_RECT_MM
     assert linkage.base == "mid"
     assert {j.name: (j.parent, j.child) for j in linkage.joints} == {"jl": ("mid", "left"), "jr": ("mid", "right")}
-    assert {l.name: l.depth for l in linkage.links} == {"mid": 0, "left": 1, "right": 1}
+    assert {link.name: link.depth for link in linkage.links} == {"mid": 0, "left": 1, "right": 1}
     for name, x in THREE_AXES_X_MM.items():
         assert linkage.joint(name).origin == pytest.approx((x, height / 2))
         assert linkage.joint(name).chord_length_mm == pytest.approx(height)
@@ -455,8 +459,8 @@ def test_three_link_outline_tree_comes_from_adjacency_and_the_named_base(outline
     data = outline_data("three")
     data["linkage"]["outline"]["base"] = "left"
     chain = build_laminate(design_from_data(data)).linkage
-    assert [l.name for l in chain.links] == ["left", "mid", "right"]
-    assert [l.depth for l in chain.links] == [0, 1, 2]
+    assert [link.name for link in chain.links] == ["left", "mid", "right"]
+    assert [link.depth for link in chain.links] == [0, 1, 2]
     assert [(j.name, j.parent, j.child) for j in chain.joints] == [("jl", "left", "mid"), ("jr", "mid", "right")]
     assert chain.path_to_base("right") == (chain.joint("jr"), chain.joint("jl"))
     assert chain.end_effector == pytest.approx((width, height / 2))

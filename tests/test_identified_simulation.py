@@ -179,7 +179,8 @@ def _table2_as_identified(data: dict) -> dict:
         link["joint"].setdefault("identified", {}).update({
             "pump": _pump(0.2, 0.2, natural_frequency_rad_s=TABLE2_MODES.pump_natural_frequency_rad_s,
                           damping_ratio=TABLE2_MODES.pump_damping_ratio),
-            "sensors": {"ct1_v_per_rad": ct1, "ct2_v": ct2, "cb1_v_per_rad": cb1, "cb2_v": cb2, "s_v0_v2": s_v0, "s_v1_v2": s_v1}})
+            "sensors": {"ct1_v_per_rad": ct1, "ct2_v": ct2, "cb1_v_per_rad": cb1, "cb2_v": cb2,
+                        "s_v0_v2": s_v0, "s_v1_v2": s_v1}})
     return data
 
 

@@ -29,7 +29,8 @@ NEVER_IN_A_CHECK = NEVER_IN_A_BUILD | {"ezdxf", "pinocchio", "PIL"}
 
 def _loaded(tmp_path, *args: str) -> set[str]:
     out = tmp_path / "modules.txt"
-    result = subprocess.run([sys.executable, "-c", PROBE, str(out), *args], capture_output=True, text=True, cwd=tmp_path)
+    result = subprocess.run([sys.executable, "-c", PROBE, str(out), *args], capture_output=True, text=True, cwd=tmp_path,
+                            check=False)
     assert result.returncode == 0, result.stderr
     return set(out.read_text().split())
 

@@ -7,6 +7,7 @@ import io
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -16,6 +17,7 @@ from scipy.integrate import quad
 from typer.testing import CliRunner
 
 from export.joints_plot import PANEL_SIZE_PX, pressure_colours, write_joints_png
+from laminate.cli import app
 from laminate.errors import DesignError
 from laminate.joint_physics import (
     DEFAULT_DAMPING_NMS_PER_RAD_PSI,
@@ -38,7 +40,6 @@ from laminate.joint_physics import (
     pouch_volume_m3,
     volume_at_m3,
 )
-from laminate.cli import app
 from laminate.joint_report import joints_report, joints_table
 from laminate.spec import design_from_data, load_design
 from laminate.stack import THESIS_LAYERS, Layer
@@ -48,7 +49,7 @@ DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 MM = 1e-3
 KPA = 1e3
 
-MINIMAL = {
+MINIMAL: dict[str, Any] = {
     "name": "t",
     "linkage": {
         "chain": {
@@ -83,7 +84,7 @@ MODELS = ("pin_hinge", "arc_flexure")
 def test_contraction_limit_is_one_minus_two_over_pi():
     l = 10 * MM
     assert 1 - pouch_chord_m(l, math.pi / 2) / l == pytest.approx(1 - 2 / math.pi, rel=1e-12)
-    assert MAX_CONTRACTION == pytest.approx(0.3634, abs=1e-4)
+    assert pytest.approx(0.3634, abs=1e-4) == MAX_CONTRACTION
     # a round pouch is a circle of perimeter 2 l: volume D * pi (l/pi)^2, an independent check
     assert pouch_volume_m3(l, 3 * MM, math.pi / 2) == pytest.approx(3 * MM * l**2 / math.pi, rel=1e-12)
     # chord falls monotonically from l (flat) to 2l/pi (round), and the inverse finds t back
@@ -186,7 +187,7 @@ def test_the_forward_model_agrees_with_scipy_optimize():
     eps = np.finfo(float).eps
     for r in ratios.tolist():
         t = half_angle_for_ratio(r)
-        expected = brentq(lambda t: sinc(t) - r, 0.0, math.pi / 2, xtol=1e-15, rtol=1e-15)
+        expected = brentq(lambda t, r=r: sinc(t) - r, 0.0, math.pi / 2, xtol=1e-15, rtol=1e-15)
         assert abs(sinc(t) - r) <= 2 * eps, r  # as close as doubles allow
         # the same root as brentq's, to what the ratio's last bit can tell apart (t ~ sqrt(1 - r))
         assert abs(t - expected) <= 8 * eps / abs(dsinc(expected)) + 1e-15, r
@@ -196,7 +197,7 @@ def test_the_forward_model_agrees_with_scipy_optimize():
         if joint_chord_m(p, math.pi) >= target:
             assert math.isinf(stroke)
             continue
-        expected = brentq(lambda phi: joint_chord_m(p, phi) - target, 0.0, math.pi, xtol=1e-15, rtol=1e-15)
+        expected = brentq(lambda phi, p=p, target=target: joint_chord_m(p, phi) - target, 0.0, math.pi, xtol=1e-15, rtol=1e-15)
         assert stroke == pytest.approx(expected, rel=1e-12), p
         limit = angle_limits(p).limit_rad
         peak, at = peak_torque_nm(p, 35 * KPA, limit)
@@ -204,7 +205,7 @@ def test_the_forward_model_agrees_with_scipy_optimize():
         dense = [pouch_torque_nm(p, 35 * KPA, phi) for phi in phis]
         i = int(np.argmax(dense))
         lo, hi = phis[max(i - 1, 0)], phis[min(i + 1, len(phis) - 1)]
-        polished = minimize_scalar(lambda phi: -pouch_torque_nm(p, 35 * KPA, phi), bounds=(lo, hi), method="bounded",
+        polished = minimize_scalar(lambda phi, p=p: -pouch_torque_nm(p, 35 * KPA, phi), bounds=(lo, hi), method="bounded",
                                    options={"xatol": 1e-10})
         best = max(dense[i], -polished.fun)
         # a value of the curve (so no more than its true peak), no lower than scipy's polish

@@ -49,7 +49,7 @@ def test_every_layer_of_every_link_is_a_closed_prism_at_its_height(scene):
             world = _world(piece, chain)
             z0, z1 = heights[piece.name]
             assert np.allclose(world.bounds[:, 2], [z0, z1], atol=1e-12), (link, piece.name)
-            layer = next(l for l in design.layers if l.name == piece.name)
+            layer = next(s for s in design.layers if s.name == piece.name)
             assert piece.colour == design.material_of(layer).colour
             assert abs(z1 - z0 - layer.thickness_mm * layer.plies * 1e-3) < 1e-15
 
@@ -57,7 +57,7 @@ def test_every_layer_of_every_link_is_a_closed_prism_at_its_height(scene):
 def test_mesh_volumes_carry_the_chain_mass(scene):
     laminate, chain, meshes = scene
     design = laminate.design
-    density = {l.name: design.material_of(l).density_kg_m3 for l in design.layers}
+    density = {layer.name: design.material_of(layer).density_kg_m3 for layer in design.layers}
     for link, pieces in meshes.items():
         mass = 0.0
         for piece in pieces:
@@ -74,7 +74,7 @@ def test_mesh_volumes_carry_the_chain_mass(scene):
 
 def test_rigid_piece_matches_the_cut_link(scene):
     laminate, chain, meshes = scene
-    rigid = next(l.name for l in laminate.design.layers if l.role == "rigid")
+    rigid = next(layer.name for layer in laminate.design.layers if layer.role == "rigid")
     for link, pieces in meshes.items():
         fr4 = _world(next(p for p in pieces if p.name == rigid), chain)
         minx, miny, maxx, maxy = laminate.linkage.link(link).polygon.bounds

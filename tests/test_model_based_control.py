@@ -28,8 +28,8 @@ from kinematics.plant.sensors import DEFAULT_SENSORS
 from kinematics.robot.chain import build_chain
 from kinematics.sim import defaults
 from kinematics.sim.chain import ChainSimConfig, controller_bank, simulate_chain
-from kinematics.sim.design_plant import chain_model
 from kinematics.sim.chain_tasks import circle_task, points_task, sine_task, step_task
+from kinematics.sim.design_plant import chain_model
 from kinematics.sim.errors import InfeasiblePath, TaskError
 from laminate.cli import app
 from laminate.examples import chain_data, control_chain_data

@@ -11,22 +11,23 @@ import csv
 import math
 import random
 from pathlib import Path
+from typing import cast
 
 import ezdxf
 import pytest
-import shapely
 import yaml
 from shapely.geometry import LineString, Point, Polygon
 
 from conftest import DESIGNS
 from export.dxf import write_cut_files
-from export.files import COUPON_FILE, RELEASE_FILE, barb_hole_file_name
 from export.fabrication import fabrication_text
+from export.files import COUPON_FILE, RELEASE_FILE, barb_hole_file_name
 from export.settings import write_settings
 from laminate.coupon import BOND_SPACINGS_MM, KERF_SQUARE_MM, build_coupon, coupon_materials
 from laminate.geometry import Laminate, build_laminate, face_of_layer
 from laminate.random_designs import random_design_data
 from laminate.spec import design_from_data
+from laminate.stack import Process
 
 TOL_MM = 1e-5
 
@@ -50,7 +51,7 @@ def _written(laminate: Laminate, folder: Path) -> Path:
 
 
 def _weld(laminate: Laminate) -> float:
-    return max(laminate.design.material_of(l).weld_width_mm("bond") for l in laminate.layers if l.role == "pouch")
+    return max(laminate.design.material_of(layer).weld_width_mm("bond") for layer in laminate.layers if layer.role == "pouch")
 
 
 def _mouths(laminate: Laminate, cut: Path) -> dict[str, list[LineString]]:
@@ -62,7 +63,7 @@ def _mouths(laminate: Laminate, cut: Path) -> dict[str, list[LineString]]:
         if layer.role != "pouch":
             continue
         face = face_of_layer(laminate.design, layer.name)
-        regions = [r for r in _closed(cut / f"{index:02d}_{layer.name}.dxf", "bond")]
+        regions = list(_closed(cut / f"{index:02d}_{layer.name}.dxf", "bond"))
         crossings = []
         for region in regions:
             hit = edge.intersection(region)
@@ -126,7 +127,8 @@ def test_edge_mouths_cross_the_release_outline_wide_enough_and_apart(name, tmp_p
     check_edge_ports(laminate, _written(laminate, tmp_path))
 
 
-@pytest.mark.parametrize("ports", [{"tube_od_mm": 2.4, "face_clearance_mm": 1.5}, {"mouth_margin_mm": 1.0}, {"side_at_mm": [0, 0]}])
+@pytest.mark.parametrize("ports",
+                         [{"tube_od_mm": 2.4, "face_clearance_mm": 1.5}, {"mouth_margin_mm": 1.0}, {"side_at_mm": [0, 0]}])
 def test_edge_mouths_follow_the_named_tube_clearance_and_side(ports, tmp_path):
     laminate = build_laminate(design_from_data(_design("manipulator_3dof", **ports)))
     check_edge_ports(laminate, _written(laminate, tmp_path))
@@ -186,12 +188,13 @@ def test_the_coupon_exists_and_its_settings_rows_match(tmp_path):
     for row in rows:
         assert float(row["kerf_mm"]) == 0.0, "the coupon is drawn nominal: it measures the kerf"
         if row["process"] != "film_cut":
-            setting = library[row["material"]].laser[row["process"]]
-            assert (float(row["power_pct"]), float(row["speed_pct"]), int(row["ppi"])) == (setting.power_pct, setting.speed_pct, setting.ppi)
+            setting = library[row["material"]].laser[cast(Process, row["process"])]  # the CSV holds a process name
+            assert (float(row["power_pct"]), float(row["speed_pct"]), int(row["ppi"])) == (setting.power_pct, setting.speed_pct,
+                                                                                           setting.ppi)
     # a kerf square of every material, at its nominal side
     squares = {}
     for material in coupon_materials(laminate.design):
-        process = "cut_bond" if any(l.material == material and l.role == "pouch" for l in laminate.layers) else "cut"
+        process = "cut_bond" if any(layer.material == material and layer.role == "pouch" for layer in laminate.layers) else "cut"
         found = [p for p in _closed(path, f"{material}_{process}") if abs(p.area - KERF_SQUARE_MM ** 2) < 1e-6]
         assert len(found) == 1, material
         squares[material] = found[0]
@@ -208,7 +211,8 @@ def test_the_coupon_exists_and_its_settings_rows_match(tmp_path):
     assert mouth.length - _weld(laminate) >= math.pi * ports.tube_od_mm / 2.0 + ports.mouth_margin_mm - 1e-4
     sheet = fabrication_text(laminate)
     section = sheet[sheet.index("## Test coupon"):]
-    for key in ("kerf_mm", "laser.bond.bond_width_mm", "laser.cut_bond.bond_width_mm", "channels.width_mm", "fixtures.release.film"):
+    for key in ("kerf_mm", "laser.bond.bond_width_mm", "laser.cut_bond.bond_width_mm", "channels.width_mm",
+                "fixtures.release.film"):
         assert key in section, key
 
 

@@ -7,8 +7,9 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import pytest
@@ -17,6 +18,7 @@ import yaml
 from shapely import affinity
 from typer.testing import CliRunner
 
+from invariants import lines_of
 from laminate.cli import app
 from laminate.geometry import Circle, Laminate, build_laminate, face_of_layer
 from laminate.rules import RULES, narrowest_widths, run_rules
@@ -90,7 +92,8 @@ BAD_DESIGNS: dict[str, dict[str, Any]] = {
     # 3 mm tubes at a 7 mm pitch: top and bottom mouths 3.5 mm apart, 3 + 1 mm needed
     "port_separation": _edit(lambda d: d.update(ports={"tube_od_mm": 3.0, "pitch_mm": 7.0})),
     # a 3 mm barb hole in a pad 0.3 mm beyond the 3 mm flange: 0.05 mm of film to the weld, 0.6 needed
-    "barb_land": _edit(lambda d: d.update(ports={"style": "barb", "barb_od_mm": 3.0, "barb_flange_mm": 3.0, "pad_margin_mm": 0.3})),
+    "barb_land": _edit(lambda d: d.update(ports={"style": "barb", "barb_od_mm": 3.0, "barb_flange_mm": 3.0,
+                                                 "pad_margin_mm": 0.3})),
 }
 # Rules that only measure one port style: the other style reports nothing to measure.
 STYLE_RULES = {"mouth_width": "edge", "barb_land": "barb"}
@@ -111,7 +114,7 @@ def _pouch_off_its_links() -> Laminate:
 def _glued_pouch() -> Laminate:
     lam = _shipped()
     adhesive = next(layer.name for layer in lam.layers if layer.role == "adhesive")
-    glued = shapely.union_all([lam.material[adhesive], *(l.pouch_interior for l in lam.layouts.values())])
+    glued = shapely.union_all([lam.material[adhesive], *(layout.pouch_interior for layout in lam.layouts.values())])
     return dataclasses.replace(lam, material={**lam.material, adhesive: glued})
 
 
@@ -120,7 +123,8 @@ def _symmetric_holes() -> Laminate:
     minx, miny, maxx, maxy = lam.sheet.bounds
     r = lam.holes[0].radius_mm
     inset = lam.design.fixtures.frame_margin_mm / 2
-    corners = [(minx + inset, miny + inset), (maxx - inset, miny + inset), (minx + inset, maxy - inset), (maxx - inset, maxy - inset)]
+    corners = [(minx + inset, miny + inset), (maxx - inset, miny + inset), (minx + inset, maxy - inset),
+               (maxx - inset, maxy - inset)]
     return dataclasses.replace(lam, holes=tuple(Circle(c, r) for c in corners))
 
 
@@ -162,6 +166,7 @@ def test_a_bad_design_fails_its_rule_and_only_that_rule(rule):
     failed = [r for r in results if r.status == "fail"]
     assert [r.rule for r in failed] == [rule], [(r.rule, r.value, r.limit, r.where) for r in failed]
     (result,) = failed
+    assert result.value is not None and result.limit is not None
     assert result.value < result.limit
     assert result.markers, "a failure is marked for the preview"
 
@@ -183,6 +188,7 @@ def test_measured_values_are_the_designs_own_dimensions():
     # half a weld and half the release melt
     assert by_rule["min_channel_width"].value == pytest.approx(design.channels.width_mm - weld, abs=1e-3)
     assert by_rule["release_clearance"].value == pytest.approx(design.channels.min_bond_mm - weld, abs=1e-6)
+    assert design.linkage.chain is not None
     assert by_rule["seal_lines"].value == pytest.approx(design.linkage.chain.links[0].joint.pouch.seal_margin_mm - weld / 2)
     # the hole sits at half the frame margin from the sheet edge
     radius = design.fixtures.alignment_hole_diameter_mm / 2
@@ -215,17 +221,18 @@ def test_a_double_seal_is_two_lines_with_a_closed_pocket_and_passes():
     data = _edit_three(lambda d: [link["joint"]["pouch"].update(seal_lines=2) for link in d["linkage"]["chain"]["links"]])
     lam = build_laminate(design_from_data(data))
     assert [r.rule for r in run_rules(lam) if r.status == "fail"] == []
-    for layer in (l.name for l in lam.layers if l.role == "pouch"):
+    for layer in (s.name for s in lam.layers if s.role == "pouch"):
         seals = [p for p in lam.paths_of(layer, "bond") if p.kind == "seal"]
         assert sorted({p.owner for p in seals}) == sorted(lam.layouts)
         for joint, layout in lam.layouts.items():
-            lines = shapely.union_all([p.shape for p in seals if p.owner == joint])
+            lines = shapely.union_all(lines_of(p for p in seals if p.owner == joint))
             spacing = layout.joint.spec.pouch.seal_line_spacing_mm
             assert lines.distance(layout.pouch_interior) == pytest.approx(spacing, abs=1e-6)
             assert layout.pouch_footprint.covers(lines)
             # the second line ends on its own channel's welds: the band between the lines is closed
             channel = next(c for c in lam.channels_on(face_of_layer(lam.design, layer)) if c.joint == joint)
             system = shapely.union_all([layout.pouch_interior, channel.polygon, channel.port])
+            assert isinstance(system, shapely.Polygon)
             for line in getattr(lines, "geoms", [lines]):
                 for end in (line.coords[0], line.coords[-1]):
                     assert system.exterior.distance(shapely.Point(end)) < 1e-6
@@ -241,10 +248,13 @@ def test_an_edge_ports_own_mouth_is_exempt_from_the_release_clearance():
     channel = lam.channels[0]
     assert channel.port.crosses(lam.linkage.outline.exterior)
     inside = channel.port.intersection(lam.linkage.outline.buffer(-2.0))
-    as_channel = dataclasses.replace(channel, polygon=shapely.union_all([channel.polygon, channel.port]), port=inside)
+    merged = shapely.union_all([channel.polygon, channel.port])
+    assert isinstance(merged, shapely.Polygon) and isinstance(inside, shapely.Polygon)
+    as_channel = dataclasses.replace(channel, polygon=merged, port=inside)
     results = {r.rule: r for r in run_rules(dataclasses.replace(lam, channels=(as_channel, *lam.channels[1:])))}
     assert results["release_clearance"].status == "fail"
-    assert results["release_clearance"].value < 0
+    value = results["release_clearance"].value
+    assert value is not None and value < 0
 
 
 def test_narrowest_width_of_known_shapes():

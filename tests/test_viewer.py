@@ -4,6 +4,7 @@ the live viewer's server, which must listen on 127.0.0.1 only."""
 from __future__ import annotations
 
 import base64
+import itertools
 import os
 import re
 import shutil
@@ -43,7 +44,7 @@ def _commands(html: str) -> list[dict]:
 
 
 def test_viewer_html_is_standalone_and_deterministic(built, tmp_path):
-    laminate, chain, html = built
+    laminate, _, html = built
     write_viewer_html(laminate, tmp_path)
     assert (tmp_path / "viewer.html").read_text(encoding="utf-8") == html
     assert standalone_html(laminate) == html  # a fresh build gives the same bytes
@@ -56,7 +57,6 @@ def test_scene_commands_are_meshcat_s_own_messages(built):
     packed, as meshcat's own command objects lower to, for every kind the views send."""
     import math
 
-    import msgpack
     from meshcat import geometry as g
     from meshcat.animation import Animation, AnimationClip, AnimationTrack
     from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
@@ -65,7 +65,7 @@ def test_scene_commands_are_meshcat_s_own_messages(built):
     from kinematics.view import scene
     from kinematics.view.viewer import _packed
 
-    laminate, chain, _ = built
+    _, chain, _ = built
 
     def meshcat_bytes(command) -> bytes:  # meshcat's own packing of its own lowering
         return umsgpack.packb(command.lower())
@@ -89,8 +89,10 @@ def test_scene_commands_are_meshcat_s_own_messages(built):
     assert _packed(scene.set_line("/meshcat/laminate/desired_path", points, 0x1F77B4, 2, "desired_path")) == \
         meshcat_bytes(SetObject(line, path=ScenePath(("meshcat", "laminate", "desired_path"))))
     pose = chain.link_placements[chain.link_names[-1]].homogeneous
-    assert _packed(scene.set_transform("/meshcat/laminate", pose)) == meshcat_bytes(SetTransform(pose, ScenePath(("meshcat", "laminate"))))
-    assert _packed(scene.set_property("/Grid", "visible", False)) == meshcat_bytes(SetProperty("visible", False, ScenePath(("Grid",))))
+    laminate_path = ScenePath(("meshcat", "laminate"))
+    assert _packed(scene.set_transform("/meshcat/laminate", pose)) == meshcat_bytes(SetTransform(pose, laminate_path))
+    grid = ScenePath(("Grid",))
+    assert _packed(scene.set_property("/Grid", "visible", False)) == meshcat_bytes(SetProperty("visible", False, grid))
     frames, values = [0, 3, 9], [[0.0, 0.1, 0.2], [0.5, 0.5, 0.5], [1.0, 2.0, 3.0]]
     clip = AnimationClip(fps=30)
     clip.tracks["position"] = AnimationTrack("position", "vector3", frames, values)
@@ -116,9 +118,9 @@ def test_viewer_html_draws_every_link_and_sweeps_every_joint_to_its_limits(built
     for path in pieces:  # each link's group sits in its parent's: /meshcat/laminate/base/.../parent/link/@piece
         groups = path.split("/")[3:-1]
         assert groups[0] == chain.link_names[0]
-        assert all(parents[child] == parent for parent, child in zip(groups, groups[1:]))
+        assert all(parents[child] == parent for parent, child in itertools.pairwise(groups))
     colours = {c["object"]["materials"][0]["color"] for c in commands if c["type"] == "set_object"}
-    fr4 = laminate.design.material_of(next(l for l in laminate.design.layers if l.role == "rigid")).colour
+    fr4 = laminate.design.material_of(next(layer for layer in laminate.design.layers if layer.role == "rigid")).colour
     assert int(fr4[1:], 16) in colours
     (animation,) = [c for c in commands if c["type"] == "set_animation"]
     assert animation["options"]["play"] is True
@@ -145,7 +147,7 @@ def test_the_nested_groups_put_every_link_where_forward_kinematics_does(built):
     placement: at rest, and for any configuration the live viewer shows."""
     from kinematics.view.viewer import relative_placements, scene_paths
 
-    laminate, chain, html = built
+    _, chain, html = built
     transforms = {c["path"]: np.array(c["matrix"]).reshape(4, 4).T for c in _commands(html) if c["type"] == "set_transform"}
     paths = scene_paths(chain)
     rest = link_placements(chain, chain.neutral())
@@ -194,7 +196,7 @@ def test_viewer_html_renders_the_laminate_in_chromium(built, tmp_path):
     browser = _chromium()
     if browser is None:
         pytest.skip("Chromium not found: install it with `apt-get install chromium` to run the browser test")
-    laminate, chain, html = built
+    _, _, html = built
     page = tmp_path / "viewer.html"
     page.write_text(html, encoding="utf-8")
     # the same page without the laminate (camera and scene settings kept): the background alone
@@ -236,10 +238,7 @@ def _listening(pids: set[int]) -> list[tuple[str, int]]:
                 if state != "0A" or inode not in inodes:  # 0A: LISTEN
                     continue
                 address, port = local.split(":")
-                if width == 8:
-                    host = ".".join(str(int(address[i : i + 2], 16)) for i in (6, 4, 2, 0))
-                else:
-                    host = "ipv6:" + address
+                host = ".".join(str(int(address[i : i + 2], 16)) for i in (6, 4, 2, 0)) if width == 8 else "ipv6:" + address
                 found.append((host, int(port, 16)))
     return found
 
@@ -269,10 +268,16 @@ def _start_view(*args: str) -> subprocess.Popen:
     )
 
 
+def _stderr(proc: subprocess.Popen) -> str:
+    """What the command wrote to its stderr (a PIPE), once it has ended."""
+    return proc.stderr.read() if proc.stderr is not None else ""
+
+
 def _wait_for_url(proc: subprocess.Popen) -> str:
+    assert proc.stdout is not None  # PIPE
     line = proc.stdout.readline()
     match = re.match(r"viewer: (http://\S+)", line)
-    assert match, f"no viewer URL printed: {line!r} {proc.stderr.read() if proc.poll() is not None else ''}"
+    assert match, f"no viewer URL printed: {line!r} {_stderr(proc) if proc.poll() is not None else ''}"
     return match.group(1)
 
 
@@ -289,7 +294,7 @@ def test_live_viewer_listens_on_loopback_only_and_stops_its_server():
         assert int(url.split(":")[2].split("/")[0]) in {port for _, port in sockets}
         with urllib.request.urlopen(url, timeout=10) as response:
             assert b"MeshCat" in response.read()
-        assert proc.wait(timeout=30) == 0, proc.stderr.read()
+        assert proc.wait(timeout=30) == 0, _stderr(proc)
         time.sleep(0.2)
         assert not any(os.path.exists(f"/proc/{pid}") and _listening({pid}) for pid in tree)
     finally:
@@ -306,7 +311,7 @@ def test_live_viewer_cleans_up_on_ctrl_c():
         assert tree
         time.sleep(0.5)
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=30) == 0, proc.stderr.read()
+        assert proc.wait(timeout=30) == 0, _stderr(proc)
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline and any(os.path.exists(f"/proc/{pid}") for pid in tree):
             time.sleep(0.1)

@@ -5,10 +5,11 @@ sensor volts and pouch pressures (2 x n each) once per sampling interval.
 The bank is made from what the design knows: each joint's identified values (else its pouch
 geometry's), its sensor lines (``identified.sensors``, else the simulator's default sensors'),
 its two pump-channels (``identified.pump``, else Table 2's), the link inertia about each axis, and
-the stiffness it will be asked for (:mod:`kinematics.sim.design_plant`, as ``laminate simulate``); its gains are designed for the loop's period (the sampling
-interval). The reference torque ``tau_ff`` is what the design's own model asks along the path:
-the chain's inverse dynamics under the bench's gravity (``pin.rnea``, as the chain simulator), or
-on the single-joint model its inertia times the path's acceleration.
+the stiffness it will be asked for (:mod:`kinematics.sim.design_plant`, as ``laminate simulate``);
+its gains are designed for the loop's period (the sampling interval). The reference torque
+``tau_ff`` is what the design's own model asks along the path: the chain's inverse dynamics under
+the bench's gravity (``pin.rnea``, as the chain simulator), or on the single-joint model its
+inertia times the path's acceleration.
 """
 
 from __future__ import annotations

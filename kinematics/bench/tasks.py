@@ -15,8 +15,8 @@ from kinematics.bench.model import BenchModel
 from kinematics.bench.program import Program
 from kinematics.bench.runner import CommandSource, ProgramSource, TaskSource
 from kinematics.control.reference import sine_reference, step_reference
-from kinematics.sim.design_plant import DEFAULT_STIFFNESS_FRACTION
 from kinematics.sim.chain_tasks import sine_task, step_task
+from kinematics.sim.design_plant import DEFAULT_STIFFNESS_FRACTION
 
 BenchTaskName = Literal["step", "sine"]
 # As laminate simulate: a sine's first seconds (the joint leaving rest) are not tracked

@@ -195,7 +195,7 @@ class ControllerBank:
                                      "p_max_psi": float(p[i, P_MAX]), "inertia_kg_m2": float(p[i, INERTIA])}
             if self.controller == "model-based":
                 design = self.designs[i]
-                joint["pressure_loop"] = {side: asdict(loop) for side, loop in zip(SIDES, design.pressure)}
+                joint["pressure_loop"] = {side: asdict(loop) for side, loop in zip(SIDES, design.pressure, strict=True)}
                 joint["angle_loop"] = design.angle.as_dict()
             elif self.controller == "hierarchical":
                 g = p[i, HIGH:HIGH + law.N_HIGH_GAINS]
@@ -207,7 +207,8 @@ class ControllerBank:
             if self.controller != "none":
                 joint["low_level"] = {side: {"ff_v_per_psi": float(low[law.L_FF]), "kp_v_per_psi": float(low[law.L_KP]),
                                              "ki_v_per_psi_s": float(low[law.L_KI])}
-                                      for side, low in zip(SIDES, (p[i, LOW0:LOW0 + law.N_PID_GAINS], p[i, LOW1:LOW1 + law.N_PID_GAINS]))}
+                                      for side, low in zip(SIDES, (p[i, LOW0:LOW0 + law.N_PID_GAINS],
+                                                                   p[i, LOW1:LOW1 + law.N_PID_GAINS]), strict=True)}
             out["joints"][name] = joint
         return out
 
@@ -236,7 +237,8 @@ def make_controller_bank(
     a = actuators
     p = np.zeros((n, N_PARAMS))
     p_max = np.array([sustained_pressure_psi(pair) for pair in pumps])
-    p[:, C0], p[:, C1], p[:, CB0], p[:, CB1] = a.c_k0_nm_per_rad_psi, a.c_k1_nm_per_rad_psi, a.c_b0_nms_per_rad_psi, a.c_b1_nms_per_rad_psi
+    p[:, C0], p[:, C1] = a.c_k0_nm_per_rad_psi, a.c_k1_nm_per_rad_psi
+    p[:, CB0], p[:, CB1] = a.c_b0_nms_per_rad_psi, a.c_b1_nms_per_rad_psi
     p[:, TH_MIN], p[:, TH_MAX] = a.theta_min_rad, a.theta_max_rad
     p[:, PASSIVE_K], p[:, PASSIVE_B] = a.passive_k_nm_per_rad, a.passive_b_nms_per_rad
     p[:, INERTIA], p[:, P_MAX] = inertia_kg_m2, p_max
@@ -258,7 +260,7 @@ def make_controller_bank(
         k_scale = TABLE2_C_NM_PER_RAD_PSI / (0.5 * (a.c_k0_nm_per_rad_psi + a.c_k1_nm_per_rad_psi))
         for i in range(n):
             p[i, HIGH:HIGH + law.N_HIGH_GAINS] = high_gain_vector(hierarchical_gains, dt_s, float(k_scale[i]))
-            for column, channel in zip((LOW0, LOW1), pumps[i]):
+            for column, channel in zip((LOW0, LOW1), pumps[i], strict=True):
                 p[i, column:column + law.N_PID_GAINS] = pid_gain_vector(pressure_pid_gains_for(channel), dt_s)
     scalars = np.array([dt_s, ESTIMATOR_CODES[estimator], CONTROLLER_CODES[controller],
                         law.filter_coefficient(BAYES_RATE_FILTER_S, dt_s)], dtype=float)
@@ -280,7 +282,8 @@ def _design_joint(row: np.ndarray, name: str, a: ChainActuators, i: int, stiffne
     b = a.c_b0_nms_per_rad_psi[i] * p0 + a.c_b1_nms_per_rad_psi[i] * p1 + a.passive_b_nms_per_rad[i]
     k = stiffness_nm_per_rad + a.passive_k_nm_per_rad[i]
     # what the pouches add to either side at mid-range
-    authority = 0.25 * (a.c_k0_nm_per_rad_psi[i] + a.c_k1_nm_per_rad_psi[i]) * row[P_MAX] * (a.theta_max_rad[i] - a.theta_min_rad[i])
+    authority = (0.25 * (a.c_k0_nm_per_rad_psi[i] + a.c_k1_nm_per_rad_psi[i]) * row[P_MAX]
+                 * (a.theta_max_rad[i] - a.theta_min_rad[i]))
     slow = 1 if _crossover_hz(pressure[1]) < _crossover_hz(pressure[0]) else 0
     angle = design_angle_loop(float(row[INERTIA]), float(k), float(b), pumps[slow], pressure[slow], dt_s, float(authority))
     row[M_KP], row[M_KI], row[M_KD] = angle.kp_nm_per_rad, angle.ki_nm_per_rad_s, angle.kd_nms_per_rad
@@ -288,7 +291,7 @@ def _design_joint(row: np.ndarray, name: str, a: ChainActuators, i: int, stiffne
     # moves in ways its decentralised model cannot foresee: trust the model less
     omega_b = 2.0 * math.pi * angle.target_bandwidth_hz
     row[E_TORQUE_STD] *= 1.0 + row[INERTIA] * omega_b * omega_b / k
-    for column, channel, loop in zip((LOW0, LOW1), pumps, pressure):
+    for column, channel, loop in zip((LOW0, LOW1), pumps, pressure, strict=True):
         low = pressure_pid_gains_for(channel, kp_v_per_psi=loop.kp_v_per_psi, ki_v_per_psi_s=loop.ki_v_per_psi_s)
         row[column:column + law.N_PID_GAINS] = pid_gain_vector(low, dt_s)
     return JointGainDesign(name, pressure, angle)

@@ -18,7 +18,6 @@ import numpy as np
 import pinocchio as pin
 
 from kinematics.jobs.trajectory_csv import ROW_PERIOD_S, TRAJECTORY_CSV, joint_columns, tip_columns, write_trajectory_csv
-from kinematics.plant.pump import PumpChannelParams, dc_gain_psi_per_v, modes
 from kinematics.plant.chain_dynamics import (
     DEFAULT_GRAVITY_DIRECTION,
     PASSIVE_DAMPING_NMS_PER_RAD,
@@ -27,6 +26,7 @@ from kinematics.plant.chain_dynamics import (
     STOP_STIFFNESS_NM_PER_RAD,
     gravity_vector,
 )
+from kinematics.plant.pump import PumpChannelParams, dc_gain_psi_per_v, modes
 from kinematics.robot.chain import Chain, build_chain
 from kinematics.sim import defaults
 from kinematics.sim.chain import ChainRun, ChainSimConfig, simulate_chain

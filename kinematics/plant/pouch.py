@@ -344,7 +344,7 @@ def torque_stiffness_pressures(theta_rad: float, k_nm_per_rad: float, tau_nm: fl
 
 
 def torque_range_nm(theta_rad: Q, c_k0_nm_per_rad_psi: float | Q, c_k1_nm_per_rad_psi: float | Q,
-                    theta_min_rad: float | Q, theta_max_rad: float | Q, p_max_psi: float) -> tuple[Q, Q]:
+                    theta_min_rad: float | Q, theta_max_rad: float | Q, p_max_psi: float | Q) -> tuple[Q, Q]:
     """(least, most) torque the pouch springs exert at ``theta_rad`` with pressures in
     ``[0, p_max_psi]``, N m: the bottom pouch full, the top one full. Arrays alike."""
     return (-c_k1_nm_per_rad_psi * p_max_psi * (theta_rad - theta_min_rad),

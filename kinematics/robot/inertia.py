@@ -167,7 +167,8 @@ def link_solids(laminate: Laminate) -> dict[str, tuple[Solid, ...]]:
         child = pad.intersection(child_half_plane(joint, reach))
         for link, part in ((joint.parent, pad.difference(child)), (joint.child, child)):
             if part.area > 0.0:
-                out[link].append(Solid(link, f"sensor_{joint_name}_{face}", part, z0, z1, sensor.density_kg_m3, SENSOR_COLOUR, "sensor"))
+                out[link].append(Solid(link, f"sensor_{joint_name}_{face}", part, z0, z1, sensor.density_kg_m3, SENSOR_COLOUR,
+                                       "sensor"))
     return {name: tuple(solids) for name, solids in out.items()}
 
 
@@ -175,8 +176,8 @@ def area_moments(region: BaseGeometry, ref: tuple[float, float]) -> np.ndarray:
     """[A, Sx, Sy, Sxx, Syy, Sxy] of a (multi)polygon about ``ref``: the integrals of 1, x, y, x^2,
     y^2 and xy over the region, in the units of its coordinates (exact, by Green's theorem)."""
     total = np.zeros(6)
-    for polygon in polygons(region):
-        polygon = shapely.geometry.polygon.orient(polygon, 1.0)  # exterior CCW, holes CW
+    for piece in polygons(region):
+        polygon = shapely.geometry.polygon.orient(piece, 1.0)  # exterior CCW, holes CW
         for ring in (polygon.exterior, *polygon.interiors):
             xy = np.asarray(ring.coords) - np.asarray(ref)
             x0, y0 = xy[:-1, 0], xy[:-1, 1]

@@ -55,12 +55,12 @@ class TriangleMesh:
         """[[min x, y, z], [max x, y, z]], m."""
         return np.array([self.vertices.min(axis=0), self.vertices.max(axis=0)])
 
-    def transformed(self, homogeneous: np.ndarray) -> "TriangleMesh":
+    def transformed(self, homogeneous: np.ndarray) -> TriangleMesh:
         """The mesh moved by a rigid 4 x 4 transform. (einsum, not ``@``: a tall matrix product
         wakes OpenBLAS's thread pool, whose spinning threads then cost more CPU than the product.)"""
         return TriangleMesh(np.einsum("ij,nj->ni", homogeneous[:3, :3], self.vertices) + homogeneous[:3, 3], self.faces)
 
-    def translated(self, offset: tuple[float, float, float]) -> "TriangleMesh":
+    def translated(self, offset: tuple[float, float, float]) -> TriangleMesh:
         return TriangleMesh(self.vertices + np.asarray(offset, dtype=float), self.faces)
 
     def face_normals(self) -> np.ndarray:
@@ -83,7 +83,7 @@ def concatenate(meshes: list[TriangleMesh]) -> TriangleMesh:
     """The meshes side by side in one (not fused)."""
     offsets = np.cumsum([0] + [len(m.vertices) for m in meshes[:-1]])
     return TriangleMesh(np.concatenate([m.vertices for m in meshes]),
-                        np.concatenate([m.faces + offset for m, offset in zip(meshes, offsets)]))
+                        np.concatenate([m.faces + offset for m, offset in zip(meshes, offsets, strict=True)]))
 
 
 @dataclass(frozen=True)
@@ -111,8 +111,8 @@ def prism(polygon: Polygon, z_bottom: float, z_top: float, xy_scale: float = 1.0
     caps = np.asarray(manifold3d.triangulate(rings), dtype=np.int64)  # counter-clockwise, into ``flat``
     n = len(flat)
     starts = np.cumsum([0] + [len(r) for r in rings[:-1]])
-    a = np.concatenate([start + np.arange(len(r)) for start, r in zip(starts, rings)])
-    b = np.concatenate([start + np.roll(np.arange(len(r)), -1) for start, r in zip(starts, rings)])
+    a = np.concatenate([start + np.arange(len(r)) for start, r in zip(starts, rings, strict=True)])
+    b = np.concatenate([start + np.roll(np.arange(len(r)), -1) for start, r in zip(starts, rings, strict=True)])
     walls = np.concatenate([np.column_stack([a, b, b + n]), np.column_stack([a, b + n, a + n])])
     vertices = np.concatenate([np.column_stack([flat, np.full(n, z_bottom)]), np.column_stack([flat, np.full(n, z_top)])])
     faces = np.concatenate([caps[:, ::-1], caps + n, walls])

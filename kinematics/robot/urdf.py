@@ -14,16 +14,17 @@ string that reads back to the same double (Python's ``repr``), no timestamps.
 from __future__ import annotations
 
 import math
-from pathlib import Path
+from collections.abc import Iterable
 from html import escape
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from laminate.provenance import stamp_line
 from kinematics.robot.chain import Chain, build_chain
 from kinematics.robot.meshes import LinkMesh, link_body_mesh, link_meshes
 from laminate.geometry import Laminate
+from laminate.provenance import stamp_line
 
 ROBOT_DIR = "robot"
 URDF_NAME = "robot.urdf"
@@ -47,7 +48,7 @@ def quoteattr(text: str) -> str:
     return '"' + escape(text, quote=True) + '"'
 
 
-def _vec(values) -> str:
+def _vec(values: Iterable[float]) -> str:
     return " ".join(fmt(v) for v in values)
 
 

@@ -191,7 +191,7 @@ def _actuators(laminate: Laminate, chain: Chain) -> tuple[ChainActuators, dict[s
         passive_k_nm_per_rad=np.full(n, PASSIVE_STIFFNESS_NM_PER_RAD),
         passive_b_nms_per_rad=np.full(n, PASSIVE_DAMPING_NMS_PER_RAD),
     )
-    return actuators, {name: dict(p.sources) for name, p in zip(chain.joint_names, lumped)}
+    return actuators, {name: dict(p.sources) for name, p in zip(chain.joint_names, lumped, strict=True)}
 
 
 def chain_model(laminate: Laminate, chain: Chain) -> ChainModel:
@@ -202,7 +202,7 @@ def chain_model(laminate: Laminate, chain: Chain) -> ChainModel:
     given = {i: float(ident.inertia_kg_m2) for i, ident in enumerate(identified)
              if ident is not None and ident.inertia_kg_m2 is not None}
     chain, inertia_sources = with_identified_inertia(chain, given)
-    for i, (name, ident) in enumerate(zip(chain.joint_names, identified)):
+    for i, (name, ident) in enumerate(zip(chain.joint_names, identified, strict=True)):
         sources[name]["pump"] = "identified" if _block(ident, "pump") is not None else "default"
         sources[name]["sensors"] = "identified" if _block(ident, "sensors") is not None else "default"
         sources[name]["inertia_kg_m2"] = inertia_sources.get(i, "layers")
@@ -255,8 +255,8 @@ def design_joint_plant(design: Design) -> Plant:
     where = f"design: joint {spec.name!r} identified"
     sources: dict[str, str] = {}
     if _block(ident, "pump") is not None:
-        sources.update({s: f"{where}.pump (A_p diagonal and mode, Table 2's R_m, L_m, K_t, K_v, channel)"
-                        for s in _PUMP_SYMBOLS})
+        sources.update(dict.fromkeys(_PUMP_SYMBOLS,
+                                     f"{where}.pump (A_p diagonal and mode, Table 2's R_m, L_m, K_t, K_v, channel)"))
     if _block(ident, "sensors") is not None:
         sources.update({symbol: f"{where}.sensors.{what}" for symbol, what in _SENSOR_SOURCES.items()})
     return Plant(design_joint_params(design), pumps_of(ident), sensors_of(ident), estimator_of(ident), sources)

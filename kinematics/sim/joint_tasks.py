@@ -7,8 +7,9 @@ Units as in :mod:`kinematics.plant.pouch` (SI, pressure in psi).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any, Literal, Mapping
+from typing import Any, Literal
 
 from kinematics.control.controllers import (
     AngleController,

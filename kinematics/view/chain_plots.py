@@ -5,9 +5,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-
-from kinematics.view.figures import new_figure, save_figure
 from kinematics.sim.chain import ChainRun
+from kinematics.view.figures import new_figure, save_figure
 
 DEG = 180.0 / math.pi
 
@@ -17,7 +16,7 @@ def plot_joints(run: ChainRun, path: Path, title: str) -> Path:
     n = len(run.joint_names)
     fig = new_figure(9.0, 1.8 * n + 1.0)
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-    for i, (ax, name) in enumerate(zip(axes, run.joint_names)):
+    for i, (ax, name) in enumerate(zip(axes, run.joint_names, strict=True)):
         ax.plot(run.t_s, run.trajectory.q_rad[:, i] * DEG, "k--", lw=1.0, label="desired")
         ax.plot(run.t_s, run.q_rad[:, i] * DEG, "C0", lw=1.2, label="actual")
         ax.plot(run.t_s, run.q_hat_rad[:, i] * DEG, "C1", lw=0.6, alpha=0.7, label="estimate")
@@ -56,7 +55,8 @@ def plot_tip(run: ChainRun, path: Path, title: str) -> Path:
     axes = fig.subplots(1, 3)
     actual = run.tip_m * 1e3
     desired = run.trajectory.tip_m * 1e3 if run.trajectory.tip_m is not None else None
-    for ax, (a, b, label) in zip(axes, ((0, 1, "top view (x, y)"), (0, 2, "side view (x, z)"), (1, 2, "end view (y, z)"))):
+    for ax, (a, b, label) in zip(axes, ((0, 1, "top view (x, y)"), (0, 2, "side view (x, z)"), (1, 2, "end view (y, z)")),
+                                 strict=True):
         if desired is not None:
             ax.plot(desired[:, a], desired[:, b], "k--", lw=1.0, label="desired")
         ax.plot(actual[:, a], actual[:, b], "C0", lw=1.0, label="actual")

@@ -101,7 +101,7 @@ def set_animation(clips: dict[str, dict[str, tuple[str, list[int], list[list[flo
     animations = [{
         "path": path,
         "clip": {"fps": fps, "name": "default", "tracks": [
-            {"name": "." + name, "type": kind, "keys": [{"time": f, "value": v} for f, v in zip(frames, values)]}
+            {"name": "." + name, "type": kind, "keys": [{"time": f, "value": v} for f, v in zip(frames, values, strict=True)]}
             for name, (kind, frames, values) in tracks.items()
         ]},
     } for path, tracks in clips.items()]
@@ -127,4 +127,4 @@ def viewer_script() -> str:
     spec = importlib.util.find_spec("meshcat")
     if spec is None or not spec.submodule_search_locations:
         raise RuntimeError("meshcat is not installed: the standalone viewer embeds its viewer script")
-    return (Path(list(spec.submodule_search_locations)[0]) / "viewer" / "dist" / "main.min.js").read_text(encoding="utf-8")
+    return (Path(next(iter(spec.submodule_search_locations))) / "viewer" / "dist" / "main.min.js").read_text(encoding="utf-8")

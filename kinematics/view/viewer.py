@@ -31,8 +31,9 @@ import os
 import signal
 import subprocess
 import sys
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Iterable
+from typing import Any
 
 import msgpack
 import numpy as np
@@ -113,7 +114,7 @@ def sweep_at(chain: Chain, phase: float) -> np.ndarray:
     0 -> upper -> lower -> 0 (a sine over the fraction of ``phase``), the others at 0.
     ``phase`` wraps around after the last joint."""
     q = np.zeros(chain.nq)
-    index = int(math.floor(phase)) % chain.nq
+    index = math.floor(phase) % chain.nq
     w = math.sin(2.0 * math.pi * (phase - math.floor(phase)))
     joint = chain.joints[index]
     q[index] = w * joint.upper_rad if w >= 0 else -w * joint.lower_rad
@@ -207,8 +208,8 @@ def _scene_bounds(chain: Chain, meshes: dict[str, tuple[LinkMesh, ...]], placeme
         hi = np.max([p.mesh.bounds[1] for p in pieces], axis=0)
         corners[link] = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     box = np.stack([corners[link].T for link in chain.link_names])  # links x 4 x 8
-    points = [np.matmul(frame, box).transpose(0, 2, 1)[:, :, :3].reshape(-1, 3) for frame in placements]  # one product per link
-    points = np.concatenate(points)
+    # one product per link
+    points = np.concatenate([np.matmul(frame, box).transpose(0, 2, 1)[:, :, :3].reshape(-1, 3) for frame in placements])
     lo, hi = points.min(axis=0), points.max(axis=0)
     return (lo + hi) / 2.0, float(np.linalg.norm(hi - lo) / 2.0)
 
@@ -259,7 +260,7 @@ def _path_command(path_m: np.ndarray) -> Command:
     return set_line(f"{_ROOT}/{PATH_NAME}", points, PATH_COLOUR, PATH_WIDTH, PATH_NAME)
 
 
-def _ext(obj):
+def _ext(obj: object) -> msgpack.ExtType:
     # meshcat's typed arrays are umsgpack.Ext values (msgpack extension types)
     if isinstance(obj, umsgpack.Ext):
         return msgpack.ExtType(obj.type, obj.data)
@@ -326,7 +327,7 @@ def _serve() -> None:
     from tornado.ioloop import PeriodicCallback
 
     class _LoopbackBridge(ZMQWebSocketBridge):
-        def make_app(self):
+        def make_app(self) -> Any:  # a tornado Application (meshcat's base class is untyped)
             app = super().make_app()
             listen = app.listen
             # meshcat calls app.listen(port) with no address, i.e. every interface
@@ -374,7 +375,8 @@ class LiveViewer:
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env,
             start_new_session=True,  # Ctrl-C goes to us; we stop the server ourselves
         )
-        urls = {}
+        urls: dict[str, str] = {}
+        assert proc.stdout is not None  # stdout=PIPE
         while len(urls) < 2:
             line = proc.stdout.readline().decode("utf-8").strip()
             if not line:
@@ -413,10 +415,10 @@ class LiveViewer:
             proc.kill()
             proc.wait()
 
-    def __enter__(self) -> "LiveViewer":
+    def __enter__(self) -> LiveViewer:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 

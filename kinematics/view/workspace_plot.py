@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from drawing.axes import Axes, LegendEntry, draw_colour_bar, draw_legend, draw_marker, equal_aspect, padded
 from drawing.canvas import Canvas, Stroke
@@ -44,7 +45,7 @@ FLAT = Stroke("#4d4d4d", 2.2)
 REST_COLOUR = "#dc143c"
 
 
-def _limits(values: list[np.ndarray]) -> tuple[float, float]:
+def _limits(values: list[ArrayLike]) -> tuple[float, float]:
     return padded(np.concatenate([np.ravel(v) for v in values]))
 
 
@@ -64,10 +65,7 @@ def workspace_canvas(laminate: Laminate, chain: Chain | None = None) -> Canvas:
     for k, (title, i, j, xlabel, ylabel) in enumerate(_VIEWS):
         left = VIEW_LEFT_PX + k * (view_w + VIEW_GAP_PX)
         box = (left, VIEW_TOP_PX, left + view_w, height - VIEW_BOTTOM_PX)
-        if (i, j) == (0, 1):
-            flat = outline
-        else:
-            flat = np.array([[outline[:, i].min(), 0.0], [outline[:, i].max(), 0.0]])
+        flat = outline if (i, j) == (0, 1) else np.array([[outline[:, i].min(), 0.0], [outline[:, i].max(), 0.0]])
         xlim = _limits([points[:, i], flat[:, 0], [rest[i]]])
         ylim = _limits([points[:, j], flat[:, 1], [rest[j]]])
         axes = Axes(canvas, box, *equal_aspect(box, xlim, ylim))

@@ -17,7 +17,17 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from laminate.cli import (  # noqa: F401  (register)
-    build, check, design_joint, emulate, experiment, identify, reproduce, run, schema, simulate, view,
+    build,
+    check,
+    design_joint,
+    emulate,
+    experiment,
+    identify,
+    reproduce,
+    run,
+    schema,
+    simulate,
+    view,
 )
 from laminate.cli.app import app
 

@@ -17,7 +17,8 @@ def build(
         None, "-o", "--output", metavar="DIR", help=output_help("build", "out/<design name>")),
     force: bool = typer.Option(False, "--force", help=FORCE_HELP),
     allow_drc_errors: bool = typer.Option(
-        False, "--allow-drc-errors", help="write the files even when design rules fail (violations marked on the preview's DRC layer)"
+        False, "--allow-drc-errors",
+        help="write the files even when design rules fail (violations marked on the preview's DRC layer)",
     ),
 ) -> None:
     """Build a design: DXF cut files, laser settings, previews, fabrication sheet, manifest."""

@@ -13,7 +13,7 @@ scipy.optimize.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 MAX_STEPS = 200
 """Newton-or-bisection steps before giving up (bisection alone halves a bracket of pi to one

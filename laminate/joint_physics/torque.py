@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 from laminate.joint_physics.hinge import PouchGeometry, half_angle_at, moment_arm_m, volume_at_m3
 from laminate.joint_physics.limits import angle_limits

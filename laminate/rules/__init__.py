@@ -15,7 +15,7 @@ of the pouch films; :mod:`laminate.rules.ports` the rules of the ports (mouths a
 
 from __future__ import annotations
 
-from typing import Callable, Iterable
+from collections.abc import Callable, Iterable
 
 from laminate.geometry import Laminate
 from laminate.rules import checks, ports, welds

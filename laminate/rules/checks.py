@@ -10,8 +10,9 @@ within ``WARN_FRACTION`` of a non-zero limit warns.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Literal
+from typing import Any, Literal
 
 import numpy as np
 import shapely
@@ -20,7 +21,6 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.bridges import links_held, moat_outer
 from laminate.geometry import Laminate, polygons
-from laminate.joint_layout import WINDOW_CLEARANCE_MM
 from laminate.stack import Layer, MaterialRules
 
 Status = Literal["pass", "warn", "fail"]
@@ -57,7 +57,7 @@ class RuleResult:
     limit: float | None
     where: str
     message: str
-    markers: tuple[BaseGeometry, ...] = ()
+    markers: tuple[Polygon, ...] = ()
     """one small shape at each violation, for the preview's DRC layer"""
 
     def as_dict(self) -> dict:
@@ -94,7 +94,7 @@ class _Rule:
     """whether values just past the limit warn (not for counts)"""
     measures: list[_Measure] = field(default_factory=list)
 
-    def add(self, value: float, limit: float, where: str, at=None) -> None:
+    def add(self, value: float, limit: float, where: str | Callable[[], str], at: tuple[float, float] | None = None) -> None:
         self.measures.append(_Measure(float(value), float(limit), where, at))
 
     def result(self, empty: str) -> RuleResult:
@@ -134,8 +134,10 @@ RULES: dict[str, str] = {
     "min_web": "narrowest material left between cuts in the released part, per layer",
     "min_bond": "clear film between each pouch's seal welds and the welds of other pouches and windows",
     "min_channel_width": "narrowest channel passage (drawn width less the weld width)",
-    "channel_clearance": "clear film between each channel's and port's welds and those of other channels, pouches, windows and holes",
-    "release_clearance": "clear film between every pouch or channel weld and the melt of the release cut (a channel's own mouth exempt)",
+    "channel_clearance": "clear film between each channel's and port's welds and those of other channels, pouches, "
+                         "windows and holes",
+    "release_clearance": "clear film between every pouch or channel weld and the melt of the release cut "
+                         "(a channel's own mouth exempt)",
     "seal_lines": "each pouch's seal welds inside its seal margin, and the clear film between double seal lines",
     "hole_edge_clearance": "material from each alignment hole to the sheet edge and the moat",
     "pouch_within_link": "each pouch with its seal inside its own two links and their gap",
@@ -192,7 +194,7 @@ class _Context:
 # --- widths by opening ----------------------------------------------------------------------
 
 
-def narrowest_widths(shapes: list[BaseGeometry], cap: float) -> np.ndarray:
+def narrowest_widths(shapes: Sequence[BaseGeometry], cap: float) -> np.ndarray:
     """For each polygon, the widest w (<= cap) whose opening (erode then dilate by w/2, mitre
     joins) loses no area: the width of its narrowest neck or strip, mm."""
     if not shapes:
@@ -215,7 +217,8 @@ def narrowest_widths(shapes: list[BaseGeometry], cap: float) -> np.ndarray:
         return _bisect(geoms, areas, out, cap, whole)
 
 
-def _bisect(geoms, areas, out, cap, whole) -> np.ndarray:
+def _bisect(geoms: np.ndarray, areas: np.ndarray, out: np.ndarray, cap: float,
+            whole: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]) -> np.ndarray:
     todo = np.nonzero(~whole(geoms, areas, out))[0]
     lo, hi = np.zeros(len(todo)), np.full(len(todo), cap)
     for _ in range(WIDTH_ITERATIONS):
@@ -226,12 +229,13 @@ def _bisect(geoms, areas, out, cap, whole) -> np.ndarray:
     return out
 
 
-_MITRE = {"join_style": "mitre", "mitre_limit": 10.0}
+_MITRE: dict[str, Any] = {"join_style": "mitre", "mitre_limit": 10.0}
 
 
 def _thin_spot(shape: BaseGeometry, width: float) -> tuple[float, float]:
     """A point where ``shape`` is narrower than ``width`` (falls back to a point of it)."""
-    opened = shape.buffer(-width / 2.0, join_style="mitre", mitre_limit=10.0).buffer(width / 2.0, join_style="mitre", mitre_limit=10.0)
+    opened = shape.buffer(-width / 2.0, join_style="mitre", mitre_limit=10.0).buffer(width / 2.0, join_style="mitre",
+                                                                                     mitre_limit=10.0)
     lost = shape.difference(opened)
     pieces = polygons(lost)
     spot = (pieces[0] if pieces else shape).representative_point()
@@ -252,7 +256,7 @@ def _width_rule(ctx: _Context, rule: _Rule, per_layer: Callable[[Layer], tuple[l
         widths = measured[key]
         if widths.min() >= cap:
             what += f" (every part at least {cap:g} mm wide; wider is not resolved)"
-        for part, width in zip(parts, widths):
+        for part, width in zip(parts, widths, strict=True):
             if width < limit * (1 + WARN_FRACTION):
                 at = _thin_spot(part, min(limit, width * 1.02 + 1e-6) if width < limit else width * 1.02 + 1e-6)
             else:
@@ -267,7 +271,7 @@ def _width_rule(ctx: _Context, rule: _Rule, per_layer: Callable[[Layer], tuple[l
 def _min_cut_feature(ctx: _Context) -> RuleResult:
     rule = _Rule("min_cut_feature", RULES["min_cut_feature"], " mm")
 
-    def per_layer(layer: Layer):
+    def per_layer(layer: Layer) -> tuple[list[BaseGeometry], float, str]:
         material = ctx.design.material_of(layer)
         # a cut narrower than the kerf cannot be made at all, whatever the table says
         limit = max(material.rules.min_cut_feature_mm, material.kerf_mm)
@@ -278,7 +282,8 @@ def _min_cut_feature(ctx: _Context) -> RuleResult:
         material = ctx.design.material_of(layer)
         limit = max(material.rules.min_cut_feature_mm, material.kerf_mm)
         for hole in ctx.lam.holes:
-            rule.add(2 * hole.radius_mm, limit, f"layer {layer.name}: alignment hole at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm", hole.centre)
+            rule.add(2 * hole.radius_mm, limit,
+                     f"layer {layer.name}: alignment hole at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm", hole.centre)
     return rule.result("nothing is cut")
 
 
@@ -298,7 +303,8 @@ def _hole_edge(ctx: _Context) -> RuleResult:
             to_edge = sheet_edge.distance(centre) - hole.radius_mm
             to_moat = moat.distance(centre) - hole.radius_mm
             value, what = (to_edge, "sheet edge") if to_edge <= to_moat else (to_moat, "moat")
-            rule.add(value, limit, f"layer {layer.name}: alignment hole {i} at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm to the {what}", hole.centre)
+            rule.add(value, limit, f"layer {layer.name}: alignment hole {i} at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm "
+                     f"to the {what}", hole.centre)
     return rule.result("no holes")
 
 
@@ -333,7 +339,8 @@ def _sensor_in_joint(ctx: _Context) -> RuleResult:
         if outside.area > AREA_TOL_MM2:
             coords = shapely.points(shapely.get_coordinates(outside))
             spot = outside.representative_point()
-            rule.add(-float(np.max(shapely.distance(coords, ctx.outline))), SENSOR_MIN_ON_LINK_MM, where + " leaves the part", (spot.x, spot.y))
+            rule.add(-float(np.max(shapely.distance(coords, ctx.outline))), SENSOR_MIN_ON_LINK_MM, where + " leaves the part",
+                     (spot.x, spot.y))
             continue
         on = []
         for link in (joint.parent, joint.child):
@@ -345,7 +352,8 @@ def _sensor_in_joint(ctx: _Context) -> RuleResult:
             on.append(max(ts) - min(ts))
         value = min(on)
         c = pad.centroid
-        rule.add(value, SENSOR_MIN_ON_LINK_MM, where + f": {on[0]:.2f} mm on {joint.parent!r}, {on[1]:.2f} mm on {joint.child!r}", (c.x, c.y))
+        rule.add(value, SENSOR_MIN_ON_LINK_MM, where + f": {on[0]:.2f} mm on {joint.parent!r}, {on[1]:.2f} mm on {joint.child!r}",
+                 (c.x, c.y))
     return rule.result("no sensors")
 
 
@@ -434,6 +442,7 @@ def _connected(ctx: _Context) -> RuleResult:
             holding = [j for j, p in enumerate(ports) if system.covers(p)]
             if holding != [i]:
                 problems.append(f"its region holds {len(holding)} port(s)")
+            assert tree is not None  # built whenever there are channels
             touching = [int(j) for j in tree.query(system, predicate="intersects") if int(j) != i]
             if touching:
                 problems.append(f"it touches the channel of {', '.join(repr(names[j]) for j in touching)}")

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 import shapely
-from shapely.geometry import LineString, Point
+from shapely.geometry import LineString, Point, Polygon
 
 from laminate.rules.checks import RULES, RuleResult, _Context, _Rule
 from laminate.rules.welds import _face_of, _weld
@@ -38,7 +38,8 @@ def mouth_width(ctx: _Context) -> RuleResult:
             widest = max(pieces, key=lambda g: g.length) if pieces else None
             open_width = widest.length - weld if widest is not None else 0.0
             at = widest.interpolate(0.5, normalized=True) if widest is not None else Point(c.port_centre)
-            where = lambda layer=layer, c=c, w=open_width, n=len(pieces): (  # noqa: E731
+            n_pieces = len(pieces)
+            where = lambda layer=layer, c=c, w=open_width, n=n_pieces: (  # noqa: E731
                 f"layer {layer.name}: mouth of port {c.label_text()} (joint {c.joint!r}) {w:.3f} mm open at the part edge "
                 f"for a {ports.tube_od_mm:g} mm tube laid flat" + (f", in {n} pieces" if n > 1 else "")
             )
@@ -78,8 +79,9 @@ def barb_land(ctx: _Context) -> RuleResult:
             if c.hole is None:
                 continue
             system = ctx.systems[(c.joint, c.face)]
-            inside = system.covers(c.hole)
-            land = (float(c.hole.exterior.distance(system.exterior)) if inside else 0.0) - weld / 2.0
+            # a system in pieces (which the connectivity rule reports) has no one outer edge: no land
+            edge = system.exterior if isinstance(system, Polygon) and system.covers(c.hole) else None
+            land = (float(c.hole.exterior.distance(edge)) if edge is not None else 0.0) - weld / 2.0
             where = lambda layer=layer, c=c, land=land: (  # noqa: E731
                 f"layer {layer.name}: barb hole of port {c.label_text()} (joint {c.joint!r}), {land:.3f} mm of film "
                 f"between its edge and the pad's weld"

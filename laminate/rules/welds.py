@@ -20,10 +20,11 @@ fails ``release_clearance`` and nothing else.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Point
+from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
@@ -72,13 +73,13 @@ class _Pieces:
 
 def _segments(geometry: BaseGeometry) -> np.ndarray:
     """Every edge of every ring of a (multi)polygon, or of every line, as a two-point line."""
-    out = []
+    out: list[np.ndarray] = []
     parts = shapely.get_parts(geometry)
     paths = [g for g in parts if isinstance(g, LineString)] + list(shapely.get_rings(parts))
     for path in paths:
         coords = shapely.get_coordinates(path)
         pairs = np.stack([coords[:-1], coords[1:]], axis=1)
-        out.append(shapely.linestrings(pairs))
+        out.append(cast(np.ndarray, shapely.linestrings(pairs)))  # an N x 2 x 2 array gives an array of N lines
     return np.concatenate(out) if out else np.zeros(0, dtype=object)
 
 
@@ -89,7 +90,7 @@ def _open_pieces(ctx: _Context) -> _Pieces:
     face: list[np.ndarray] = []
     label: list[str] = []
 
-    def add(geometry: BaseGeometry, own: int, what: str, on_face: str, interior: BaseGeometry | None = None) -> None:
+    def add(geometry: BaseGeometry, own: int, what: str, on_face: str, interior: Polygon | None = None) -> None:
         segs = _segments(geometry)
         lines.append(segs)
         owner.append(np.full(len(segs), own))
@@ -111,7 +112,8 @@ def _open_pieces(ctx: _Context) -> _Pieces:
         for line in seals[(c.joint, c.face)]:
             add(line, own, "pouch", c.face)
     for (joint, pad_face), pad in sorted(ctx.lam.sensor_pads.items()):
-        add(pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre"), owner_of(f"sensor window of joint {joint!r}"), "window", pad_face)
+        add(pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre"), owner_of(f"sensor window of joint {joint!r}"), "window",
+            pad_face)
     for i, hole in enumerate(ctx.lam.holes):
         add(Point(hole.centre).buffer(hole.radius_mm, quad_segs=16), owner_of(f"alignment hole {i + 1}"), "hole", "both")
     return _Pieces(np.concatenate(lines), np.concatenate(owner), np.concatenate(kind), np.concatenate(face), label)
@@ -123,7 +125,7 @@ def _piece_name(pieces: _Pieces, index: int) -> str:
     return f"{kind} of {label}" if kind in ("pouch", "channel") else label
 
 
-def _bond_pairs(pieces: _Pieces, search: float):
+def _bond_pairs(pieces: _Pieces, search: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pairs of pieces of different owners within ``search`` of each other, and their distances.
 
     The tree is asked for envelope neighbours (each piece's bounds widened by ``search``: what a
@@ -140,7 +142,8 @@ def _bond_pairs(pieces: _Pieces, search: float):
     return left, right, dist
 
 
-def _layer_lands(ctx: _Context, layer: Layer, pieces: _Pieces, left, right, dist) -> np.ndarray:
+def _layer_lands(ctx: _Context, layer: Layer, pieces: _Pieces, left: np.ndarray, right: np.ndarray,
+                 dist: np.ndarray) -> np.ndarray:
     """The clear film between the welds of each pair of pieces on ``layer``, mm."""
     if not len(left):
         return np.zeros(0)
@@ -163,8 +166,8 @@ def _bond_rules(ctx: _Context) -> tuple[RuleResult, RuleResult]:
         face_name = "top" if ctx.design.layers.index(layer) < ctx.design.layers.index(ctx.rigid) else "bottom"
         limit = ctx.rules_of(layer).min_bond_land_mm
         land = _layer_lands(ctx, layer, pieces, left, right, dist)
-        on_face = lambda idx: (pieces.face[idx] == "both") | (pieces.face[idx] == face_name)  # noqa: E731
-        mask = on_face(left) & on_face(right)
+        on_face = (pieces.face == "both") | (pieces.face == face_name)
+        mask = on_face[left] & on_face[right]
         kl, kr = pieces.kind[left], pieces.kind[right]
         is_chan = mask & ((kl == "channel") | (kr == "channel"))
         is_seal = mask & ~is_chan & ((kl == "pouch") | (kr == "pouch"))
@@ -221,7 +224,7 @@ def min_channel_width(ctx: _Context) -> RuleResult:
         if (face, cap) not in measured:
             measured[(face, cap)] = narrowest_widths([c.polygon for c in channels], cap)
         drawn = measured[(face, cap)]
-        for c, width in zip(channels, drawn):
+        for c, width in zip(channels, drawn, strict=True):
             passage = width - weld
             at = _thin_spot(c.polygon, limit + weld) if passage < limit else None
             where = f"layer {layer.name}: channel of joint {c.joint!r}, {width:.3f} mm drawn less a {weld:g} mm weld"

@@ -29,7 +29,7 @@ def report_text(model: BenchModel, results: list[JointIdentification], logs: lis
     lines = [f"# Identification of {model.design.name}", "",
              f"From {len(logs)} log(s): {', '.join(logs)}. Standard errors assume independent residuals; the "
              "residuals of a time series are not, so take them as lower bounds.", ""]
-    for r, joint in zip(results, model.joints):
+    for r, joint in zip(results, model.joints, strict=True):
         lines += [f"## Joint {r.name}", "", "| value | fitted | standard error | design |", "|---|---|---|---|"]
         for key, e in r.values.items():
             field, scale = DESIGN_KEYS[key]
@@ -37,7 +37,8 @@ def report_text(model: BenchModel, results: list[JointIdentification], logs: lis
         s = r.static
         lines += ["", f"Static map (1)/(5): {s.samples} quasi-static samples, residual {s.residual_rad * DEG:.2f} deg RMS; "
                       f"ratio c1/c0 = {s.ratio.value:.4g} ± {s.ratio.stderr:.2g}; the known loads "
-                      + (f"give the scale to {s.c_k0.stderr / s.c_k0.value:.1%}." if math.isfinite(s.c_k0.stderr) else "do not give the scale.")]
+                      + (f"give the scale to {s.c_k0.stderr / s.c_k0.value:.1%}." if math.isfinite(s.c_k0.stderr)
+                         else "do not give the scale.")]
         if r.dynamic is not None:
             d = r.dynamic
             lines.append(f"Transients (4): {d.windows} windows, residual {d.residual_rad * DEG:.2f} deg RMS; scale on the static "
@@ -51,14 +52,16 @@ def report_text(model: BenchModel, results: list[JointIdentification], logs: lis
         else:
             lines.append("No reference channel: the sensor lines are taken as given.")
         if r.pump_map is not None:
-            a, e = r.pump_map.a_p, r.pump_map.stderr
-            lines += ["", f"Pump map (7), psi/V, from {r.pump_map.plateaus} plateaus (residual {r.pump_map.residual_psi:.3f} psi): "
-                          f"[[{a[0, 0]:.4g} ± {e[0, 0]:.1g}, {a[0, 1]:.3g} ± {e[0, 1]:.1g}], "
-                          f"[{a[1, 0]:.3g} ± {e[1, 0]:.1g}, {a[1, 1]:.4g} ± {e[1, 1]:.1g}]]"]
+            a, se = r.pump_map.a_p, r.pump_map.stderr
+            lines += ["", f"Pump map (7), psi/V, from {r.pump_map.plateaus} plateaus "
+                          f"(residual {r.pump_map.residual_psi:.3f} psi): "
+                          f"[[{a[0, 0]:.4g} ± {se[0, 0]:.1g}, {a[0, 1]:.3g} ± {se[0, 1]:.1g}], "
+                          f"[{a[1, 0]:.3g} ± {se[1, 0]:.1g}, {a[1, 1]:.4g} ± {se[1, 1]:.1g}]]"]
         lines += ["", "| pump-channel (18)-(21) | top | bottom |", "|---|---|---|"]
         top, bottom = (c.values() for c in r.channels)
         for key in top:
-            lines.append(f"| `{key}` | {top[key].value:.4g} ± {top[key].stderr:.2g} | {bottom[key].value:.4g} ± {bottom[key].stderr:.2g} |")
+            lines.append(f"| `{key}` | {top[key].value:.4g} ± {top[key].stderr:.2g} "
+                         f"| {bottom[key].value:.4g} ± {bottom[key].stderr:.2g} |")
         lines += [f"Pump residuals {r.channels[0].residual_psi:.3f} / {r.channels[1].residual_psi:.3f} psi RMS. "
                   "A channel time constant near the sampling interval or below is not identifiable from these data.", ""]
     lines += ["Plots: `static.png` (angle against the static map), `transients.png` (the first windows against eq (4)), "
@@ -69,7 +72,7 @@ def report_text(model: BenchModel, results: list[JointIdentification], logs: lis
 def write_plots(results: list[JointIdentification], out_dir: Path) -> list[str]:
     n = len(results)
     fig = new_figure(4.0 * n, 3.6)
-    for ax, r in zip(np.atleast_1d(fig.subplots(1, n)), results):
+    for ax, r in zip(np.atleast_1d(fig.subplots(1, n)), results, strict=True):
         measured, fitted = r.static.data
         ax.plot(measured * DEG, fitted * DEG, ".", ms=1.5)
         lim = [min(measured.min(), fitted.min()) * DEG, max(measured.max(), fitted.max()) * DEG]
@@ -80,7 +83,7 @@ def write_plots(results: list[JointIdentification], out_dir: Path) -> list[str]:
     fig.tight_layout()
     save_figure(fig, out_dir / "static.png", dpi=110)
     fig = new_figure(9.0, 2.0 * n + 0.8)
-    for ax, r in zip(np.atleast_1d(fig.subplots(n, 1)), results):
+    for ax, r in zip(np.atleast_1d(fig.subplots(n, 1)), results, strict=True):
         if r.dynamic is not None:
             for k, (meas, sim) in enumerate(r.dynamic.data[:3]):
                 ax.plot(meas * DEG, f"C{k}", lw=1.0)
@@ -90,7 +93,7 @@ def write_plots(results: list[JointIdentification], out_dir: Path) -> list[str]:
     fig.tight_layout()
     save_figure(fig, out_dir / "transients.png", dpi=110)
     fig = new_figure(9.0, 2.0 * n + 0.8)
-    for ax, r in zip(np.atleast_1d(fig.subplots(n, 1)), results):
+    for ax, r in zip(np.atleast_1d(fig.subplots(n, 1)), results, strict=True):
         for side, c in enumerate(r.channels):
             t, p, sim = c.data
             ax.plot(t - t[0], p, f"C{side}", lw=0.8)
@@ -108,7 +111,7 @@ def write_plots(results: list[JointIdentification], out_dir: Path) -> list[str]:
 def _sensor_plot(results: list[JointIdentification], out_dir: Path) -> str:
     fig = new_figure(4.0 * len(results), 3.6)
     theta = np.linspace(-math.pi / 2, math.pi / 2, 181)
-    for ax, r in zip(np.atleast_1d(fig.subplots(1, len(results))), results):
+    for ax, r in zip(np.atleast_1d(fig.subplots(1, len(results))), results, strict=True):
         s = r.sensors
         if s is None:
             continue
