@@ -17,13 +17,14 @@ demo: $(VENV)/.installed
 	$(BIN)/laminate build designs/manipulator_3dof.yaml -o out/manipulator_3dof
 	$(BIN)/laminate simulate designs/manipulator_3dof.yaml --task circle -o out/manipulator_3dof_simulation
 
-# The import contracts of pyproject.toml first (the layers), then the tests.
-test: $(VENV)/.installed
-	$(BIN)/lint-imports
+# Cheapest first: the import contracts of pyproject.toml (the layers), the linters, then the tests.
+test: lint
 	$(BIN)/python -m pytest
 
-# ruff (rules in pyproject.toml; `ruff check` only, the code keeps its hand layout) and mypy.
+# lint-imports, ruff (rules in pyproject.toml; `ruff check` only, the code keeps its hand layout)
+# and mypy (the packages, bench scripts and tests), each with zero findings.
 lint: $(VENV)/.installed
+	$(BIN)/lint-imports
 	$(BIN)/ruff check .
 	$(BIN)/mypy
 
