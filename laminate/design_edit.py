@@ -82,18 +82,19 @@ def patched_text(design: Design, text: str, values: dict[str, dict[str, Any]]) -
     """``text`` (the design's file) with ``values`` ({joint: {identified key: value, sensors: {...},
     pump: {...}}}) written into each joint's ``identified:`` block."""
     _, indent, sequence_offset = load_yaml_guess_indent(text)
-    yaml = YAML()
-    yaml.preserve_quotes = True
-    yaml.width = 4096
-    yaml.indent(mapping=2, sequence=indent or 2, offset=sequence_offset or 0)
-    document = yaml.load(text)
+    # ruamel's round-trip loader builds only YAML's own types (with their comments): it is safe
+    editor = YAML(typ="rt")
+    editor.preserve_quotes = True
+    editor.width = 4096
+    editor.indent(mapping=2, sequence=indent or 2, offset=sequence_offset or 0)
+    document = editor.load(text)
     for name, fields in values.items():
         node = document
         for part in design.joint_field(name):
             node = node[part]
         _merge(node, {"identified": fields})
     out = io.StringIO()
-    yaml.dump(document, out)
+    editor.dump(document, out)
     return out.getvalue()
 
 
