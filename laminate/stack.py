@@ -245,7 +245,8 @@ def film_cut_setting(pouch_cut_bond: LaserSetting, pouch_sheets: int, has_adhesi
     passes = pouch_sheets + (ADHESIVE_EDGE_PASSES if has_adhesive else 0)
     return pouch_cut_bond.model_copy(update={
         "passes": min(passes, 20),
-        "source": f"{DERIVED} {pouch_cut_bond.source or 'the pouch cut_bond setting'}: {passes} pass{'' if passes == 1 else 'es'}, one per pouch sheet"
+        "source": f"{DERIVED} {pouch_cut_bond.source or 'the pouch cut_bond setting'}: "
+                  f"{passes} pass{'' if passes == 1 else 'es'}, one per pouch sheet"
                   + (" and one for the adhesive edge" if has_adhesive else "") + " (assumption)",
     })
 
