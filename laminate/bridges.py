@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable, Sequence
 
 import numpy as np
 import shapely
@@ -186,12 +187,14 @@ def bridge_tabs(
 
 def links_held(
     design: Design, linkage: FlatLinkage, bridges: tuple[Polygon, ...], rigid_removed: BaseGeometry, sheet: Polygon,
-    width_of, web_mm: float,
+    widths_of: Callable[[list[BaseGeometry]], Sequence[float]], web_mm: float,
 ) -> list[tuple[str, int, list[str]]]:
     """For each link: how many of its bridges join it to the frame with at least ``web_mm`` of
-    material across the moat (``width_of`` measures a tab's narrowest width, mm), and what is
-    wrong with the others."""
+    material across the moat (``widths_of`` measures tabs' narrowest widths, mm: all the tabs
+    in one call, which measures them together), and what is wrong with the others."""
     tabs = bridge_tabs(design, linkage, bridges, rigid_removed, sheet)
+    measured = [tab for link in linkage.links for _, tab, _ in tabs[link.name] if tab is not None and tab.area > 1e-9]
+    widths = iter(widths_of(measured) if measured else ())
     out = []
     for link in linkage.links:
         held, notes = 0, []
@@ -199,7 +202,7 @@ def links_held(
             if tab is None:
                 notes.append(where)
                 continue
-            width = width_of(tab) if tab.area > 1e-9 else 0.0
+            width = float(next(widths)) if tab.area > 1e-9 else 0.0
             if width + 1e-6 >= web_mm:
                 held += 1
             else:

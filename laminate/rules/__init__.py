@@ -19,7 +19,8 @@ from typing import Callable, Iterable
 
 from laminate.geometry import Laminate
 from laminate.rules import checks, ports, welds
-from laminate.rules.checks import RULES, WARN_FRACTION, RuleResult, _Context, narrowest_widths
+from laminate.rules.checks import RULES, WARN_FRACTION, RuleResult, _Context
+from laminate.rules.widths import narrowest_widths
 
 __all__ = ["RULES", "WARN_FRACTION", "RuleResult", "failures", "narrowest_widths", "run_rules"]
 

@@ -21,6 +21,7 @@ from shapely.geometry.base import BaseGeometry
 from laminate.bridges import links_held, moat_outer
 from laminate.geometry import Laminate, polygons
 from laminate.joint_layout import WINDOW_CLEARANCE_MM
+from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot
 from laminate.stack import Layer, MaterialRules
 
 Status = Literal["pass", "warn", "fail"]
@@ -30,18 +31,6 @@ WARN_FRACTION = 0.1
 # A sensor package strains with the joint only if it is bonded a few millimetres onto each link;
 # the thesis's 10 mm package over a 1.5 mm gap has 4.25 mm on each side. 2 mm is the assumption.
 SENSOR_MIN_ON_LINK_MM = 2.0
-# Widths are resolved by bisection up to this many times the limit; wider features report the cap.
-WIDTH_CAP_FACTOR = 10.0
-WIDTH_ITERATIONS = 15
-# Area an opening may lose before a feature counts as narrower than the opening, mm^2 (a 10 um
-# square; buffer round-off on parts of a few thousand mm^2 is orders of magnitude smaller).
-LOST_AREA_TOL_MM2 = 1e-4
-# ... and per millimetre of its boundary, mm^2/mm: a 10 nm strip along it (an opening next to a
-# faceted round corner comes back that far off along the whole edge beside it).
-LOST_AREA_PER_MM = 1e-5
-# Vertices within this of the line through their neighbours are dropped before a width is
-# measured, mm (the outline's vertices sit on a 1e-9 mm grid; nothing real is this small).
-WIDTH_SIMPLIFY_MM = 1e-7
 AREA_TOL_MM2 = 1e-6
 MAX_MARKERS_PER_RULE = 200
 
@@ -189,53 +178,7 @@ class _Context:
         return f"{text} at ({point[0]:.2f}, {point[1]:.2f}) mm"
 
 
-# --- widths by opening ----------------------------------------------------------------------
-
-
-def narrowest_widths(shapes: list[BaseGeometry], cap: float) -> np.ndarray:
-    """For each polygon, the widest w (<= cap) whose opening (erode then dilate by w/2, mitre
-    joins) loses no area: the width of its narrowest neck or strip, mm."""
-    if not shapes:
-        return np.zeros(0)
-    # vertices off the line of their neighbours by round-off (a cut's corner rebuilt from two
-    # differences) leave micro-zigzags whose mitres the opening clips: drop them first
-    geoms = shapely.simplify(np.asarray(shapes, dtype=object), WIDTH_SIMPLIFY_MM)
-    # the area an opening may lose and the shape still count as whole: round-off along every
-    # edge (a long edge next to a sharp corner comes back a hair off), or a 10 um square
-    allowed = np.maximum(LOST_AREA_TOL_MM2, LOST_AREA_PER_MM * shapely.length(geoms))
-    areas = shapely.area(geoms) - allowed
-
-    def whole(g: np.ndarray, a: np.ndarray, width: np.ndarray) -> np.ndarray:
-        # an opening is inside its shape, so the area it loses is the area difference
-        opened = shapely.buffer(shapely.buffer(g, -width / 2.0, **_MITRE), width / 2.0, **_MITRE)
-        return a - shapely.area(opened) <= 0.0
-
-    out = np.full(len(geoms), cap)
-    with np.errstate(divide="ignore", invalid="ignore"):  # GEOS on parts an erosion empties
-        return _bisect(geoms, areas, out, cap, whole)
-
-
-def _bisect(geoms, areas, out, cap, whole) -> np.ndarray:
-    todo = np.nonzero(~whole(geoms, areas, out))[0]
-    lo, hi = np.zeros(len(todo)), np.full(len(todo), cap)
-    for _ in range(WIDTH_ITERATIONS):
-        mid = (lo + hi) / 2.0
-        ok = whole(geoms[todo], areas[todo], mid)
-        lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
-    out[todo] = (lo + hi) / 2.0  # the width lies in [lo, hi): report the middle
-    return out
-
-
-_MITRE = {"join_style": "mitre", "mitre_limit": 10.0}
-
-
-def _thin_spot(shape: BaseGeometry, width: float) -> tuple[float, float]:
-    """A point where ``shape`` is narrower than ``width`` (falls back to a point of it)."""
-    opened = shape.buffer(-width / 2.0, join_style="mitre", mitre_limit=10.0).buffer(width / 2.0, join_style="mitre", mitre_limit=10.0)
-    lost = shape.difference(opened)
-    pieces = polygons(lost)
-    spot = (pieces[0] if pieces else shape).representative_point()
-    return (spot.x, spot.y)
+# --- width rules (the measurement: laminate.rules.widths) ---------------------------------
 
 
 def _width_rule(ctx: _Context, rule: _Rule, per_layer: Callable[[Layer], tuple[list[BaseGeometry], float, str]]) -> None:
@@ -254,7 +197,7 @@ def _width_rule(ctx: _Context, rule: _Rule, per_layer: Callable[[Layer], tuple[l
             what += f" (every part at least {cap:g} mm wide; wider is not resolved)"
         for part, width in zip(parts, widths):
             if width < limit * (1 + WARN_FRACTION):
-                at = _thin_spot(part, min(limit, width * 1.02 + 1e-6) if width < limit else width * 1.02 + 1e-6)
+                at = thin_spot(part, min(limit, width * 1.02 + 1e-6) if width < limit else width * 1.02 + 1e-6)
             else:
                 at = None
             where = f"layer {layer.name}: {what}" + (f", {ctx.near(at)}" if at else "")
@@ -354,8 +297,8 @@ def _bridges(ctx: _Context) -> RuleResult:
     rule = _Rule("bridges", RULES["bridges"], "", warn=False)
     web = ctx.rules_of(ctx.rigid).min_web_mm
     want = ctx.design.fixtures.bridges_per_link
-    width_of = lambda tab: float(narrowest_widths([tab], WIDTH_CAP_FACTOR * web)[0])  # noqa: E731
-    held = links_held(ctx.design, ctx.linkage, ctx.lam.bridges, ctx.lam.removed[ctx.rigid.name], ctx.lam.sheet, width_of, web)
+    widths_of = lambda tabs: narrowest_widths(tabs, WIDTH_CAP_FACTOR * web)  # noqa: E731
+    held = links_held(ctx.design, ctx.linkage, ctx.lam.bridges, ctx.lam.removed[ctx.rigid.name], ctx.lam.sheet, widths_of, web)
     for name, count, notes in held:
         point = ctx.linkage.link(name).polygon.representative_point()
         text = f"link {name!r}: {count} of {want} bridge(s) join it to the frame" + (f" ({'; '.join(notes)})" if notes else "")

@@ -30,7 +30,8 @@ from shapely.ops import nearest_points
 from laminate.channels import Channel
 from laminate.joint_layout import WINDOW_CLEARANCE_MM
 from laminate.release import release_weld_width_mm
-from laminate.rules.checks import RULES, WIDTH_CAP_FACTOR, RuleResult, _Context, _Rule, _thin_spot, narrowest_widths
+from laminate.rules.checks import RULES, RuleResult, _Context, _Rule
+from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot
 from laminate.seals import second_seal_lines
 from laminate.stack import Layer
 
@@ -223,7 +224,7 @@ def min_channel_width(ctx: _Context) -> RuleResult:
         drawn = measured[(face, cap)]
         for c, width in zip(channels, drawn):
             passage = width - weld
-            at = _thin_spot(c.polygon, limit + weld) if passage < limit else None
+            at = thin_spot(c.polygon, limit + weld) if passage < limit else None
             where = f"layer {layer.name}: channel of joint {c.joint!r}, {width:.3f} mm drawn less a {weld:g} mm weld"
             rule.add(passage, limit, where, at)
     return rule.result("no channels")
