@@ -128,13 +128,23 @@ def build_steps() -> list[tuple[str, Step]]:
 
 
 def write_outputs(context: BuildContext, folder: Path, on_step: Optional[Callable[[str], None]] = None) -> None:
-    """Run every build step into ``folder``, then write the manifest over what they wrote."""
-    from export.manifest import write_manifest
+    """Run every build step into ``folder``, then write the manifest over what they wrote.
 
-    for label, step in build_steps():
-        if on_step is not None:
-            on_step(label)
-        step(context, folder)
+    The cut files are written by a forked child process while this one runs the other steps
+    (:func:`laminate.forked.beside`): they need only the laminate, and ezdxf's import and its
+    entities are a third of a 3-DOF build's work after the geometry and half of a long chain's,
+    about what the pictures, robot model and viewer take here."""
+    from export.manifest import write_manifest
+    from laminate.forked import beside
+
+    steps = build_steps()
+    apart = [step for _, step in steps if step is _cut_files]
+    with beside(lambda: [step(context, folder) for step in apart]):
+        for label, step in steps:
+            if on_step is not None:
+                on_step(label)
+            if step not in apart:
+                step(context, folder)
     if on_step is not None:
         on_step("manifest")
     write_manifest(context.laminate, folder)
