@@ -188,6 +188,7 @@ def build_layers(routes: Routes) -> Laminate:
     material: dict[str, BaseGeometry] = {}
     removed: dict[str, BaseGeometry] = {}
     kerfs: dict[str, float] = {}
+    adhesive: dict[str, BaseGeometry] = {}
     for layer in design.layers:
         name = layer.name
         layer_material = design.material_of(layer)
@@ -222,10 +223,13 @@ def build_layers(routes: Routes) -> Laminate:
             removed[name] = shapely.union_all(list(face_windows.values()))
             material[name] = outline.difference(removed[name])
         elif layer.role == "adhesive":
-            cut_out = shapely.union_all([rigid_removed, interiors])
+            if not adhesive:  # every adhesive layer cuts the same region: made once
+                adhesive["cut"] = shapely.union_all([rigid_removed, interiors])
+                adhesive["material"] = links.difference(interiors)
+            cut_out = adhesive["cut"]
             paths += [Path(name, "cut", r, "adhesive") for r in rings(shrink_removed(cut_out, kerf))]
             removed[name] = cut_out
-            material[name] = links.difference(interiors)
+            material[name] = adhesive["material"]
         else:
             paths += [Path(name, "cut", r, "moat") for r in rings(shrink_removed(rigid_removed, kerf))]
             # both faces' pads share one plan; the duplicate mark is dropped by _unique
