@@ -8,8 +8,9 @@ design rules' results (the command line's check and the preview's DRC layer), ea
 meshes (URDF, viewer). Each step is a function
 ``(context, folder) -> None`` that writes its own files into ``folder`` (a temporary folder the
 command line moves into place when every step has succeeded); the steps are independent and
-deterministic and run one after another, and the manifest is written last, over everything they
-wrote.
+deterministic and run one after another (the cut files in a forked child process beside the
+others where the machine allows, see :func:`write_outputs`), and the manifest is written last,
+over everything they wrote.
 """
 
 from __future__ import annotations
@@ -139,7 +140,12 @@ def write_outputs(context: BuildContext, folder: Path, on_step: Optional[Callabl
 
     steps = build_steps()
     apart = [step for _, step in steps if step is _cut_files]
-    with beside(lambda: [step(context, folder) for step in apart]):
+
+    def in_child() -> None:
+        for step in apart:
+            step(context, folder)
+
+    with beside(in_child):
         for label, step in steps:
             if on_step is not None:
                 on_step(label)
