@@ -115,8 +115,7 @@ WHOLE_BUILDS: tuple[tuple[str, str | int, float], ...] = (
 
 
 def _process_seconds(args: list[str], env: dict[str, str]) -> tuple[float, float]:
-    """(wall s, CPU s: user + system) of one whole process, with the child it forks to write the
-    cut files (waited for, so counted in its children's time and so in ours)."""
+    """(wall s, CPU s: user + system) of one whole process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(args, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True, env=env)

@@ -8,9 +8,8 @@ design rules' results (the command line's check and the preview's DRC layer), ea
 meshes (URDF, viewer). Each step is a function
 ``(context, folder) -> None`` that writes its own files into ``folder`` (a temporary folder the
 command line moves into place when every step has succeeded); the steps are independent and
-deterministic and run one after another (the cut files in a forked child process beside the
-others where the machine allows, see :func:`write_outputs`), and the manifest is written last,
-over everything they wrote.
+deterministic and run one after another, and the manifest is written last, over everything they
+wrote.
 """
 
 from __future__ import annotations
@@ -129,28 +128,13 @@ def build_steps() -> list[tuple[str, Step]]:
 
 
 def write_outputs(context: BuildContext, folder: Path, on_step: Optional[Callable[[str], None]] = None) -> None:
-    """Run every build step into ``folder``, then write the manifest over what they wrote.
-
-    The cut files are written by a forked child process while this one runs the other steps
-    (:func:`laminate.forked.beside`): they need only the laminate, and ezdxf's import and its
-    entities are a third of a 3-DOF build's work after the geometry and half of a long chain's,
-    about what the pictures, robot model and viewer take here."""
+    """Run every build step into ``folder``, then write the manifest over what they wrote."""
     from export.manifest import write_manifest
-    from laminate.forked import beside
 
-    steps = build_steps()
-    apart = [step for _, step in steps if step is _cut_files]
-
-    def in_child() -> None:
-        for step in apart:
-            step(context, folder)
-
-    with beside(in_child):
-        for label, step in steps:
-            if on_step is not None:
-                on_step(label)
-            if step not in apart:
-                step(context, folder)
+    for label, step in build_steps():
+        if on_step is not None:
+            on_step(label)
+        step(context, folder)
     if on_step is not None:
         on_step("manifest")
     write_manifest(context.laminate, folder)

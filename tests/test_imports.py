@@ -38,8 +38,7 @@ def _loaded(tmp_path, *args: str) -> set[str]:
 def test_a_build_loads_no_plotting_mesh_or_server_library(design, tmp_path):
     loaded = _loaded(tmp_path, "build", str(DESIGNS / f"{design}.yaml"), "-o", str(tmp_path / "out"))
     assert (tmp_path / "out" / "viewer.html").is_file() and (tmp_path / "out" / "workspace.png").is_file()
-    assert (tmp_path / "out" / "cut" / "laminate.dxf").is_file()  # ezdxf's work: in a forked child where it can
-    assert {"pinocchio", "PIL", "manifold3d"} <= loaded  # it did the work
+    assert {"ezdxf", "pinocchio", "PIL", "manifold3d"} <= loaded  # it did the work
     assert not loaded & NEVER_IN_A_BUILD
 
 
