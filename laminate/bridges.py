@@ -31,21 +31,32 @@ BRIDGE_OVERLAP_MM = 0.05
 BRIDGE_STEP_MM = 0.25
 # Inside corners are concave vertices turning by more than this, degrees (round-off turns less).
 CONCAVE_DEG = 1.0
+# Thinner than this, a strip the moat's opening takes off is the round-off of rebuilding an edge
+# by two buffers (seen up to 0.2 um thick, along edges next to shallow corners), not a spike of
+# moat, mm: far below any laser's resolution, far above float round-off.
+ROUND_OFF_HAIRLINE_MM = 0.01
 
 
 def moat_outer(design: Design, outline: Polygon) -> Polygon:
     """The outline grown by the moat: the part and its moat, cut free of the frame (mitred, as
     the outline's corners are). Where two offset edges nearly meet (over a narrow notch) a mitre
     leaves a spike of moat thinner than any cut; an opening by the rigid layer's smallest cut
-    feature takes such spikes off and leaves every other part of the moat as it was."""
+    feature finds such spikes and they are taken off the grown outline, which keeps every other
+    edge exactly. The opening rebuilds every edge of the moat, a hair off the outline's own
+    where it has shallow corners, so what it loses is also hairlines along the edges; they are
+    round-off, not spikes, and stay in the moat (taken off, one along the part's edge would
+    leave a crack of uncut rigid layer across any gap that crosses it)."""
     grown = outline.buffer(design.fixtures.moat_mm, join_style="mitre")
     rigid = next(layer for layer in design.layers if layer.role == "rigid")
     r = design.material_of(rigid).rules.min_cut_feature_mm / 2.0
     band = grown.difference(outline)
-    opened = band.buffer(-r, join_style="mitre").buffer(r, join_style="mitre")
-    if band.difference(opened).area <= 1e-9:
+    lost = band.difference(band.buffer(-r, join_style="mitre").buffer(r, join_style="mitre"))
+    # what is thicker than a hairline, and within one of it (where a hairline runs into a spike)
+    h = ROUND_OFF_HAIRLINE_MM / 2.0
+    spikes = lost.intersection(lost.buffer(-h, join_style="mitre").buffer(2.0 * h, join_style="mitre"))
+    if spikes.area <= 1e-9:
         return grown
-    moat = shapely.union_all([outline, opened])
+    moat = grown.difference(spikes)
     return moat if isinstance(moat, Polygon) else max(moat.geoms, key=lambda g: g.area)
 
 

@@ -4,7 +4,7 @@ Shared by the routing tests, the regression designs and the generated-design pro
 every design is held to the same checks: the design rules pass; each pouch is enclosed by one
 bond ring with its own channel and port and nothing else; open regions keep the design's bond
 from each other and from the part's edge; every link is held to the frame by its bridges; no
-piece of any layer is smaller than that layer's smallest feature.
+piece of any layer is smaller than that layer's smallest feature, and none folds back on itself.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 import itertools
 import math
 
+import numpy as np
 import pytest
 import shapely
 from shapely.geometry import Point, Polygon
@@ -163,6 +164,28 @@ def check_no_small_pieces(laminate: Laminate) -> None:
                 assert piece.area >= least * least, (layer.name, what, piece.area, piece.representative_point().wkt)
 
 
+def folds(geometry) -> list[tuple[float, float]]:
+    """The vertices at which a ring of ``geometry`` turns back on itself (within 0.08 deg): the
+    ends of zero-width cracks and hairs, which no area or width measure reliably sees."""
+    out = []
+    for polygon in polygons(geometry):
+        for ring in (polygon.exterior, *polygon.interiors):
+            c = shapely.get_coordinates(ring)[:-1]
+            a, b = c - np.roll(c, 1, axis=0), np.roll(c, -1, axis=0) - c
+            norms = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
+            cos = np.divide((a * b).sum(axis=1), norms, out=np.ones(len(c)), where=norms > 0)
+            out += [(float(x), float(y)) for x, y in c[cos < -1.0 + 1e-6]]
+    return out
+
+
+def check_no_folds(laminate: Laminate) -> None:
+    """No layer's material or cut-out has a ring that folds back on itself: a crack of material
+    left across a cut (or a hair of cut into material) where two pieces failed to merge."""
+    for layer in laminate.layers:
+        for what, geometry in (("material", laminate.material[layer.name]), ("cut-out", laminate.removed[layer.name])):
+            assert folds(geometry) == [], (layer.name, what, folds(geometry)[:3])
+
+
 def check_laminate(laminate: Laminate) -> None:
     """Everything above, and no design rule fails."""
     failed = [(r.rule, r.value, r.limit, r.where) for r in run_rules(laminate) if r.status == "fail"]
@@ -171,6 +194,7 @@ def check_laminate(laminate: Laminate) -> None:
     check_bond_rings(laminate)
     check_bridges(laminate)
     check_no_small_pieces(laminate)
+    check_no_folds(laminate)
 
 
 def lane_crossings(laminate: Laminate, joint: str) -> tuple[float, ...]:

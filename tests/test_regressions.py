@@ -12,7 +12,7 @@ import pytest
 import shapely
 from shapely.geometry import Polygon
 
-from invariants import check_laminate, lane_crossings
+from invariants import check_laminate, folds, lane_crossings
 from laminate.bridges import bridge_tabs
 from laminate.geometry import build_laminate
 from laminate.rules import run_rules
@@ -201,3 +201,20 @@ def test_the_bridges_rule_fails_a_link_held_by_a_bridge_the_moat_cuts_free():
     broken = dataclasses.replace(lam, bridges=bridges, removed={**lam.removed, "fr4": rigid_removed})
     result = {r.rule: r for r in run_rules(broken)}["bridges"]
     assert result.status == "fail" and result.value == 1 and "link 'hub'" in result.where, result
+
+
+# --- 5. steps under a web at shallow turns: the moat's hairline ---------------------------------
+
+
+def test_merged_steps_at_shallow_turns_leave_no_crack_across_a_gap():
+    """Steps under a web (merged into corners) at turns of 0.15 and 3 deg. The old code took
+    the moat's spikes off by uniting the part with the moat's opening, whose rebuilt edge came
+    back a hair off link1's side; the hairline of uncut FR4 between them crossed j2's gap, the
+    cut region folded back along it (a tooth across the gap in the kerf-compensated path) and
+    min_cut_feature refused the design: "0.136 mm where at least 0.3 mm is needed"."""
+    lam = _build(_chain({"length_mm": 50, "width_mm": 43.1},
+                        _link("link1", 32, _joint("j1"), width_mm=42.53, heading_deg=0.15),
+                        _link("link2", 40, _joint("j2"), width_mm=43.2, heading_deg=3.0)))
+    narrowest = {r.rule: r for r in run_rules(lam)}["min_cut_feature"]
+    assert narrowest.value == pytest.approx(1.0, abs=1e-3)  # the gaps, as designed
+    assert folds(lam.removed["fr4"]) == []  # the crack's end, where the old cut region folded back
