@@ -53,7 +53,10 @@ def moat_outer(design: Design, outline: Polygon) -> Polygon:
     lost = band.difference(band.buffer(-r, join_style="mitre").buffer(r, join_style="mitre"))
     # what is thicker than a hairline, and within one of it (where a hairline runs into a spike)
     h = ROUND_OFF_HAIRLINE_MM / 2.0
-    spikes = lost.intersection(lost.buffer(-h, join_style="mitre").buffer(2.0 * h, join_style="mitre"))
+    thick = lost.buffer(-h, join_style="mitre")
+    if thick.is_empty:  # (GEOS cannot intersect with the empty collection it returns)
+        return grown
+    spikes = lost.intersection(thick.buffer(2.0 * h, join_style="mitre"))
     if spikes.area <= 1e-9:
         return grown
     moat = grown.difference(spikes)
