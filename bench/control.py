@@ -18,15 +18,15 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from kinematics.jobs.chain_job import ChainJob, run_chain_job  # noqa: E402
-from laminate.examples import chain_data, tree_data, varied_chain_data  # noqa: E402
-from laminate.geometry import build_laminate  # noqa: E402
-from laminate.spec import design_from_data, load_design  # noqa: E402
+from kinematics.jobs.chain_job import ChainJob, ChainTaskName, run_chain_job
+from laminate.examples import chain_data, tree_data, varied_chain_data
+from laminate.geometry import build_laminate
+from laminate.spec import Design, design_from_data, load_design
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def designs() -> dict[str, tuple[object, str]]:
+def designs() -> dict[str, tuple[Design, ChainTaskName]]:
     """Name -> (design, task) of each row of the table."""
     return {
         "shipped 3-DOF": (load_design(ROOT / "designs" / "manipulator_3dof.yaml"), "circle"),
@@ -39,7 +39,8 @@ def designs() -> dict[str, tuple[object, str]]:
 
 
 def main() -> int:
-    print(f"{'design':46s} {'task':7s} {'tip RMS mm':>10s} {'joint RMS rad':>13s} {'est. outside limits deg':>23s} {'wall s':>7s}")
+    print(f"{'design':46s} {'task':7s} {'tip RMS mm':>10s} {'joint RMS rad':>13s} {'est. outside limits deg':>23s} "
+          f"{'wall s':>7s}")
     for name, (design, task) in designs().items():
         laminate = build_laminate(design)
         with tempfile.TemporaryDirectory() as tmp:

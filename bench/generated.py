@@ -22,12 +22,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from laminate.errors import DesignError  # noqa: E402
-from laminate.geometry import build_laminate  # noqa: E402
-from laminate.joint_report import joints_report  # noqa: E402
-from laminate.random_designs import FAMILIES, random_design_data  # noqa: E402
-from laminate.rules import run_rules  # noqa: E402
-from laminate.spec import design_from_data  # noqa: E402
+from laminate.errors import DesignError
+from laminate.geometry import build_laminate
+from laminate.joint_report import joints_report
+from laminate.random_designs import FAMILIES, random_design_data
+from laminate.rules import run_rules
+from laminate.spec import design_from_data
 
 
 def check_one(seed: int, build: bool) -> tuple[str, str, str]:
@@ -75,15 +75,17 @@ def main() -> None:
             key = " ".join(message.replace("'", "").split()[:5])
             groups[f"{outcome}: {key}"].append((seed, message))
     elapsed = time.perf_counter() - t0
-    total = collections.Counter()
+    total: collections.Counter[str] = collections.Counter()
     print(f"{'family':>8} {'designs':>8} {'pass':>6} {'refused':>8} {'rules':>6} {'crash':>6} {'pass %':>7}")
     for family in FAMILIES:
         c = outcomes[family]
         total.update(c)
         n = sum(c.values())
-        print(f"{family:>8} {n:>8} {c['pass']:>6} {c['refused']:>8} {c['rules']:>6} {c['crash']:>6} {100 * c['pass'] / max(n, 1):>7.1f}")
+        print(f"{family:>8} {n:>8} {c['pass']:>6} {c['refused']:>8} {c['rules']:>6} {c['crash']:>6} "
+              f"{100 * c['pass'] / max(n, 1):>7.1f}")
     n = sum(total.values())
-    print(f"{'all':>8} {n:>8} {total['pass']:>6} {total['refused']:>8} {total['rules']:>6} {total['crash']:>6} {100 * total['pass'] / max(n, 1):>7.1f}")
+    print(f"{'all':>8} {n:>8} {total['pass']:>6} {total['refused']:>8} {total['rules']:>6} {total['crash']:>6} "
+          f"{100 * total['pass'] / max(n, 1):>7.1f}")
     print(f"\n{elapsed:.1f} s ({1000 * elapsed / max(n, 1):.0f} ms per design{', with full builds' if args.build else ''})")
     for key, items in sorted(groups.items(), key=lambda kv: -len(kv[1])):
         print(f"\n[{len(items)}] {key}")

@@ -22,6 +22,7 @@ the child toward +z, the top face, which is the face whose pouch (pouch 0) drive
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -72,7 +73,7 @@ class FlatJoint:
     def chord_length_mm(self) -> float:
         return float(self.chord.length)
 
-    def to_local(self, point: Vec) -> Vec:
+    def to_local(self, point: Sequence[float]) -> Vec:
         """(s along the axis, t across it toward the child) of a plane point, mm."""
         dx, dy = point[0] - self.origin[0], point[1] - self.origin[1]
         return (dx * self.axis[0] + dy * self.axis[1], dx * self.normal[0] + dy * self.normal[1])
@@ -241,15 +242,15 @@ def _chain_quads(design: Design, line: _ChainLine) -> list[tuple[Vec, Vec, Vec, 
     # design rules rightly read as thinner than a web (the links taper by half of it instead).
     snap = max(design.material_of(layer).rules.min_web_mm for layer in design.layers)
     for i in range(len(quads) - 1):
-        for front, back in ((1, 0), (2, 3)):
-            a, b = quads[i][front], quads[i + 1][back]
+        for i_front, i_back in ((1, 0), (2, 3)):
+            a, b = quads[i][i_front], quads[i + 1][i_back]
             if math.dist(a, b) < snap:
                 mid = ((a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0)
-                quads[i][front] = quads[i + 1][back] = mid
-    return [tuple(q) for q in quads]
+                quads[i][i_front] = quads[i + 1][i_back] = mid
+    return [(q[0], q[1], q[2], q[3]) for q in quads]
 
 
-def _check_links_remain(design: Design, line: _ChainLine, quads) -> None:
+def _check_links_remain(design: Design, line: _ChainLine, quads: list[tuple[Vec, Vec, Vec, Vec]]) -> None:
     """Each link's sides must run forward from its back axis to its front axis."""
     for i, (br, fr, fl, bl) in enumerate(quads):
         d = _unit(line.headings[i])
@@ -263,7 +264,7 @@ def _check_links_remain(design: Design, line: _ChainLine, quads) -> None:
                 )
 
 
-def _check_axes_apart(design: Design, line: _ChainLine, quads) -> None:
+def _check_axes_apart(design: Design, line: _ChainLine, quads: list[tuple[Vec, Vec, Vec, Vec]]) -> None:
     """Links between two joints: their axes must not meet or come within the gaps inside them."""
     names = design.link_names
     chain = design.linkage.chain
@@ -293,11 +294,11 @@ def _chain_outline(design: Design) -> tuple[Polygon, list[tuple[str, Vec]], list
     _check_no_overlap(design, names, pieces)
     # right sides forward, left sides back: neighbouring corners on one axis make its step
     ring = [p for br, fr, _, _ in quads for p in (br, fr)] + [p for _, _, fl, bl in reversed(quads) for p in (fl, bl)]
-    outline = Polygon(_dedupe(ring))
-    outline = shapely.normalize(shapely.set_precision(outline, SNAP_GRID_MM))
+    # snapped, the ring may fall apart into several pieces: BaseGeometry, checked below
+    outline: BaseGeometry = shapely.normalize(shapely.set_precision(Polygon(_dedupe(ring)), SNAP_GRID_MM))
     if not isinstance(outline, Polygon) or not outline.is_valid:
         raise design.error("the chain's links do not join into one outline (it crosses itself)", ("linkage", "chain"))
-    link_points = [(name, _interior_point(piece)) for name, piece in zip(names, pieces)]
+    link_points = [(name, _interior_point(piece)) for name, piece in zip(names, pieces, strict=True)]
     return outline, link_points, list(line.axes), line.ends[-1], names[-1]
 
 
@@ -319,8 +320,8 @@ def _interior_point(polygon: BaseGeometry) -> Vec:
 def _check_no_overlap(design: Design, names: list[str], pieces: list[Polygon]) -> None:
     tree = shapely.STRtree(pieces)
     for i, piece in enumerate(pieces):
-        for j in tree.query(piece):
-            j = int(j)
+        for index in tree.query(piece):
+            j = int(index)
             if j <= i + 1:
                 continue  # neighbours share exactly their joint line
             overlap = piece.intersection(pieces[j]).area
@@ -417,7 +418,7 @@ def _check_gaps_apart(design: Design, chords: list[LineString], axes: list[_Axis
     tree = shapely.STRtree(chords)
     widest = max(a.spec.gap_mm for a in axes)
     left, right = tree.query(chords, predicate="dwithin", distance=widest)
-    for i, j in sorted(zip(left.tolist(), right.tolist())):
+    for i, j in sorted(zip(left.tolist(), right.tolist(), strict=True)):
         if j <= i:
             continue
         clearance = chords[i].distance(chords[j])
@@ -440,14 +441,14 @@ def build_linkage(design: Design) -> FlatLinkage:
 
     chords = [_chord(design, outline, axis) for axis in axes]
     _check_gaps_apart(design, chords, axes)
-    gaps = [_gap(outline, chord, axis.spec.gap_mm) for chord, axis in zip(chords, axes)]
+    gaps = [_gap(outline, chord, axis.spec.gap_mm) for chord, axis in zip(chords, axes, strict=True)]
     pieces_geom = outline.difference(shapely.union_all(gaps))
     pieces = [g for g in getattr(pieces_geom, "geoms", [pieces_geom]) if isinstance(g, Polygon) and g.area > AREA_TOLERANCE_MM2]
 
     names = _name_pieces(design, pieces, link_points)
-    by_name = dict(zip(names, pieces))
+    by_name = dict(zip(names, pieces, strict=True))
     links, joints = _tree(design, by_name, chords, gaps, axes)
-    if tip is None:
+    if tip is None or tip_link is None:  # an outline design: both None
         tip_link = links[-1].name
         tip = _far_point(by_name[tip_link], joints[-1] if joints else None)
     if design.end_effector is not None:
@@ -481,8 +482,8 @@ def _name_pieces(design: Design, pieces: list[Polygon], link_points: list[tuple[
         if names[hits[0]] is not None:
             raise design.error(f"links {names[hits[0]]!r} and {name!r} are the same piece: no joint separates them", loc)
         names[hits[0]] = name
-    for i, name in enumerate(names):
-        if name is None:
+    for i, piece_name in enumerate(names):
+        if piece_name is None:
             c = pieces[i].representative_point()
             raise design.error(
                 f"the piece of the outline around ({c.x:.1f}, {c.y:.1f}) mm ({pieces[i].area:.3g} mm^2) "
@@ -492,11 +493,12 @@ def _name_pieces(design: Design, pieces: list[Polygon], link_points: list[tuple[
     return [n for n in names if n is not None]
 
 
-def _tree(design, by_name, chords, gaps, axes) -> tuple[list[FlatLink], list[FlatJoint]]:
+def _tree(design: Design, by_name: dict[str, Polygon], chords: list[LineString], gaps: list[Polygon],
+          axes: list[_AxisInput]) -> tuple[list[FlatLink], list[FlatJoint]]:
     piece_names = list(by_name)
     tree = shapely.STRtree([by_name[n] for n in piece_names])
     sides: list[tuple[str, str]] = []
-    for chord, axis in zip(chords, axes):
+    for chord, axis in zip(chords, axes, strict=True):
         hits = tree.query(chord, predicate="dwithin", distance=axis.spec.gap_mm / 2.0 + 1e-6)
         touching = sorted(piece_names[int(i)] for i in hits)
         if len(touching) != 2:
@@ -540,7 +542,8 @@ def _tree(design, by_name, chords, gaps, axes) -> tuple[list[FlatLink], list[Fla
     return links, joints
 
 
-def _flat_joint(spec, parent, child, chord, gap, by_name) -> FlatJoint:
+def _flat_joint(spec: JointBase, parent: str, child: str, chord: LineString, gap: Polygon,
+                by_name: dict[str, Polygon]) -> FlatJoint:
     (x0, y0), (x1, y1) = chord.coords[0], chord.coords[-1]
     origin = ((x0 + x1) / 2.0, (y0 + y1) / 2.0)
     length = chord.length

@@ -14,20 +14,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from kinematics.robot.chain import build_chain
-from kinematics.plant.chain_dynamics import ChainActuators, ChainPlant, gravity_vector
-from kinematics.sim.chain_tasks import circle_task, points_task, sine_task, step_task, via_task
-from kinematics.sim.errors import TaskError
 from kinematics.control.bank import CHAIN_HIERARCHICAL_GAINS, make_controller_bank
 from kinematics.control.controllers import HierarchicalController, pressure_pid_gains_for
 from kinematics.control.estimation import bayes_estimate, estimator_params_for
+from kinematics.plant.chain_dynamics import ChainActuators, ChainPlant, gravity_vector
 from kinematics.plant.pouch import JointParams, equilibrium_angle
 from kinematics.plant.pump import TABLE2_PUMP, discretize
 from kinematics.plant.pump import step as pump_step
 from kinematics.plant.sensors import DEFAULT_SENSORS, SensorState, measure
+from kinematics.robot.chain import build_chain
 from kinematics.sim.actuation import advance_pumps, chain_hardware, sense
 from kinematics.sim.chain import ChainSimConfig, simulate_chain
+from kinematics.sim.chain_tasks import circle_task, points_task, sine_task, step_task, via_task
 from kinematics.sim.design_plant import chain_model
+from kinematics.sim.errors import TaskError
 from laminate.examples import chain_design
 from laminate.geometry import build_laminate
 from laminate.spec import load_design
@@ -94,7 +94,7 @@ def _energy_drift(chain, model, dt):
     q, v = np.array([0.3, -0.2, 0.4]), np.zeros(chain.nq)
     e0 = plant.energy_j(q, v)
     energies, kinetic = [], []
-    for _ in range(int(round(0.2 / dt))):
+    for _ in range(round(0.2 / dt)):
         q, v = plant.step(q, v, z, z, dt)
         energies.append(plant.energy_j(q, v))
         kinetic.append(plant.energy_j(q, v) - plant.energy_j(q, np.zeros_like(v)))
@@ -171,8 +171,8 @@ def test_bank_of_one_runs_the_single_joint_law(theta_des, k_des):
                                one(joint.c_b0_nms_per_rad_psi), one(joint.c_b1_nms_per_rad_psi),
                                one(joint.theta_min_rad), one(joint.theta_max_rad), one(0.0), one(0.0))
     estimator = estimator_params_for(DEFAULT_SENSORS)
-    bank = make_controller_bank(("j",), actuators, one(joint.inertia_kg_m2), [estimator], [(TABLE2_PUMP, TABLE2_PUMP)], one(k_des),
-                                controller="hierarchical", estimator="bayes")
+    bank = make_controller_bank(("j",), actuators, one(joint.inertia_kg_m2), [estimator], [(TABLE2_PUMP, TABLE2_PUMP)],
+                                one(k_des), controller="hierarchical", estimator="bayes")
     hardware = chain_hardware([DEFAULT_SENSORS], [(TABLE2_PUMP, TABLE2_PUMP)], 1e-3)
     play_state, pumps, volts_sensed = np.zeros((2, 1)), np.zeros((3, 2)), np.zeros((2, 1))
     scalar_pumps = [(0.0, 0.0, 0.0), (0.0, 0.0, 0.0)]

@@ -17,7 +17,9 @@ from conftest import DESIGNS, REPO
 from laminate.cli import app
 
 runner = CliRunner()
-CLICK = typer.main.get_command(app)
+_COMMAND = typer.main.get_command(app)
+assert isinstance(_COMMAND, typer.core.TyperGroup)
+CLICK: typer.core.TyperGroup = _COMMAND
 
 WRITERS = {"build": "folder", "simulate": "folder", "reproduce": "folder", "schema": "file", "run": "folder",
            "identify": "folder", "experiment": "file"}
@@ -40,8 +42,8 @@ DIMENSIONLESS = {("simulate", "--seed"), ("simulate", "--gravity-dir"), ("emulat
 """a noise seed; a direction (any length)"""
 
 
-def options(command: str) -> dict[str, object]:
-    return {opt: p for p in CLICK.commands[command].params if p.param_type_name == "option" for opt in p.opts}
+def options(command: str) -> dict[str, typer.core.TyperOption]:
+    return {opt: p for p in CLICK.commands[command].params if isinstance(p, typer.core.TyperOption) for opt in p.opts}
 
 
 @pytest.mark.parametrize("command", sorted(CLICK.commands))
@@ -64,17 +66,20 @@ def _quantity_options() -> set[tuple[str, str]]:
     """(command, option) of every number-valued option, from the commands' signatures."""
     out = set()
     for info in app.registered_commands:
+        assert info.callback is not None
         name = info.name or info.callback.__name__.replace("_", "-")
         for param in inspect.signature(info.callback).parameters.values():
             default = param.default
             if isinstance(default, typer.models.OptionInfo) and re.search(r"\b(float|int)\b", str(param.annotation)):
+                assert default.param_decls is not None
                 out.add((name, max(default.param_decls, key=len)))
     return out
 
 
 def test_every_quantity_names_its_unit():
     quantities = _quantity_options()
-    assert quantities <= set(UNITS) | DIMENSIONLESS, f"options without a unit entry here: {quantities - set(UNITS) - DIMENSIONLESS}"
+    missing = quantities - set(UNITS) - DIMENSIONLESS
+    assert not missing, f"options without a unit entry here: {missing}"
     for (command, option), unit in UNITS.items():
         param = options(command)[option]
         text = f"{param.metavar or ''} {param.help or ''}"
@@ -128,12 +133,12 @@ def test_check_prints_one_line_per_joint_and_rule_in_80_columns(name, tmp_path):
     assert max(len(line) for line in lines) <= 80
     report = json.loads(runner.invoke(app, ["check", str(path), "--json"]).stdout)
     for rule in report["rules"]:
-        row = [line for line in lines if line.startswith(rule["rule"] + " ")]
-        assert len(row) == 1, f"{rule['rule']}: one line, got {row}"
-        assert rule["status"] in row[0]
+        matching = [line for line in lines if line.startswith(rule["rule"] + " ")]
+        assert len(matching) == 1, f"{rule['rule']}: one line, got {matching}"
+        assert rule["status"] in matching[0]
     rows = [line for line in lines if "→" in line]  # a joint's row names its links parent→child
     assert len(rows) == len(report["joints"]), "one line per joint"
-    for joint, row in zip(report["joints"], rows):
+    for joint, row in zip(report["joints"], rows, strict=True):
         name = joint["name"]
         assert row.startswith(name + " ") or (row.split()[0].endswith("…") and name.startswith(row.split()[0][:-1]))
         assert f"{joint['theta_max_deg']:+.1f}" in row

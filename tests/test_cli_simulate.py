@@ -24,7 +24,7 @@ def test_json_output_parses_and_has_the_keys(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "laminate", "simulate", str(SINGLE), "--controller", "hierarchical", "--task", "sine",
          "--freq", "1", "--amplitude", "20", "--duration", "3", "--json", "-o", str(out)],
-        capture_output=True, text=True, cwd=tmp_path, timeout=120,
+        capture_output=True, text=True, cwd=tmp_path, timeout=120, check=False,
     )
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)  # stdout carries the JSON only
@@ -94,7 +94,7 @@ def test_chain_tip_circle_writes_metrics_plots_and_animation(tmp_path):
     m = data["metrics"]
     assert set(m["rms_angle_error_rad_per_joint"]) == {"j1", "j2", "j3"}
     assert 0 < m["rms_tip_error_mm"] < 1.0 and m["tracking_from_s"] == 2.0
-    assert 0.0 <= m["min_voltage_v"] and m["max_voltage_v"] <= 12.0
+    assert m["min_voltage_v"] >= 0.0 and m["max_voltage_v"] <= 12.0
     assert data["params"]["joints"]["j1"]["sources"]["c_k0_nm_per_rad_psi"] == "geometry"
     for name in data["outputs"]:
         assert (out / name).is_file()
@@ -131,7 +131,7 @@ def test_chain_bad_tasks_exit_2(tmp_path, args, message):
 
 def test_bad_input_in_a_subprocess_has_no_traceback(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "laminate", "simulate", str(SINGLE), "--voltage", "x,1", "--json"],
-                          capture_output=True, text=True, cwd=tmp_path, timeout=60)
+                          capture_output=True, text=True, cwd=tmp_path, timeout=60, check=False)
     assert proc.returncode == 2 and proc.stdout == ""
     assert "--voltage" in proc.stderr and "Traceback" not in proc.stderr
 
@@ -242,7 +242,8 @@ def test_the_quick_reproduction_draws_the_thesis_conclusions(quick_reproduction)
 def test_estimation_claims_follow_the_numbers(quick_reproduction):
     from dataclasses import replace
 
-    from kinematics.studies.claims import Change, DynamicFilter, FilterVsDeterministic as F, Side, claims_of
+    from kinematics.studies.claims import Change, DynamicFilter, Side, claims_of
+    from kinematics.studies.claims import FilterVsDeterministic as F
 
     rep = quick_reproduction
     det = rep.estimator.deterministic_rms_deg

@@ -101,6 +101,7 @@ def test_view_plays_on_loopback_only_until_ctrl_c(tmp_path):
          "-o", str(tmp_path / "v")],
         cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
+    assert proc.stderr is not None
     try:
         url = None
         deadline = time.monotonic() + 120

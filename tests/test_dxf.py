@@ -6,17 +6,20 @@ import csv
 import json
 from collections import Counter
 from pathlib import Path
+from typing import cast
 
 import ezdxf
 import pytest
 import shapely
+from ezdxf.entities import LWPolyline
 from shapely.geometry import LineString, Point, Polygon
 
 from conftest import SHIPPED, laminate_for
-from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN
 from export.files import COUPON_FILE
+from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN
 from laminate.geometry import RELEASE_LAYER, Circle
 from laminate.registration import FIXTURE_LAYER, REGISTRATION_LAYER
+from laminate.stack import PathProcess
 
 INSUNITS_MM = 4  # DXF $INSUNITS code for millimetres
 COORD_TOL_MM = 1e-5  # the files round coordinates to 1e-6 mm
@@ -89,7 +92,7 @@ def test_only_closed_polylines_and_circles_but_for_open_paths(shipped):
         assert {e.dxftype() for e in entities} <= {"LWPOLYLINE", "CIRCLE"}, name
         open_layers = {dxf_layer_name(file_layer, p) for p in paths if p.kind in OPEN_KINDS}
         for e in entities:
-            if e.dxftype() != "LWPOLYLINE":
+            if not isinstance(e, LWPolyline):
                 continue
             assert len(e) >= 2
             if e.closed:
@@ -117,10 +120,11 @@ def test_layer_names_pens_and_hairlines(shipped):
         for layer_name in expected_layers:
             table = doc.layers.get(layer_name)
             pen = PROCESS_PENS[process_of[layer_name]]
-            assert table.color == pen.aci and tuple(table.rgb) == pen.rgb
+            assert table.color == pen.aci and table.rgb is not None and tuple(table.rgb) == pen.rgb
             assert table.dxf.lineweight == 0 and table.dxf.plot == 1
         # the registration layer: not plotted, in a pen no process fires
         registration = doc.layers.get(REGISTRATION_LAYER)
+        assert registration.rgb is not None
         assert registration.dxf.plot == 0 and tuple(registration.rgb) == REGISTRATION_PEN.rgb
         assert REGISTRATION_PEN.rgb not in {pen.rgb for pen in PROCESS_PENS.values()}
 
@@ -204,7 +208,7 @@ def test_settings_match_the_stack_and_table_1(shipped):
     }
     seen_table_1 = set()
     for row in rows:
-        process = row["process"]
+        process = cast(PathProcess, row["process"])  # a CSV cell: a KeyError below if no process
         pen = PROCESS_PENS[process]
         if row["file"] == COUPON_FILE:  # the test coupon's rows: see tests/test_ports.py
             continue
@@ -257,7 +261,7 @@ def test_settings_json_matches_csv(shipped):
     document = json.loads((cut / "cut_settings.json").read_text(encoding="utf-8"))
     rows = read_settings(cut)
     assert len(document["settings"]) == len(rows)
-    for entry, row in zip(document["settings"], rows):
+    for entry, row in zip(document["settings"], rows, strict=True):
         assert {k: "" if v is None else str(v) for k, v in entry.items()} == row
     assert document["stamp"]["design"] == laminate.design.name
     assert document["stamp"]["design_sha256"] == laminate.design.content_hash

@@ -14,11 +14,19 @@ from kinematics.control.estimation import (
     deterministic_estimate,
     estimator_params_for,
 )
-from kinematics.sim.joint_tasks import Plant
 from kinematics.plant.pouch import TABLE2_JOINT, equilibrium_angle
+from kinematics.plant.sensors import (
+    DEFAULT_SENSORS,
+    DualSensorParams,
+    SensorParams,
+    SensorState,
+    dominant_fit,
+    draw_noise,
+    measure,
+)
+from kinematics.sim.joint_tasks import Plant
 from kinematics.studies.reproduce import estimator_experiment
 from kinematics.studies.results import QUICK_SETTINGS
-from kinematics.plant.sensors import DEFAULT_SENSORS, DualSensorParams, SensorParams, SensorState, dominant_fit, draw_noise, measure
 
 QUIET = DualSensorParams(SensorParams(noise_std_v=0.0, hysteresis_rad=0.0), SensorParams(noise_std_v=0.0, hysteresis_rad=0.0))
 
@@ -31,7 +39,7 @@ def test_sensor_in_extension_is_larger_and_steeper():
     # slopes: extension 2 V/rad, compression 0.4 V/rad
     _, a0, _ = measure(QUIET, SensorState(), -0.5)
     _, b0, _ = measure(QUIET, SensorState(), 0.5)
-    assert (a0 - 0.5, 0.5 - b0) == (pytest.approx(1.0), pytest.approx(0.2))
+    assert (a0 - 0.5, 0.5 - b0) == pytest.approx((1.0, 0.2))
 
 
 def test_hysteresis_is_a_play_operator():
@@ -71,7 +79,7 @@ def _filter_case(s_w: float, s_v: float) -> tuple[float, float, float]:
 def test_filter_tends_to_the_deterministic_estimate_as_process_variance_grows():
     errs = []
     for s_w in (1e-4, 1e-2, 1.0, 1e2, 1e6):
-        mu, det, pred = _filter_case(s_w, 1e-3)
+        mu, det, _pred = _filter_case(s_w, 1e-3)
         errs.append(abs(mu - det))
     assert errs == sorted(errs, reverse=True)
     assert errs[-1] < 1e-8 and errs[0] > 0.1
@@ -80,7 +88,7 @@ def test_filter_tends_to_the_deterministic_estimate_as_process_variance_grows():
 def test_filter_tends_to_the_prediction_as_sensor_variance_grows():
     errs = []
     for s_v in (1e-4, 1e-2, 1.0, 1e2, 1e6):
-        mu, det, pred = _filter_case(1e-3, s_v)
+        mu, _det, pred = _filter_case(1e-3, s_v)
         errs.append(abs(mu - pred))
     assert errs == sorted(errs, reverse=True)
     assert errs[-1] < 1e-8 and errs[0] > 0.1

@@ -8,22 +8,24 @@ import csv
 import functools
 import re
 from pathlib import Path
+from typing import Any
 
 import ezdxf
 import pytest
 import shapely
 from shapely.geometry import LineString, Point, Polygon
+from shapely.geometry.base import BaseGeometry
 
 from conftest import SHIPPED, design_for, laminate_for
 from export.dxf import write_cut_files
-from export.files import COUPON_FILE
 from export.fabrication import write_fabrication_sheet
+from export.files import COUPON_FILE
 from export.settings import write_settings
 
 KEYS = (*SHIPPED, "chain_1", "chain_3", "chain_8", "outline_oblique", "outline_three")
 REGISTRATION = "registration"
 TOL_MM = 1e-5  # the files round coordinates to 1e-6 mm
-MITRE = {"join_style": "mitre", "mitre_limit": 10.0}
+MITRE: dict[str, Any] = {"join_style": "mitre", "mitre_limit": 10.0}
 
 
 @pytest.fixture(scope="module")
@@ -150,7 +152,7 @@ def test_fixture_cuts_pin_holes_at_the_alignment_holes_and_scores_the_sheet(key,
 # --- the release -----------------------------------------------------------------------------
 
 
-def _fr4_from_files(cut: Path, key: str) -> tuple[Polygon, shapely.Geometry, shapely.Geometry]:
+def _fr4_from_files(cut: Path, key: str) -> tuple[Polygon, BaseGeometry, BaseGeometry]:
     """(part outline from the release film cut, FR4 left on the sheet, its bridges) from the files."""
     design = design_for(key)
     rigid = next(i for i, layer in enumerate(design.layers, start=1) if layer.role == "rigid")
@@ -159,7 +161,7 @@ def _fr4_from_files(cut: Path, key: str) -> tuple[Polygon, shapely.Geometry, sha
     outline = film.buffer(-kerf_of(cut, "release.dxf", "film_cut") / 2, **MITRE)
     rings = sorted(closed(fr4, "cut"), key=lambda p: -p.area)
     kerf = kerf_of(cut, fr4.name, "cut")
-    removed = shapely.Polygon()
+    removed: BaseGeometry = shapely.Polygon()
     for ring in rings[1:]:  # the largest is the sheet
         removed = removed.symmetric_difference(ring)
     removed = removed.buffer(kerf / 2, **MITRE)
@@ -230,7 +232,7 @@ def test_no_polyline_has_a_zero_length_segment(key, folders):
             if e.dxftype() != "LWPOLYLINE":
                 continue
             points = list(e.get_points("xy"))
-            pairs = list(zip(points, points[1:] + (points[:1] if e.closed else [])))
+            pairs = list(zip(points, points[1:] + (points[:1] if e.closed else []), strict=False))
             shortest = min(((x1 - x0) ** 2 + (y1 - y0) ** 2) ** 0.5 for (x0, y0), (x1, y1) in pairs)
             assert shortest > 1e-6, (path.name, e.dxf.layer)
 
@@ -261,7 +263,7 @@ def test_the_sheet_opens_with_a_job_table_of_every_file(key, folders):
     col = {name: header.index(name) for name in header}
     files = [row[col["file"]].strip("`").removeprefix("cut/") for row in rows]
     assert sorted(files) == sorted(p.name for p in registered(out / "cut"))
-    jobs = {f: row for f, row in zip(files, rows)}
+    jobs = dict(zip(files, rows, strict=True))
     assert files[0] == "fixture.dxf" and files[-2] == "release.dxf"
     assert "never cut" in " ".join(jobs["laminate.dxf"])
     csv_rows = settings(out / "cut")

@@ -11,6 +11,7 @@ import pytest
 import shapely
 import yaml
 from shapely.geometry import LinearRing, LineString, Polygon
+from shapely.geometry.base import BaseGeometry
 
 from laminate.geometry import RELEASE_LAYER, Circle, Laminate, build_laminate, rings
 from laminate.kerf import grow_kept, hole_radius, shrink_removed
@@ -31,22 +32,22 @@ def _with_kerfs(data: dict, kerfs: dict[str, float]) -> dict:
     return data
 
 
-def _cut_region(laminate: Laminate, layer: str, kind: str) -> shapely.Geometry:
+def _cut_region(laminate: Laminate, layer: str, kind: str) -> BaseGeometry:
     """The region the ``kind`` cut paths of ``layer`` enclose, holes as holes (even-odd)."""
     polys = [Polygon(p.shape) for p in laminate.paths_of(layer) if p.kind == kind and isinstance(p.shape, LinearRing)]
-    region = shapely.Polygon()
+    region: BaseGeometry = shapely.Polygon()
     for poly in polys:
         region = region.symmetric_difference(poly)
     return region
 
 
-def _edge_midpoints(region) -> "np.ndarray":
+def _edge_midpoints(region) -> np.ndarray:
     """The midpoint of every edge of every ring of ``region``."""
     out = []
     for ring in shapely.get_rings(shapely.get_parts(region)):
         coords = shapely.get_coordinates(ring)
         out.append((coords[:-1] + coords[1:]) / 2.0)
-    return shapely.points(np.concatenate(out))
+    return np.asarray(shapely.points(np.concatenate(out)))
 
 
 @pytest.fixture(scope="module", params=["manipulator_3dof", "single_joint"])
@@ -55,7 +56,7 @@ def pair(request) -> tuple[Laminate, Laminate]:
     data = _data(request.param)
     return (
         build_laminate(design_from_data(_with_kerfs(data, KERFS_MM))),
-        build_laminate(design_from_data(_with_kerfs(data, {m: 0.0 for m in KERFS_MM}))),
+        build_laminate(design_from_data(_with_kerfs(data, dict.fromkeys(KERFS_MM, 0.0)))),
     )
 
 
@@ -87,7 +88,8 @@ def test_compensated_and_nominal_builds_share_nominal_geometry_bonds_and_marks(p
         assert comp.removed[layer.name].equals(zero.removed[layer.name])
         assert comp.material[layer.name].equals(zero.material[layer.name])
         for process in ("bond", "mark"):
-            assert [p.shape.wkb for p in comp.paths_of(layer.name, process)] == [p.shape.wkb for p in zero.paths_of(layer.name, process)]
+            assert ([p.shape.wkb for p in comp.paths_of(layer.name, process)]
+                    == [p.shape.wkb for p in zero.paths_of(layer.name, process)])
 
 
 def test_sheet_outline_grows_and_holes_shrink_by_half_the_kerf(pair):

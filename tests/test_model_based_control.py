@@ -28,8 +28,8 @@ from kinematics.plant.sensors import DEFAULT_SENSORS
 from kinematics.robot.chain import build_chain
 from kinematics.sim import defaults
 from kinematics.sim.chain import ChainSimConfig, controller_bank, simulate_chain
-from kinematics.sim.design_plant import chain_model
 from kinematics.sim.chain_tasks import circle_task, points_task, sine_task, step_task
+from kinematics.sim.design_plant import chain_model
 from kinematics.sim.errors import InfeasiblePath, TaskError
 from laminate.cli import app
 from laminate.examples import chain_data, control_chain_data
@@ -106,7 +106,7 @@ def test_gains_follow_the_plant_and_the_bandwidth_stays_in_its_band():
     for name in ("longer", "wider"):
         changed = [(a["kp_nm_per_rad"], a["ki_nm_per_rad_s"], a["kd_nms_per_rad"]) != (b["kp_nm_per_rad"], b["ki_nm_per_rad_s"],
                                                                                       b["kd_nms_per_rad"])
-                   for a, b in zip(loops[name], loops["base"])]
+                   for a, b in zip(loops[name], loops["base"], strict=True)]
         assert all(changed), name
     assert loops["longer"][0]["inertia_kg_m2"] > 1.5 * loops["base"][0]["inertia_kg_m2"]
     assert loops["longer"][0]["ki_nm_per_rad_s"] > loops["base"][0]["ki_nm_per_rad_s"]  # ki = J w^2 p3
@@ -128,6 +128,7 @@ def test_pressure_loop_is_designed_from_the_pump():
     faster = design_pressure_loop(PumpChannelParams(L_m_h=0.2), 1e-3)  # half the inductance
     assert faster.kp_v_per_psi < nominal.kp_v_per_psi  # the same crossover takes less gain
     slower_rate = design_pressure_loop(TABLE2_PUMP, 4e-3)  # a 250 Hz loop has more delay
+    assert slower_rate.report.crossover_hz is not None and nominal.report.crossover_hz is not None
     assert slower_rate.report.crossover_hz < 0.5 * nominal.report.crossover_hz
 
 
@@ -238,17 +239,20 @@ def test_command_line_defaults_are_the_librarys(tmp_path):
     from kinematics.jobs.chain_job import ChainJob as Job
     from kinematics.sim.joint_tasks import JointTask
 
-    params = {p.name: p for p in typer.main.get_command(app).commands["simulate"].params}
+    group = typer.main.get_command(app)
+    assert isinstance(group, typer.core.TyperGroup)
+    params = {p.name: p for p in group.commands["simulate"].params if isinstance(p, typer.core.TyperOption)}
+    help_of = {name: param.help or "" for name, param in params.items()}
     assert params["duration"].default == defaults.DURATION_S == Job.duration_s == JointTask.duration_s
     assert JointTask.voltages_v == Job.voltages_v == defaults.OPEN_LOOP_VOLTAGES_V
-    assert f"default {defaults.OPEN_LOOP_VOLTAGES_V[0]:g},{defaults.OPEN_LOOP_VOLTAGES_V[1]:g}" in params["voltage"].help
+    assert f"default {defaults.OPEN_LOOP_VOLTAGES_V[0]:g},{defaults.OPEN_LOOP_VOLTAGES_V[1]:g}" in help_of["voltage"]
     for value in (defaults.SINE_FREQ_HZ, defaults.CIRCLE_FREQ_HZ):
-        assert f"{value:g}" in params["freq"].help
+        assert f"{value:g}" in help_of["freq"]
     for value in (defaults.JOINT_SINE_AMPLITUDE_DEG, defaults.CHAIN_SINE_AMPLITUDE_DEG):
-        assert f"{value:g}" in params["amplitude"].help
+        assert f"{value:g}" in help_of["amplitude"]
     for value in (defaults.JOINT_STEP_ANGLE_DEG, defaults.CHAIN_STEP_ANGLE_DEG):
-        assert f"{value:g}" in params["step_angle"].help
-    assert "single joint" not in params["feedback"].help.split("(")[0]
+        assert f"{value:g}" in help_of["step_angle"]
+    assert "single joint" not in help_of["feedback"].split("(")[0]
     # the default gravity direction however spelled is the default
     runs = [runner.invoke(app, ["simulate", str(ARM), "--task", "sine", "--duration", "0.3", "--json", *extra,
                                 "-o", str(tmp_path / str(i))]) for i, extra in enumerate(([], ["--gravity-dir", "0,0,-1.0"]))]

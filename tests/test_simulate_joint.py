@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from kinematics.control.reference import sine_reference, step_reference
 from kinematics.control.controllers import HierarchicalController, OpenLoopController
-from kinematics.sim.joint_tasks import JointTask, Plant, run_joint_task
+from kinematics.control.reference import sine_reference, step_reference
 from kinematics.plant.pouch import TABLE2_JOINT, JointParams, joint_acceleration, joint_step_exact
 from kinematics.plant.pump import TABLE2_PUMP, continuous_matrices
 from kinematics.sim.joint import SimConfig, simulate_joint
+from kinematics.sim.joint_tasks import JointTask, Plant, run_joint_task
 
 A, B = continuous_matrices(TABLE2_PUMP)
 
@@ -98,7 +98,8 @@ def test_no_nan_or_runaway_under_saturation_and_at_zero_pressure():
 
 def test_same_seed_same_run():
     ref = sine_reference(1.0, 1.0, 0.4)
-    runs = [simulate_joint(HierarchicalController(TABLE2_JOINT), ref, config=SimConfig(feedback="filter", seed=s)) for s in (5, 5, 6)]
+    runs = [simulate_joint(HierarchicalController(TABLE2_JOINT), ref, config=SimConfig(feedback="filter", seed=s))
+            for s in (5, 5, 6)]
     assert np.array_equal(runs[0].theta_rad, runs[1].theta_rad)
     assert np.array_equal(runs[0].sensor_v, runs[1].sensor_v)
     assert not np.array_equal(runs[0].sensor_v, runs[2].sensor_v)
@@ -159,7 +160,7 @@ def test_link_driven_onto_its_limit_is_stopped_there_and_agrees_with_solve_ivp()
         assert np.sum(run.theta_rad > TABLE2_JOINT.theta_max_rad) > 50  # it does sit in the stop
         assert run.theta_rad.max() < TABLE2_JOINT.theta_max_rad + 0.15
         errs.append(np.max(np.abs(run.theta_rad - sol.y[6])))
-    assert sol.y[6].max() < TABLE2_JOINT.theta_max_rad + 0.15
+        assert sol.y[6].max() < TABLE2_JOINT.theta_max_rad + 0.15
     assert errs[0] < 0.1
     assert errs[1] < errs[0] / 10  # the stop's contact timing converges with the sub-step
 

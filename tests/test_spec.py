@@ -12,7 +12,7 @@ from conftest import DESIGNS, SHIPPED
 from laminate.errors import DesignError
 from laminate.examples import chain_data
 from laminate.spec import ALIGNMENT_HOLE_DIAMETER_MM, MaterialPatch, design_from_data, load_design, merge_materials
-from laminate.stack import BUILTIN_MATERIALS, PRESETS
+from laminate.stack import BUILTIN_MATERIALS, PRESETS, Process
 from laminate.yamlio import format_loc, line_of, load_yaml
 
 
@@ -38,7 +38,7 @@ def test_shipped_design_reads_as_written(name):
     assert design.base_link == chain["base"]["name"]
     assert design.link_names == [chain["base"]["name"]] + [link["name"] for link in chain["links"]]
     assert [j.name for j in design.joints] == [link["joint"]["name"] for link in chain["links"]]
-    for joint, link in zip(design.joints, chain["links"]):
+    for joint, link in zip(design.joints, chain["links"], strict=True):
         assert joint.gap_mm == link["joint"]["gap_mm"]
         assert joint.pouch.length_mm == link["joint"]["pouch"]["length_mm"]
         assert joint.pouch.width_mm == link["joint"]["pouch"]["width_mm"]
@@ -51,7 +51,7 @@ def test_thesis_stack_and_table_1_laser_settings():
     """Layers top to bottom TPU / adhesive / FR4 / adhesive / TPU with Table 1's settings."""
     design = load_design(DESIGNS / "single_joint.yaml")
     assert [layer.role for layer in design.layers] == ["pouch", "adhesive", "rigid", "adhesive", "pouch"]
-    table_1 = {
+    table_1: dict[tuple[str, Process], tuple[int, int, int]] = {
         ("fr4", "cut"): (40, 5, 1000),
         ("silicone_adhesive", "cut"): (50, 60, 1000),
         ("tpu", "cut_bond"): (80, 100, 500),

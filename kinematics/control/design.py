@@ -185,14 +185,17 @@ def angle_bandwidth_rad_s(inertia_kg_m2: float, stiffness_nm_per_rad: float, dam
     """(omega_b rad/s, what set it): the pressure loop's crossover over
     :data:`ANGLE_BANDWIDTH_SEPARATION`, lowered until ``kp`` respects the torque authority
     (:data:`AUTHORITY_ERROR_RAD`; ``torque_range_nm`` is what the pouches add to either side)."""
-    fastest = 2.0 * math.pi * pressure.report.crossover_hz / ANGLE_BANDWIDTH_SEPARATION
+    crossover_hz = pressure.report.crossover_hz
+    assert crossover_hz is not None, "the pressure PI's gain is set to cross over (design_pressure_loop)"
+    fastest = 2.0 * math.pi * crossover_hz / ANGLE_BANDWIDTH_SEPARATION
     kp_max = torque_range_nm / AUTHORITY_ERROR_RAD
     if place_angle_poles(inertia_kg_m2, stiffness_nm_per_rad, damping_nms_per_rad, fastest)[0] <= kp_max:
         return fastest, "pressure loop separation"
     lo, hi = 0.0, fastest  # kp grows with omega_b: bisect for kp = kp_max
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if place_angle_poles(inertia_kg_m2, stiffness_nm_per_rad, damping_nms_per_rad, mid)[0] <= kp_max else (lo, mid)
+        kp = place_angle_poles(inertia_kg_m2, stiffness_nm_per_rad, damping_nms_per_rad, mid)[0]
+        lo, hi = (mid, hi) if kp <= kp_max else (lo, mid)
     return lo, "torque authority"
 
 

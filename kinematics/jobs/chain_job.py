@@ -17,8 +17,7 @@ from typing import Any, Literal
 import numpy as np
 import pinocchio as pin
 
-from kinematics.plant.pump import PumpChannelParams, dc_gain_psi_per_v, modes
-from kinematics.robot.chain import Chain, build_chain
+from kinematics.jobs.trajectory_csv import ROW_PERIOD_S, TRAJECTORY_CSV, joint_columns, tip_columns, write_trajectory_csv
 from kinematics.plant.chain_dynamics import (
     DEFAULT_GRAVITY_DIRECTION,
     PASSIVE_DAMPING_NMS_PER_RAD,
@@ -27,7 +26,8 @@ from kinematics.plant.chain_dynamics import (
     STOP_STIFFNESS_NM_PER_RAD,
     gravity_vector,
 )
-from kinematics.jobs.trajectory_csv import ROW_PERIOD_S, TRAJECTORY_CSV, joint_columns, tip_columns, write_trajectory_csv
+from kinematics.plant.pump import PumpChannelParams, dc_gain_psi_per_v, modes
+from kinematics.robot.chain import Chain, build_chain
 from kinematics.sim import defaults
 from kinematics.sim.chain import ChainRun, ChainSimConfig, simulate_chain
 from kinematics.sim.chain_tasks import ChainTrajectory, circle_task, points_task, sine_task, step_task, via_task
@@ -151,7 +151,7 @@ def pump_symbols(pump: PumpChannelParams) -> dict[str, float]:
 
 def animation_frames(run: ChainRun) -> np.ndarray:
     """The run's configurations at the viewer's frame rate."""
-    stride = max(1, int(round(1.0 / (FPS * (run.t_s[1] - run.t_s[0]))))) if run.t_s.size > 1 else 1
+    stride = max(1, round(1.0 / (FPS * (run.t_s[1] - run.t_s[0])))) if run.t_s.size > 1 else 1
     return run.q_rad[::stride]
 
 

@@ -28,8 +28,8 @@ import numpy as np
 import pinocchio as pin
 
 from kinematics.plant.compiled import kernel
-from kinematics.robot.chain import Chain
 from kinematics.plant.pouch import STOP_DAMPING_NMS_PER_RAD, STOP_STIFFNESS_NM_PER_RAD
+from kinematics.robot.chain import Chain
 
 STANDARD_GRAVITY_M_S2 = 9.80665
 # The fabrication frame has z out of the top face; by default the laminate lies flat, top up.
@@ -78,7 +78,8 @@ class ChainActuators:
 
 
 @kernel
-def joint_spring_parts(table, p0_psi, p1_psi, q, stop_k, stop_b, parts):  # pragma: no cover - compiled
+def joint_spring_parts(table: np.ndarray, p0_psi: np.ndarray, p1_psi: np.ndarray, q: np.ndarray, stop_k: float,
+                       stop_b: float, parts: np.ndarray) -> None:  # pragma: no cover - compiled
     """The joint torque ``tau = tau0 - k q - b v`` of every joint about the current state, into
     ``parts`` (3 x n: k N m/rad, b N m s/rad, tau0 N m): the pouch springs ``k_j = c_kj P_j`` and
     dampers, the hinge's passive ones, and the end stops (a spring-damper ``stop_k``, ``stop_b``
@@ -128,7 +129,8 @@ class ChainPlant:
         self._parts = np.empty((3, chain.nq))
         self._k, self._b, self._tau0 = self._parts  # views, made once
 
-    def step(self, q: np.ndarray, v: np.ndarray, p0_psi: np.ndarray, p1_psi: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, q: np.ndarray, v: np.ndarray, p0_psi: np.ndarray, p1_psi: np.ndarray,
+             dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         """Advance (q rad, v rad/s) by ``dt_s`` at frozen pressures: the simulator's step."""
         joint_spring_parts(self._table, p0_psi, p1_psi, q, STOP_STIFFNESS_NM_PER_RAD, STOP_DAMPING_NMS_PER_RAD, self._parts)
         return self.step_linear(q, v, self._k, self._b, self._tau0, dt_s)

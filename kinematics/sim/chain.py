@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-
 import pinocchio as pin
 
 from kinematics.control.bank import (
@@ -24,8 +23,8 @@ from kinematics.control.bank import (
     O_V_TOP,
     PRESSURE_BOTTOM,
     PRESSURE_TOP,
-    R_Q_FEEDBACK,
     R_LOAD,
+    R_Q_FEEDBACK,
     R_V_FEEDBACK,
     SENSOR_BOTTOM,
     SENSOR_TOP,
@@ -42,7 +41,6 @@ from kinematics.sim.defaults import OPEN_LOOP_VOLTAGES_V
 from kinematics.sim.design_plant import ChainModel
 from kinematics.sim.feasibility import path_demand
 from laminate.joint_physics.units import KPA_PER_PSI
-
 
 ChainController = Literal["model-based", "hierarchical", "open-loop"]
 CHAIN_CONTROLLERS: tuple[str, ...] = ("model-based", "hierarchical", "open-loop")
@@ -88,12 +86,12 @@ class ChainRun:
     gains: dict[str, Any]
     """the controller bank's gains, bandwidths and margins (:meth:`ControllerBank.gains_report`)"""
 
-    def metrics(self) -> dict[str, object]:
+    def metrics(self) -> dict[str, Any]:
         """RMS errors over the tracking window (after any lead-in) and the final state."""
         w = self.trajectory.tracking
         err = (self.q_rad - self.trajectory.q_rad)[w]
         final = self.pressure_psi[-1]
-        out: dict[str, object] = {
+        out: dict[str, Any] = {  # a JSON document (metrics.json)
             "tracking_from_s": float(self.trajectory.settle_s),
             "rms_angle_error_rad": float(np.sqrt(np.mean(err**2))),
             "rms_angle_error_rad_per_joint": {n: float(np.sqrt(np.mean(err[:, i] ** 2))) for i, n in enumerate(self.joint_names)},

@@ -71,7 +71,7 @@ class ChainTrajectory:
 def time_grid(duration_s: float, dt_s: float) -> np.ndarray:
     if duration_s <= 0 or dt_s <= 0:
         raise TaskError("the duration and time step must be positive", "duration_s", duration_s, 0.0)
-    return np.arange(int(round(duration_s / dt_s)) + 1) * dt_s
+    return np.arange(round(duration_s / dt_s) + 1) * dt_s
 
 
 def _constant_k(t: np.ndarray, k: np.ndarray) -> np.ndarray:
@@ -117,7 +117,7 @@ def sine_task(chain: Chain, duration_s: float, dt_s: float, amplitude_rad: np.nd
 
 def _lead_times(dt_s: float, settle_s: float) -> np.ndarray:
     """The instants of a lead-in of ``settle_s`` (the whole lead-in, however short the task), s."""
-    return np.arange(int(round(settle_s / dt_s))) * dt_s
+    return np.arange(round(settle_s / dt_s)) * dt_s
 
 
 def _with_lead_in(q_path: np.ndarray, dt_s: float, settle_s: float,
@@ -201,10 +201,10 @@ def tip_task(chain: Chain, t: np.ndarray, tip_m: np.ndarray, k: np.ndarray, labe
     from at its own speed (else the lead-in stops on the path's first point)."""
     dt = t[1] - t[0] if t.size > 1 else 1.0
     before = 0 if tip_before_m is None else len(tip_before_m)
-    if before:
+    if before and tip_before_m is not None:
         t = np.concatenate([_lead_times(dt, settle_s) - settle_s, t])
         tip_m = np.vstack([tip_before_m, tip_m])
-    stride = max(1, int(round(1.0 / (IK_RATE_HZ * dt))))
+    stride = max(1, round(1.0 / (IK_RATE_HZ * dt)))
     index = np.unique(np.concatenate([np.arange(0, t.size, stride), [t.size - 1]]))
     solved, miss = path_ik(chain, tip_m[index], q_rest, IK_PATH_TOLERANCE_M)
     bad = np.nonzero(miss > IK_PATH_TOLERANCE_M)[0]
@@ -311,6 +311,7 @@ def points_task(chain: Chain, duration_s: float, dt_s: float, points_m: np.ndarr
                             f"gets is {best.error_m / M_PER_MM:.3f} mm away, at {_mm(tip_position(chain, best.q))}",
                             "points_mm", tuple(float(x / M_PER_MM) for x in point), float(best.error_m / M_PER_MM))
         first = best.q if first is None else first
+    assert first is not None, "np.atleast_2d gives at least one point"
     path = points_path(t, pts) if len(pts) > 1 else np.repeat(pts, t.size, axis=0)
     traj = tip_task(chain, t, path, k, f"tip path through {len(pts)} point(s)", first, parameter="points_mm")
     peak = _demand_check(traj, strength, chain, "points_mm") if strength is not None else None

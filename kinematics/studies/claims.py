@@ -6,10 +6,10 @@ not.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from enum import Enum
-from typing import Optional
 
 import numpy as np
 
@@ -148,7 +148,7 @@ class PlantFacts:
 def pump_from_params(p: dict) -> PumpChannelParams:
     """Channel 0's pump parameters back from the symbol dictionary."""
 
-    def one(v):
+    def one(v: float | list[float]) -> float:
         return v[0] if isinstance(v, list) else v
 
     return PumpChannelParams(*(one(p[k]) for k in PUMP_SYMBOLS))
@@ -180,8 +180,8 @@ class Claims:
     thesis_beaten: bool
     """the preview controller under both chapter 5 and the thesis at every beyond frequency"""
     table3_trend: Trend
-    table3_growth_per_octave: Optional[float]
-    thesis_growth_per_octave: Optional[float]
+    table3_growth_per_octave: float | None
+    thesis_growth_per_octave: float | None
     table3_level: Level
     stiffness_error_max: float
     stiffness_near_zero: bool
@@ -200,7 +200,7 @@ class Claims:
     filter_loses_hz: tuple[float, ...]
     larger_gains_worse: bool
     """the chapter 4 gain sweep: some gain above the default has a larger error"""
-    end_stop_overshoot_deg: Optional[float]
+    end_stop_overshoot_deg: float | None
     """how far past the joint limit the chapter 4 runs swing, deg (None: they stay inside)"""
     chapter4_vs_thesis: Versus
     chapter4_met_hz: tuple[float, ...]
@@ -209,13 +209,13 @@ class Claims:
     """a pump saturated in some step of the 1 Hz or 2 Hz preview runs"""
     robustness: Robustness
     floor: Floor
-    floor_worst_rad: Optional[float]
+    floor_worst_rad: float | None
     voltage_limits_bind: bool
     """False: the floor is small against chapter 5 with the voltages strictly inside the supply"""
     plant: PlantFacts
 
 
-def _growth_per_octave(points: list[tuple[float, float]]) -> Optional[float]:
+def _growth_per_octave(points: list[tuple[float, float]]) -> float | None:
     """The error ratio per doubling of frequency between the first and last (Hz, error) point."""
     if len(points) < 2 or not points[-1][0] > points[0][0]:
         return None
@@ -252,14 +252,14 @@ def _chapter4_claims(rep: Reproduction) -> dict:
     higher = [r.rms_deg for r in rep.ch4_kp if r.kp_psi_per_rad > kp0]
     limit_deg = math.degrees(min(abs(rep.params["theta_min"]), abs(rep.params["theta_max"])))
     peak = max(r.max_abs_deg for r in rep.ch4 + rep.ch4_kp)
-    compared = [r for r in rep.ch4 if r.thesis_rms_deg is not None]
+    compared = [(r, thesis_deg) for r in rep.ch4 if (thesis_deg := r.thesis_rms_deg) is not None]
     if not compared:
         versus = Versus.NOT_COMPARED
-    elif all(r.rms_deg > r.thesis_rms_deg for r in compared):
+    elif all(r.rms_deg > thesis_deg for r, thesis_deg in compared):
         versus = Versus.NOT_REACHED
     else:
         versus = Versus.MATCHED
-    met = tuple(sorted({r.freq_hz for r in compared if r.rms_deg <= r.thesis_rms_deg}))
+    met = tuple(sorted({r.freq_hz for r, thesis_deg in compared if r.rms_deg <= thesis_deg}))
     return dict(larger_gains_worse=at_default is not None and bool(higher) and max(higher) > at_default,
                 end_stop_overshoot_deg=peak - limit_deg if peak >= limit_deg else None,
                 chapter4_vs_thesis=versus, chapter4_met_hz=met)
@@ -267,7 +267,7 @@ def _chapter4_claims(rep: Reproduction) -> dict:
 
 def _table3_claims(rep: Reproduction) -> dict:
     t3, p = rep.table3, rep.params
-    trend = all(a.rms_angle_error_rad < b.rms_angle_error_rad for a, b in zip(t3, t3[1:]))
+    trend = all(a.rms_angle_error_rad < b.rms_angle_error_rad for a, b in itertools.pairwise(t3))
     growth = _growth_per_octave([(r.freq_hz, r.rms_angle_error_rad) for r in t3]) if t3[0].rms_angle_error_rad > 0 else None
     thesis = [(r.freq_hz, r.thesis_angle_rad) for r in t3 if r.thesis_angle_rad is not None]
     compared = [(r.rms_angle_error_rad, r.thesis_angle_rad) for r in t3 if r.thesis_angle_rad is not None]

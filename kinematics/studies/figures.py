@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 from kinematics.studies.results import THESIS_TABLE3, Reproduction
@@ -16,7 +17,8 @@ def write_figures(rep: Reproduction, out: Path) -> dict[str, str]:
     out.mkdir(parents=True, exist_ok=True)
     if "estimator" in rep.runs:
         figs["fig8"] = jp.plot_estimation(rep.runs["estimator"], out / "fig08_estimation.png",
-                                          "Estimation on an open-loop pressure sweep (cf. thesis Fig. 8)", show_desired=False).name
+                                          "Estimation on an open-loop pressure sweep (cf. thesis Fig. 8)",
+                                          show_desired=False).name
     for f in s.ch4_freqs_hz:
         key = f"ch4_{f:g}Hz"
         if key in rep.runs:
@@ -28,7 +30,7 @@ def write_figures(rep: Reproduction, out: Path) -> dict[str, str]:
     figs["fig12"] = jp.plot_fig12(panels, out / "fig12_hierarchical.png").name
     freqs = [r.freq_hz for r in rep.beyond]
     floor = {r.freq_hz: r.floor_angle_rad for r in rep.floor}
-    series = {
+    series: dict[str, Sequence[float | None]] = {
         "thesis Table 3": [THESIS_TABLE3.get(f, (None,))[0] for f in freqs],
         "chapter 5 (ours)": [r.ch5_angle_rad for r in rep.beyond],
         "preview inverse": [r.preview_angle_rad for r in rep.beyond],

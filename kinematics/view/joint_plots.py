@@ -6,8 +6,8 @@ Uses matplotlib's object API with the Agg canvas only (no pyplot, no display nee
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -135,14 +135,14 @@ def plot_fig12(runs: Sequence[tuple[str, JointRun]], path: Path) -> Path:
     return _save(fig, path)
 
 
-def plot_trend(freqs_hz: Sequence[float], series: dict[str, Sequence[float]], path: Path,
+def plot_trend(freqs_hz: Sequence[float], series: dict[str, Sequence[float | None]], path: Path,
                ylabel: str = "RMS angle error (rad)") -> Path:
     """RMS error against frequency, log scale, one line per controller."""
     fig, ax = _figure(1, 1, (7.0, 4.2))
     a = ax[0, 0]
     markers = "osd^vx"
     for i, (name, vals) in enumerate(series.items()):
-        f = [fq for fq, v in zip(freqs_hz, vals) if v is not None and v > 0]
+        f = [fq for fq, v in zip(freqs_hz, vals, strict=True) if v is not None and v > 0]
         v = [v for v in vals if v is not None and v > 0]
         a.loglog(f, v, marker=markers[i % len(markers)], label=name)
     a.set_xlabel("frequency (Hz)")

@@ -14,15 +14,18 @@ import json
 import math
 from enum import Enum
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Any
 
 import typer
 
+from kinematics.sim import defaults  # plain constants: costs nothing at start-up
 from laminate.cli.app import app
 from laminate.cli.options import FORCE_HELP, output_help
 
-
-from kinematics.sim import defaults  # plain constants: costs nothing at start-up
+if TYPE_CHECKING:  # the command's imports are lazy: start-up time
+    from kinematics.sim.chain import ChainRun
+    from laminate.geometry import Laminate
+    from laminate.spec import Design, JointBase
 
 
 class ControllerChoice(str, Enum):
@@ -115,48 +118,49 @@ def task_error_text(err: Exception) -> str:
 @app.command()
 def simulate(
     design_file: Path = typer.Argument(..., metavar="DESIGN", help="design YAML file"),
-    controller: Optional[ControllerChoice] = typer.Option(
+    controller: ControllerChoice | None = typer.Option(
         None, "--controller",
         help="controller (default: hierarchical for a single joint, model-based for a chain)"),
     task: TaskChoice = typer.Option(TaskChoice.step, "--task", help="joint step or sine, tip circle or points, joint via points"),
-    freq: Optional[float] = typer.Option(
+    freq: float | None = typer.Option(
         None, "--freq", metavar="HZ",
         help=f"sine or circle frequency, Hz (default {defaults.SINE_FREQ_HZ:g}, circle {defaults.CIRCLE_FREQ_HZ:g})"),
-    amplitude: Optional[float] = typer.Option(
+    amplitude: float | None = typer.Option(
         None, "--amplitude", metavar="DEG",
         help=f"sine amplitude, degrees (default: single joint {defaults.JOINT_SINE_AMPLITUDE_DEG:g}, "
              f"chain {defaults.CHAIN_SINE_AMPLITUDE_DEG:g} per joint)"),
-    step_angle: Optional[float] = typer.Option(
+    step_angle: float | None = typer.Option(
         None, "--step-angle", metavar="DEG",
         help=f"step target angle, degrees (default: single joint {defaults.JOINT_STEP_ANGLE_DEG:g}, "
              f"chain {defaults.CHAIN_STEP_ANGLE_DEG:g} per joint)"),
-    stiffness: Optional[float] = typer.Option(
+    stiffness: float | None = typer.Option(
         None, "--stiffness", metavar="NM_PER_RAD",
         help=f"desired joint stiffness, N m/rad (default {defaults.JOINT_STIFFNESS_NM_PER_RAD:g} for a single joint; "
              "a chain: 60 % of each joint's maximum)"),
     duration: float = typer.Option(defaults.DURATION_S, "--duration", metavar="S",
                                    help="simulated time, s (tip tasks add a 2 s lead-in)"),
-    voltage: Optional[str] = typer.Option(None, "--voltage", metavar="V0,V1",
+    voltage: str | None = typer.Option(None, "--voltage", metavar="V0,V1",
                                           help=f"open-loop pump voltages, V (default {DEFAULT_VOLTAGES})"),
-    radius: Optional[float] = typer.Option(None, "--radius", metavar="MM",
+    radius: float | None = typer.Option(None, "--radius", metavar="MM",
                                            help="tip circle radius, mm (default: 8 % of the reach, smaller if infeasible)"),
     points: str = typer.Option("", "--points", metavar="X,Y,Z;...", help="tip path points, mm in the fabrication frame"),
     via: str = typer.Option("", "--via", metavar="A,B,..;...", help="joint via points, one angle per joint, degrees"),
-    gravity: Optional[bool] = typer.Option(None, "--gravity/--no-gravity", help="chain: gravity on (default) or off"),
-    gravity_dir: Optional[str] = typer.Option(
+    gravity: bool | None = typer.Option(None, "--gravity/--no-gravity", help="chain: gravity on (default) or off"),
+    gravity_dir: str | None = typer.Option(
         None, "--gravity-dir", metavar="X,Y,Z",
         help=f"chain: gravity's direction in the fabrication frame, z out of the top face (default {DEFAULT_GRAVITY_DIR})"),
-    estimator: Optional[EstimatorChoice] = typer.Option(
+    estimator: EstimatorChoice | None = typer.Option(
         None, "--estimator", help="chain: each joint's estimator, a Kalman filter on (4) or Algorithm 1 (default kalman)"),
-    view: bool = typer.Option(False, "--view", help="chain: play the motion in the live viewer instead of writing simulation.html"),
-    feedback: Optional[FeedbackChoice] = typer.Option(
+    view: bool = typer.Option(False, "--view",
+                              help="chain: play the motion in the live viewer instead of writing simulation.html"),
+    feedback: FeedbackChoice | None = typer.Option(
         None, "--feedback",
         help="angle the controllers feed back: each joint's estimator (filter), the deterministic estimate (15) "
              "(single joint), or the true angle (default: filter for a chain; a single joint: (15) for 'angle', "
              "the true angle otherwise)"),
     seed: int = typer.Option(0, "--seed", help="noise seed"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON on stdout"),
-    output: Optional[Path] = typer.Option(None, "-o", "--output", metavar="DIR",
+    output: Path | None = typer.Option(None, "-o", "--output", metavar="DIR",
                                           help=output_help("simulation", "out/<design>_simulation")),
     force: bool = typer.Option(False, "--force", help=FORCE_HELP),
 ) -> None:
@@ -197,17 +201,17 @@ def simulate(
         payload = _single_joint(design, joints[0], name, task, freq, amplitude, step_angle, stiffness, duration, volts,
                                 feedback, seed, target, force)
     else:
-        chain_options = dict(radius=radius, points=points, via=via, gravity=gravity is not False,
-                             direction=direction, estimator=estimator, view=view, feedback=feedback, seed=seed)
         payload = _chain(design, design_file, name, task, freq, amplitude, step_angle, stiffness, duration, volts,
-                         target, force, **chain_options)
+                         target, force, radius=radius, points=points, via=via, gravity=gravity is not False,
+                         direction=direction, estimator=estimator, view=view, feedback=feedback, seed=seed)
     if as_json:
         typer.echo(json.dumps(payload, indent=2))
         return
     _print_summary(design.name, payload, target)
 
 
-def _check_numbers(duration, freq, stiffness, amplitude, step_angle, radius) -> None:
+def _check_numbers(duration: float, freq: float | None, stiffness: float | None, amplitude: float | None,
+                   step_angle: float | None, radius: float | None) -> None:
     from laminate.cli.common import fail
 
     if not (math.isfinite(duration) and 0.0 < duration <= MAX_DURATION_S):
@@ -253,14 +257,17 @@ def _print_summary(design_name: str, payload: dict, target: Path) -> None:
         loop = gains.get("angle_loop")
         if loop:
             r = loop["report"]
-            console.print(f"{joint}: angle loop {loop['target_bandwidth_hz']:.2f} Hz poles, crossover {r['crossover_hz']:.2f} Hz, "
+            console.print(f"{joint}: angle loop {loop['target_bandwidth_hz']:.2f} Hz poles, "
+                          f"crossover {r['crossover_hz']:.2f} Hz, "
                           f"phase margin {r['phase_margin_deg']:.0f} deg, gain margin {r['gain_margin_db']:.1f} dB",
                           highlight=False)
     console.print(f"[green]wrote[/] {escape(str(target))}", highlight=False)
 
 
-def _single_joint(design, joint, controller, task, freq, amplitude, step_angle, stiffness, duration, volts, feedback,
-                  seed, target, force):
+def _single_joint(design: Design, joint: JointBase, controller: str, task: TaskChoice, freq: float | None,
+                  amplitude: float | None, step_angle: float | None, stiffness: float | None, duration: float,
+                  volts: tuple[float, float], feedback: FeedbackChoice | None, seed: int, target: Path,
+                  force: bool) -> dict[str, Any]:
     from kinematics.jobs.joint_job import run_joint_job
     from kinematics.sim.design_plant import design_joint_plant
     from kinematics.sim.joint_tasks import JointTask, check_task
@@ -271,15 +278,15 @@ def _single_joint(design, joint, controller, task, freq, amplitude, step_angle, 
         plant = design_joint_plant(design)
     try:
         spec = JointTask(
-            controller=controller,
-            task=task.value,  # type: ignore[arg-type]
+            controller=controller,  # type: ignore[arg-type]  # one of SINGLE_JOINT_CONTROLLERS: simulate() chose it
+            task=task.value,  # type: ignore[arg-type]  # step or sine here: simulate() chose the single joint for them
             freq_hz=freq if freq is not None else defaults.SINE_FREQ_HZ,
             amplitude_rad=math.radians(amplitude if amplitude is not None else defaults.JOINT_SINE_AMPLITUDE_DEG),
             step_angle_rad=math.radians(step_angle if step_angle is not None else defaults.JOINT_STEP_ANGLE_DEG),
             stiffness_nm_per_rad=stiffness if stiffness is not None else defaults.JOINT_STIFFNESS_NM_PER_RAD,
             duration_s=duration,
             voltages_v=volts,
-            feedback=feedback.value if feedback is not None else None,  # type: ignore[arg-type]
+            feedback=feedback.value if feedback is not None else None,
             seed=seed,
         )
         check_task(plant, spec)
@@ -291,9 +298,13 @@ def _single_joint(design, joint, controller, task, freq, amplitude, step_angle, 
     return payload
 
 
-def _chain(design, design_file, controller, task, freq, amplitude, step_angle, stiffness, duration, volts, target, force,
-           *, radius, points, via, gravity, direction, estimator, view, feedback, seed):
+def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice, freq: float | None,
+           amplitude: float | None, step_angle: float | None, stiffness: float | None, duration: float,
+           volts: tuple[float, float], target: Path, force: bool, *, radius: float | None, points: str, via: str,
+           gravity: bool, direction: tuple[float, float, float] | None, estimator: EstimatorChoice | None, view: bool,
+           feedback: FeedbackChoice | None, seed: int) -> dict[str, Any]:
     from kinematics.jobs.chain_job import ChainJob, run_chain_job
+    from kinematics.plant.chain_dynamics import DEFAULT_GRAVITY_DIRECTION
     from kinematics.sim.errors import TaskError
     from laminate.cli.common import design_errors, fail
     from laminate.cli.output import output_folder, write_manifest
@@ -307,7 +318,7 @@ def _chain(design, design_file, controller, task, freq, amplitude, step_angle, s
                    f"({len(design.joints)} joint(s), task {task.value}) use one of: {', '.join(sorted(CHAIN_CONTROLLERS))}")
     try:
         job = ChainJob(
-            task=task.value,  # type: ignore[arg-type]
+            task=task.value,
             controller=controller,
             estimator=estimator.value if estimator is not None else "kalman",
             duration_s=duration,
@@ -319,7 +330,7 @@ def _chain(design, design_file, controller, task, freq, amplitude, step_angle, s
             points_mm=parse_rows(points, 3, "--points"),  # type: ignore[arg-type]
             via_deg=parse_rows(via, len(design.joints), "--via"),
             gravity=gravity,
-            **({"gravity_direction": direction} if direction is not None else {}),
+            gravity_direction=direction if direction is not None else DEFAULT_GRAVITY_DIRECTION,
             feedback=feedback.value if feedback is not None else "filter",
             voltages_v=volts,
             seed=seed,
@@ -339,7 +350,7 @@ def _chain(design, design_file, controller, task, freq, amplitude, step_angle, s
     return payload
 
 
-def _play_live(laminate, run) -> None:
+def _play_live(laminate: Laminate, run: ChainRun) -> None:
     """Loop the run in the live viewer (127.0.0.1) until Ctrl-C. The URL goes to stderr even
     with --json, which keeps stdout for the JSON."""
     import time

@@ -7,12 +7,13 @@ limit, where, message) and the ``joints`` entries of :mod:`laminate.joint_report
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
+from rich.cells import cell_len
 from rich.console import Group, RenderableType
 from rich.padding import Padding
 from rich.table import Table
-from rich.cells import cell_len
 from rich.text import Text
 
 if TYPE_CHECKING:
@@ -62,8 +63,8 @@ def rules_table(results: Sequence[RuleResult], title: str, width: int = 80, verb
     with ``verbose`` each rule's message and where in full beneath it."""
     if verbose:
         return _rules_verbose(results, title)
-    rows = [[r.rule, Text(r.status, style=STATUS_STYLE[r.status]), f"{_number(r.value)} / {_number(r.limit)}",
-             r.where] for r in results]
+    rows: list[list[str | Text]] = [[r.rule, Text(r.status, style=STATUS_STYLE[r.status]),
+                                      f"{_number(r.value)} / {_number(r.limit)}", r.where] for r in results]
     return fitted_table(f"{title} (value / limit: mm, mm² or a count)",
                         ("rule", "status", "value / limit", "where"), rows, flexible=(3, 0), width=width, right=(2,))
 

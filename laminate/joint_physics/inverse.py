@@ -15,6 +15,8 @@ from laminate.joint_physics.units import M_PER_MM
 from laminate.spec import JointBase, Pouch
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from laminate.spec import JointModel
 
 DEFAULT_SEAL_MARGIN_MM: float = Pouch.model_fields["seal_margin_mm"].default
@@ -237,11 +239,17 @@ def _best_reach(targets: JointTargets) -> tuple[float, float, float]:
     scale = M_PER_MM
     lo_l = MIN_POUCH_INTERIOR_MM * M_PER_MM
     if g_lo == g_hi:
-        res = minimize(lambda x: -_reach(x[0] * scale, g_lo, targets), [best[1] / scale],
+        def less_reach(x: np.ndarray) -> float:  # x: length
+            return -_reach(x[0] * scale, g_lo, targets)
+
+        res = minimize(less_reach, [best[1] / scale],
                        method="Nelder-Mead", bounds=[(max(lo_l, g_lo) / scale, targets.max_length_m / scale)])
         cand = (-res.fun, res.x[0] * scale, g_lo)
     else:
-        res = minimize(lambda x: -_reach(x[0] * scale, x[1] * scale, targets), [best[1] / scale, best[2] / scale],
+        def less_reach_and_gap(x: np.ndarray) -> float:  # x: length, gap
+            return -_reach(x[0] * scale, x[1] * scale, targets)
+
+        res = minimize(less_reach_and_gap, [best[1] / scale, best[2] / scale],
                        method="Nelder-Mead", bounds=[(lo_l / scale, targets.max_length_m / scale), (g_lo / scale, g_hi / scale)])
         cand = (-res.fun, res.x[0] * scale, res.x[1] * scale)
     return cand if cand[0] > best[0] else best
@@ -362,7 +370,7 @@ def propose_joint(targets: JointTargets) -> JointProposal:
     chosen = None
     for g_r in gaps:
         l_r = max(_ceil_step(l), g_r + step)
-        for _ in range(int(round((l_max_r - l_r) / step)) + 1 if l_r <= l_max_r else 0):
+        for _ in range(round((l_max_r - l_r) / step) + 1 if l_r <= l_max_r else 0):
             if meets(l_r, g_r):
                 chosen = (l_r, w_r, g_r)
                 break

@@ -10,8 +10,9 @@ within ``WARN_FRACTION`` of a non-zero limit warns.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Literal
+from typing import Any, Literal
 
 import numpy as np
 import shapely
@@ -20,7 +21,6 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.bridges import links_held, moat_outer
 from laminate.geometry import Laminate, polygons
-from laminate.joint_layout import WINDOW_CLEARANCE_MM
 from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot
 from laminate.stack import Layer, MaterialRules
 
@@ -46,7 +46,7 @@ class RuleResult:
     limit: float | None
     where: str
     message: str
-    markers: tuple[BaseGeometry, ...] = ()
+    markers: tuple[Polygon, ...] = ()
     """one small shape at each violation, for the preview's DRC layer"""
 
     def as_dict(self) -> dict:
@@ -83,7 +83,7 @@ class _Rule:
     """whether values just past the limit warn (not for counts)"""
     measures: list[_Measure] = field(default_factory=list)
 
-    def add(self, value: float, limit: float, where: str, at=None) -> None:
+    def add(self, value: float, limit: float, where: str | Callable[[], str], at: tuple[float, float] | None = None) -> None:
         self.measures.append(_Measure(float(value), float(limit), where, at))
 
     def result(self, empty: str) -> RuleResult:
@@ -123,8 +123,10 @@ RULES: dict[str, str] = {
     "min_web": "narrowest material left between cuts in the released part, per layer",
     "min_bond": "clear film between each pouch's seal welds and the welds of other pouches and windows",
     "min_channel_width": "narrowest channel passage (drawn width less the weld width)",
-    "channel_clearance": "clear film between each channel's and port's welds and those of other channels, pouches, windows and holes",
-    "release_clearance": "clear film between every pouch or channel weld and the melt of the release cut (a channel's own mouth exempt)",
+    "channel_clearance": "clear film between each channel's and port's welds and those of other channels, pouches, "
+                         "windows and holes",
+    "release_clearance": "clear film between every pouch or channel weld and the melt of the release cut "
+                         "(a channel's own mouth exempt)",
     "seal_lines": "each pouch's seal welds inside its seal margin, and the clear film between double seal lines",
     "hole_edge_clearance": "material from each alignment hole to the sheet edge and the moat",
     "pouch_within_link": "each pouch with its seal inside its own two links and their gap",
@@ -195,7 +197,7 @@ def _width_rule(ctx: _Context, rule: _Rule, per_layer: Callable[[Layer], tuple[l
         widths = measured[key]
         if widths.min() >= cap:
             what += f" (every part at least {cap:g} mm wide; wider is not resolved)"
-        for part, width in zip(parts, widths):
+        for part, width in zip(parts, widths, strict=True):
             if width < limit * (1 + WARN_FRACTION):
                 at = thin_spot(part, min(limit, width * 1.02 + 1e-6) if width < limit else width * 1.02 + 1e-6)
             else:
@@ -210,7 +212,7 @@ def _width_rule(ctx: _Context, rule: _Rule, per_layer: Callable[[Layer], tuple[l
 def _min_cut_feature(ctx: _Context) -> RuleResult:
     rule = _Rule("min_cut_feature", RULES["min_cut_feature"], " mm")
 
-    def per_layer(layer: Layer):
+    def per_layer(layer: Layer) -> tuple[list[BaseGeometry], float, str]:
         material = ctx.design.material_of(layer)
         # a cut narrower than the kerf cannot be made at all, whatever the table says
         limit = max(material.rules.min_cut_feature_mm, material.kerf_mm)
@@ -221,7 +223,8 @@ def _min_cut_feature(ctx: _Context) -> RuleResult:
         material = ctx.design.material_of(layer)
         limit = max(material.rules.min_cut_feature_mm, material.kerf_mm)
         for hole in ctx.lam.holes:
-            rule.add(2 * hole.radius_mm, limit, f"layer {layer.name}: alignment hole at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm", hole.centre)
+            rule.add(2 * hole.radius_mm, limit,
+                     f"layer {layer.name}: alignment hole at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm", hole.centre)
     return rule.result("nothing is cut")
 
 
@@ -241,7 +244,8 @@ def _hole_edge(ctx: _Context) -> RuleResult:
             to_edge = sheet_edge.distance(centre) - hole.radius_mm
             to_moat = moat.distance(centre) - hole.radius_mm
             value, what = (to_edge, "sheet edge") if to_edge <= to_moat else (to_moat, "moat")
-            rule.add(value, limit, f"layer {layer.name}: alignment hole {i} at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm to the {what}", hole.centre)
+            rule.add(value, limit, f"layer {layer.name}: alignment hole {i} at ({hole.centre[0]:.2f}, {hole.centre[1]:.2f}) mm "
+                     f"to the {what}", hole.centre)
     return rule.result("no holes")
 
 
@@ -276,7 +280,8 @@ def _sensor_in_joint(ctx: _Context) -> RuleResult:
         if outside.area > AREA_TOL_MM2:
             coords = shapely.points(shapely.get_coordinates(outside))
             spot = outside.representative_point()
-            rule.add(-float(np.max(shapely.distance(coords, ctx.outline))), SENSOR_MIN_ON_LINK_MM, where + " leaves the part", (spot.x, spot.y))
+            rule.add(-float(np.max(shapely.distance(coords, ctx.outline))), SENSOR_MIN_ON_LINK_MM, where + " leaves the part",
+                     (spot.x, spot.y))
             continue
         on = []
         for link in (joint.parent, joint.child):
@@ -288,7 +293,8 @@ def _sensor_in_joint(ctx: _Context) -> RuleResult:
             on.append(max(ts) - min(ts))
         value = min(on)
         c = pad.centroid
-        rule.add(value, SENSOR_MIN_ON_LINK_MM, where + f": {on[0]:.2f} mm on {joint.parent!r}, {on[1]:.2f} mm on {joint.child!r}", (c.x, c.y))
+        rule.add(value, SENSOR_MIN_ON_LINK_MM, where + f": {on[0]:.2f} mm on {joint.parent!r}, {on[1]:.2f} mm on {joint.child!r}",
+                 (c.x, c.y))
     return rule.result("no sensors")
 
 
@@ -297,7 +303,10 @@ def _bridges(ctx: _Context) -> RuleResult:
     rule = _Rule("bridges", RULES["bridges"], "", warn=False)
     web = ctx.rules_of(ctx.rigid).min_web_mm
     want = ctx.design.fixtures.bridges_per_link
-    widths_of = lambda tabs: narrowest_widths(tabs, WIDTH_CAP_FACTOR * web)  # noqa: E731
+
+    def widths_of(tabs: Sequence[BaseGeometry]) -> Sequence[float]:
+        return list(narrowest_widths(tabs, WIDTH_CAP_FACTOR * web))
+
     held = links_held(ctx.design, ctx.linkage, ctx.lam.bridges, ctx.lam.removed[ctx.rigid.name], ctx.lam.sheet, widths_of, web)
     for name, count, notes in held:
         point = ctx.linkage.link(name).polygon.representative_point()
@@ -377,6 +386,7 @@ def _connected(ctx: _Context) -> RuleResult:
             holding = [j for j, p in enumerate(ports) if system.covers(p)]
             if holding != [i]:
                 problems.append(f"its region holds {len(holding)} port(s)")
+            assert tree is not None  # built whenever there are channels
             touching = [int(j) for j in tree.query(system, predicate="intersects") if int(j) != i]
             if touching:
                 problems.append(f"it touches the channel of {', '.join(repr(names[j]) for j in touching)}")

@@ -3,6 +3,9 @@ fails (an erosion then dilation by half the width, mitre joins, that loses area)
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from typing import Any
+
 import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
@@ -29,10 +32,10 @@ WIDTH_SIMPLIFY_MM = 1e-7
 # are answered without GEOS (the answer it gives: the opening is empty).
 EMPTY_PROBE_FRACTION = 1.0 / 8.0
 
-_MITRE = {"join_style": "mitre", "mitre_limit": 10.0}
+_MITRE: dict[str, Any] = {"join_style": "mitre", "mitre_limit": 10.0}
 
 
-def narrowest_widths(shapes: list[BaseGeometry], cap: float) -> np.ndarray:
+def narrowest_widths(shapes: Sequence[BaseGeometry], cap: float) -> np.ndarray:
     """For each polygon, the widest w (<= cap) whose opening (erode then dilate by w/2, mitre
     joins) loses no area: the width of its narrowest neck or strip, mm."""
     if not shapes:
@@ -60,7 +63,7 @@ def narrowest_widths(shapes: list[BaseGeometry], cap: float) -> np.ndarray:
         return _bisect(len(geoms), cap, whole)
 
 
-def _bisect(n: int, cap: float, whole) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _bisect(n: int, cap: float, whole: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> np.ndarray:
     out = np.full(n, cap)
     todo = np.nonzero(~whole(np.arange(n), out))[0]
     lo, hi = np.zeros(len(todo)), np.full(len(todo), cap)
