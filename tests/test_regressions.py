@@ -8,13 +8,14 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+import numpy as np
 import pytest
 import shapely
 from shapely.geometry import Polygon
 
 from invariants import check_laminate, folds, lane_crossings
 from laminate.bridges import bridge_tabs
-from laminate.geometry import build_laminate
+from laminate.geometry import build_laminate, polygons
 from laminate.rules import run_rules
 from laminate.spec import design_from_data
 
@@ -223,3 +224,42 @@ def test_merged_steps_at_shallow_turns_leave_no_crack_across_a_gap():
     narrowest = {r.rule: r for r in run_rules(lam)}["min_cut_feature"]
     assert narrowest.value == pytest.approx(1.0, abs=1e-3)  # the gaps, as designed
     assert folds(lam.removed["fr4"]) == []  # the crack's end, where the old cut region folded back
+
+
+# --- 6. a gap's side a hair from an outline vertex, and from a slanted edge ----------------------
+
+
+def _one_joint_outline(points: list[list[float]], axis: tuple[list[float], list[float]], link1_at: float) -> dict[str, Any]:
+    links = [{"name": "base", "at_mm": [20.0, 0.0]}, {"name": "link1", "at_mm": [link1_at, 0.0]}]
+    joint = _joint("j1", axis={"from_mm": axis[0], "to_mm": axis[1]})
+    return {"name": "regression", "linkage": {"outline": {"points_mm": points, "links": links, "base": "base",
+                                                          "joints": [joint]}}}
+
+
+def test_an_outline_vertex_a_micron_beyond_a_gap_leaves_no_tooth():
+    """The outline's widest vertices 1 um beyond j1's gap. The old gap stopped at its side line,
+    leaving link1 a 1 um edge at each corner before the vertex; GEOS's buffers drop a vertex that
+    close to its neighbours' line, so the opening took a 46 mm wedge off the 50 mm wide link and
+    min_web refused the design: "0.200 mm where at least 0.5 mm is needed"."""
+    lam = _build(_one_joint_outline([[0, -20], [50.501, -21], [100, -20], [100, 20], [50.501, 21], [0, 20]],
+                                    ([50, -5], [50, 5]), 80.0))
+    ring = shapely.get_coordinates(lam.linkage.link("link1").polygon.exterior)
+    edges = np.linalg.norm(np.diff(ring, axis=0), axis=1)
+    assert edges.min() > 1.0, "link1 keeps a micro-edge at its corner by the gap"
+    assert {(50.501, -21.0), (50.501, 21.0)} <= {(float(x), float(y)) for x, y in ring}  # its corners: the vertices
+
+
+def test_a_gap_beside_a_slanted_edge_runs_out_past_the_outline_at_both_ends():
+    """An oblique axis across an edge slanting 1.7 deg. The piece of the gap beyond the outline
+    at the bottom was made by another overlay than the gap inside it and met it only to round-off
+    (1e-14 mm apart at one corner); the union left the two apart, the old code kept the larger,
+    and the gap stopped on the slanted edge (in a larger design, the moat then left a zero-width
+    spike of cut-out along that edge)."""
+    lam = _build(_one_joint_outline(
+        [[0, -20.7453], [58.3992, -22.5112], [120, -22.5112], [120, 22.5112], [58.3992, 22.5112], [0, 20.7453]],
+        ([55.8771, -6.6588], [56.1096, 6.6588]), 90.0))
+    joint = lam.linkage.joint("j1")
+    beyond = [p for p in polygons(joint.gap.difference(lam.linkage.outline)) if p.area > 1e-6]
+    assert len(beyond) == 2, "the gap does not run out past the outline at both ends"
+    for piece in beyond:  # each runs on 2 mm past the outline, the gap's full width
+        assert piece.area == pytest.approx(joint.spec.gap_mm * (joint.spec.gap_mm + 1.0), rel=0.05)
