@@ -48,10 +48,9 @@ SNAP_GRID_MM = 1e-9
 SNAP_MM = 1e-7
 # Area below which a piece left by the gaps counts as float noise, not a link, mm^2.
 AREA_TOLERANCE_MM2 = 1e-6
-# An outline vertex this close beyond a point where a gap's side crosses the outline becomes that
-# corner of the gap, mm: left, it is a micro-edge at the link's corner, a tooth no laser cuts (a
-# kerf is 25 um and more) that GEOS's buffers read as a neck about 200 times its size (they drop
-# input vertices within 1 % of the buffer distance), far above float round-off.
+# An outline vertex this close beyond where a gap's side crosses the outline becomes that corner
+# of the gap, mm: left, a micro-edge at the link's corner no laser cuts, which GEOS's buffers read
+# as a neck ~200 times its size (they drop vertices within 1 % of the distance).
 GAP_CORNER_SNAP_MM = 0.01
 
 
@@ -414,9 +413,8 @@ def _gap(outline: Polygon, chord: LineString, gap_mm: float) -> Polygon:
     over = gap_mm + 1.0  # past the outline far enough that the cut runs out into the moat
     ends = LineString([start + d * (s.min() - over), start + d * (s.max() + over)]).buffer(gap_mm / 2.0, cap_style="flat")
     outside = ends.difference(outline)
-    # made by another overlay, a piece beyond the outline meets the core where the strip's sides
-    # cross the outline only to round-off (or a snapped corner away): onto the core's corners,
-    # or the union leaves the two apart and the gap would stop short at the outline
+    # from another overlay, a piece beyond the outline meets the core only to round-off (or a
+    # snapped corner away): onto its corners, or the union leaves it off and the gap stops short
     touching = [shapely.snap(g, core, GAP_CORNER_SNAP_MM) for g in getattr(outside, "geoms", [outside])
                 if isinstance(g, Polygon) and g.distance(core) < SNAP_MM]
     gap = shapely.union_all([core, *touching])
@@ -424,25 +422,20 @@ def _gap(outline: Polygon, chord: LineString, gap_mm: float) -> Polygon:
 
 
 def _corners_onto_vertices(core: Polygon, outline: Polygon, start: np.ndarray, d: np.ndarray, gap_mm: float) -> Polygon:
-    """The gap inside the outline with each corner where its side crosses the outline moved onto
-    an outline vertex within :data:`GAP_CORNER_SNAP_MM` beyond that side, so the link's corner is
-    that vertex, with no micro-edge before it."""
+    """The gap inside the outline, each corner moved onto an outline vertex within
+    :data:`GAP_CORNER_SNAP_MM` beyond its side: the link's corner is that vertex."""
     ring = shapely.get_coordinates(outline.exterior)[:-1]
     beyond = ring[np.abs((ring - start) @ np.array((-d[1], d[0]))) > gap_mm / 2.0 + SNAP_MM]
-    coords = shapely.get_coordinates(core.exterior)
-    moved = False
-    for k, c in enumerate(coords[:-1]):
-        if not len(beyond):
-            break
-        dist = np.linalg.norm(beyond - c, axis=1)
-        nearest = int(dist.argmin())
-        if dist[nearest] < GAP_CORNER_SNAP_MM:
-            coords[k] = beyond[nearest]
-            moved = True
-    if not moved:
+    if not len(beyond):
         return core
-    coords[-1] = coords[0]
-    return Polygon(coords)
+    coords = shapely.get_coordinates(core.exterior)
+    dist = np.linalg.norm(coords[:, None, :] - beyond[None, :, :], axis=2)
+    nearest = dist.argmin(axis=1)
+    near = dist[np.arange(len(coords)), nearest] < GAP_CORNER_SNAP_MM
+    if not near.any():
+        return core
+    coords[near] = beyond[nearest[near]]
+    return Polygon(coords[:-1])
 
 
 def _check_gaps_apart(design: Design, chords: list[LineString], axes: list[_AxisInput]) -> None:
