@@ -48,6 +48,10 @@ SNAP_GRID_MM = 1e-9
 SNAP_MM = 1e-7
 # Area below which a piece left by the gaps counts as float noise, not a link, mm^2.
 AREA_TOLERANCE_MM2 = 1e-6
+# An outline vertex this close beyond where a gap's side crosses the outline becomes that corner
+# of the gap, mm: left, a micro-edge at the link's corner no laser cuts, which GEOS's buffers read
+# as a neck ~200 times its size (they drop vertices within 1 % of the distance).
+GAP_CORNER_SNAP_MM = 0.01
 
 
 @dataclass(frozen=True)
@@ -404,14 +408,34 @@ def _gap(outline: Polygon, chord: LineString, gap_mm: float) -> Polygon:
     inside = strip.intersection(outline)
     middle = Point(chord.interpolate(0.5, normalized=True))
     parts = [g for g in getattr(inside, "geoms", [inside]) if isinstance(g, Polygon) and not g.is_empty]
-    core = min(parts, key=lambda g: g.distance(middle))
+    core = _corners_onto_vertices(min(parts, key=lambda g: g.distance(middle)), outline, start, d, gap_mm)
     s = (shapely.get_coordinates(core) - start) @ d
     over = gap_mm + 1.0  # past the outline far enough that the cut runs out into the moat
     ends = LineString([start + d * (s.min() - over), start + d * (s.max() + over)]).buffer(gap_mm / 2.0, cap_style="flat")
     outside = ends.difference(outline)
-    touching = [g for g in getattr(outside, "geoms", [outside]) if isinstance(g, Polygon) and g.distance(core) < SNAP_MM]
+    # from another overlay, a piece beyond the outline meets the core only to round-off (or a
+    # snapped corner away): onto its corners, or the union leaves it off and the gap stops short
+    touching = [shapely.snap(g, core, GAP_CORNER_SNAP_MM) for g in getattr(outside, "geoms", [outside])
+                if isinstance(g, Polygon) and g.distance(core) < SNAP_MM]
     gap = shapely.union_all([core, *touching])
     return gap if isinstance(gap, Polygon) else max(getattr(gap, "geoms", [gap]), key=lambda g: g.area)
+
+
+def _corners_onto_vertices(core: Polygon, outline: Polygon, start: np.ndarray, d: np.ndarray, gap_mm: float) -> Polygon:
+    """The gap inside the outline, each corner moved onto an outline vertex within
+    :data:`GAP_CORNER_SNAP_MM` beyond its side: the link's corner is that vertex."""
+    ring = shapely.get_coordinates(outline.exterior)[:-1]
+    beyond = ring[np.abs((ring - start) @ np.array((-d[1], d[0]))) > gap_mm / 2.0 + SNAP_MM]
+    if not len(beyond):
+        return core
+    coords = shapely.get_coordinates(core.exterior)
+    dist = np.linalg.norm(coords[:, None, :] - beyond[None, :, :], axis=2)
+    nearest = dist.argmin(axis=1)
+    near = dist[np.arange(len(coords)), nearest] < GAP_CORNER_SNAP_MM
+    if not near.any():
+        return core
+    coords[near] = beyond[nearest[near]]
+    return Polygon(coords[:-1])
 
 
 def _check_gaps_apart(design: Design, chords: list[LineString], axes: list[_AxisInput]) -> None:
@@ -499,7 +523,8 @@ def _tree(design: Design, by_name: dict[str, Polygon], chords: list[LineString],
     tree = shapely.STRtree([by_name[n] for n in piece_names])
     sides: list[tuple[str, str]] = []
     for chord, axis in zip(chords, axes, strict=True):
-        hits = tree.query(chord, predicate="dwithin", distance=axis.spec.gap_mm / 2.0 + 1e-6)
+        # (a gap's corner snapped onto an outline vertex leaves its link that much farther off)
+        hits = tree.query(chord, predicate="dwithin", distance=axis.spec.gap_mm / 2.0 + GAP_CORNER_SNAP_MM)
         touching = sorted(piece_names[int(i)] for i in hits)
         if len(touching) != 2:
             raise design.error(
