@@ -11,7 +11,7 @@ import pinocchio as pin
 
 from kinematics.bench.conditioning import Conditioning, conditioning_of
 from kinematics.control.estimation import EstimatorParams
-from kinematics.plant.chain_dynamics import ChainActuators
+from kinematics.plant.chain_dynamics import ChainActuators, gravity_vector
 from kinematics.plant.pouch import JointParams
 from kinematics.plant.sensors import DualSensorParams
 from kinematics.robot.chain import Chain, build_chain
@@ -44,6 +44,16 @@ class BenchModel:
     def single(self) -> bool:
         """A one-joint design: simulated by the single-joint model (no gravity, its inertia)."""
         return len(self.names) == 1
+
+    def gravity_chain(self) -> tuple[pin.Model, pin.Data] | tuple[None, None]:
+        """A copy of the chain's Pinocchio model under the bench's gravity, and its data: for the
+        torque the rest of the chain asks of a joint's pouches (``pin.rnea``). (None, None) for a
+        single joint, whose model has no gravity."""
+        if self.single:
+            return None, None
+        chain = self.chain.model.copy()
+        chain.gravity.linear = gravity_vector(True, self.hardware.gravity_direction)
+        return chain, chain.createData()
 
 
 def bench_model(design: Design) -> BenchModel:

@@ -21,7 +21,6 @@ from scipy.optimize import least_squares
 from kinematics.bench.identify.data import Segment, steps_of
 from kinematics.bench.identify.stats import Estimate, rms, standard_errors
 from kinematics.bench.model import BenchModel
-from kinematics.plant.chain_dynamics import gravity_vector
 from kinematics.plant.compiled import kernel
 from kinematics.plant.pouch import exact_joint_step
 
@@ -80,11 +79,7 @@ class DynamicFit:
 
 def windows(model: BenchModel, segments: list[Segment], joint: int) -> list[Window]:
     out = []
-    chain = data = None
-    if not model.single:
-        chain = model.chain.model.copy()
-        chain.gravity.linear = gravity_vector(True, model.hardware.gravity_direction)
-        data = chain.createData()
+    chain, data = model.gravity_chain()
     for seg in segments:
         for start, end in steps_of(seg, joint, STEP_FRACTION_OF_SUPPLY * model.hardware.supply_v, WINDOW_S):
             rows = slice(start, end)

@@ -25,7 +25,6 @@ from scipy.optimize import least_squares
 from kinematics.bench.identify.data import Segment
 from kinematics.bench.identify.stats import Estimate, rms, standard_errors
 from kinematics.bench.model import BenchModel
-from kinematics.plant.chain_dynamics import gravity_vector
 
 DECIMATE_TO_HZ = 50.0  # the low-passed data holds nothing above 1 Hz
 MIN_STIFFNESS_FRACTION = 0.05  # samples with both pouches nearly empty say nothing about (5)
@@ -66,11 +65,7 @@ def loads(model: BenchModel, segments: list[Segment], joint: int) -> Loads:
     """The joint's samples and the torque the rest of the model asks of its pouches."""
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("theta", "rate", "p0", "p1", "torque", "damping")}
     j = model.joints[joint]
-    chain = data = None
-    if not model.single:
-        chain = model.chain.model.copy()
-        chain.gravity.linear = gravity_vector(True, model.hardware.gravity_direction)
-        data = chain.createData()
+    chain, data = model.gravity_chain()
     for seg in segments:
         stride = max(1, round(1.0 / (DECIMATE_TO_HZ * seg.dt_s)))
         rows = np.nonzero(seg.quasi_static([joint] if model.single else list(range(len(model.names)))))[0][::stride]
