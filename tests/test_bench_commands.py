@@ -15,7 +15,7 @@ from conftest import DESIGNS
 from kinematics.bench.conditioning import conditioning_of
 from kinematics.bench.experiment import DURATION_S, identification_program
 from kinematics.bench.firmata_device import StandardFirmata
-from kinematics.bench.link import Frame, LinkLost
+from kinematics.bench.link import BoardLink, Frame, LinkLost
 from kinematics.bench.model import bench_model
 from kinematics.bench.plant_file import PlantFile
 from kinematics.bench.program import read_program
@@ -214,3 +214,18 @@ def test_patching_identified_blocks_keeps_comments_and_refuses_an_invalid_result
     write_identified(design, {"joint": {"theta_min_deg": -50.0}})
     identified = load_design(design_path).joints[0].identified
     assert identified is not None and identified.theta_min_deg == -50.0
+
+
+def test_a_failed_write_to_the_board_is_a_lost_link():
+    """A board unplugged between two frames fails the next PWM write before the frames stop: the
+    run must take the lost-link way out (pumps off, "lost the board"), not an unexpected error."""
+    import serial
+
+    class GonePin:
+        def write(self, value: float) -> None:
+            raise serial.SerialException("write failed: [Errno 5] Input/output error")
+
+    link = object.__new__(BoardLink)  # the pins only: no port to open
+    link.pumps = [GonePin(), GonePin()]
+    with pytest.raises(LinkLost, match="writing to the board failed"):
+        link.write_duty(np.array([0.5, 0.5]))
