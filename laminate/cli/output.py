@@ -178,13 +178,20 @@ def _make_folder(folder: Path, shown: str) -> list[Path]:
     while not probe.exists() and not probe.is_symlink():
         missing.append(probe)
         probe = probe.parent
+    created: list[Path] = []
     for path in reversed(missing):
         try:
             path.mkdir()
+        except FileExistsError:
+            if path.is_dir():
+                continue  # another run made it meanwhile (parallel builds under one parent): not ours
+            _remove_empty(created)
+            raise fail(f"cannot create the output folder {shown}: {path} is a file") from None
         except OSError as err:
-            _remove_empty(missing[missing.index(path) + 1:])
+            _remove_empty(created)
             raise fail(f"cannot create the output folder {shown}: {_why(err, path)}") from None
-    return list(reversed(missing))
+        created.append(path)
+    return created
 
 
 def _why(err: OSError, path: Path) -> str:
