@@ -196,10 +196,11 @@ def _save(doc: Drawing, path: Path) -> None:
 
 
 def write_coupon(laminate: Laminate, folder: Path) -> None:
-    """``coupon.dxf``: the test coupon (see :mod:`laminate.coupon`), each material's pieces on
-    DXF layers ``<material>_<process>``. It is cut from scraps before anything else and
-    registers with nothing, so it has no registration layer."""
-    doc = _new_document(laminate, "test coupon: kerf squares, bond and channel ladders, a test pouch with its mouth")
+    """``coupon.dxf``: the test coupon (see :mod:`laminate.coupon`), each stock's pieces on DXF
+    layers ``<stock>_<process>``, the test joint's on ``joint_<layer>_<process>``. It is cut
+    from scraps before anything else and has no registration frame (the test joint registers on
+    its own small fixture)."""
+    doc = _new_document(laminate, "test coupon: kerf squares, bond and channel ladders, a test joint of the stack")
     add_paths(doc, build_coupon(laminate.design).paths, lambda p: f"{p.layer}_{p.process}")
     _save(doc, folder / COUPON_FILE)
 

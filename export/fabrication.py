@@ -82,7 +82,7 @@ def _layers_table(laminate: Laminate) -> list[str]:
     lines = ["## Layers, top to bottom", "", "| # | layer | material | thickness | file |", "|---|---|---|---|---|"]
     for index, layer in enumerate(design.layers, start=1):
         thickness = f"{layer.plies} x {layer.thickness_mm:g} mm" if layer.plies > 1 else f"{layer.thickness_mm:g} mm"
-        what = design.material_of(layer).description or layer.material
+        what = design.material_of(layer).stock_name(layer.thickness_mm, layer.plies, layer.material)
         lines.append(f"| {index} | {layer.name} | {what} | {thickness} | `cut/{cut_file_name(index, layer.name)}` |")
     total = sum(layer.total_thickness_mm for layer in design.layers)
     lines += [

@@ -83,7 +83,7 @@ def _what(laminate: Laminate, layer: str) -> tuple[str, str, float, str]:
     design = laminate.design
     if layer == FIXTURE_LAYER:
         plate = design.fixtures.plate
-        text = design.material_library[plate.material].description or plate.material
+        text = design.material_library[plate.material].stock_name(plate.thickness_mm, key=plate.material)
         return "fixture", f"{text}, at least 20 mm larger than the frame each way", plate.thickness_mm, "either"
     if layer == RELEASE_LAYER:
         total = sum(layer.total_thickness_mm for layer in design.layers)
@@ -99,7 +99,7 @@ def _what(laminate: Laminate, layer: str) -> tuple[str, str, float, str]:
         )
     spec = next(s for s in design.layers if s.name == layer)
     material = design.material_of(spec)
-    what = material.description or spec.material
+    what = material.stock_name(spec.thickness_mm, spec.plies, spec.material)
     if spec.role == "adhesive":
         what = f"{what}, on its liner (add the liner to the thickness)"
     face = face_of_layer(design, layer)

@@ -4,7 +4,9 @@ One row per file and process it fires: the pen (colour name, RGB, ACI) the paths
 the power, speed, PPI and passes to give that pen in the laser driver, the kerf the paths are
 compensated for, the weld width the design rules assumed (bond processes and the release film
 cut), and where the values come from. The registration layer never fires and has no row. The
-test coupon's rows come last, one per material and process (see :mod:`laminate.coupon`).
+test coupon's rows come last, one per stock and process, then its test joint's (see
+:mod:`laminate.coupon`). Every setting is its material's at the thickness of the layer it cuts
+(:func:`laminate.stack.at_thickness`).
 """
 
 from __future__ import annotations
@@ -12,18 +14,19 @@ from __future__ import annotations
 import csv
 import io
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS
-from laminate.coupon import build_coupon
+from laminate.coupon import TEST_JOINT_PREFIX, build_coupon
 from laminate.geometry import RELEASE_LAYER, Laminate, barb_hole_layers
 from laminate.ports import barb_hole_setting
 from laminate.provenance import stamp
 from laminate.registration import FIXTURE_LAYER
 from laminate.release import BRIDGE_CUT, FILM_CUT, release_settings, release_weld_width_mm
-from laminate.stack import BOND_PROCESSES, LaserSetting, Material, PathProcess, ReleaseProcess, film_cut_setting
+from laminate.spec import Design
+from laminate.stack import BOND_PROCESSES, LaserSetting, PathProcess, Process, ReleaseProcess, at_thickness, film_cut_setting
 from laminate.yamlio import FieldPath
 
 
@@ -55,10 +58,11 @@ def _used(laminate: Laminate, layer: str) -> list[PathProcess]:
     return [process for process in PROCESS_ORDER if process in used]
 
 
-def _material_rows(laminate: Laminate, file: str, layer: str, key: str, material: Material, where: FieldPath) -> list[SettingRow]:
+def _material_rows(laminate: Laminate, file: str, layer: str, key: str, thickness_mm: float, where: FieldPath) -> list[SettingRow]:
     rows = []
+    material = laminate.design.material_library[key]
     for process in _used(laminate, layer):
-        setting = material.laser.get(process)  # type: ignore[arg-type]  # a release process is not a key: None
+        setting = material.setting_for(process, thickness_mm)  # type: ignore[arg-type]  # a release process is not a key: None
         if setting is None:
             raise laminate.design.error(
                 f"layer {layer!r} needs a {process!r} laser setting but material {key!r} has none", where,
@@ -69,8 +73,13 @@ def _material_rows(laminate: Laminate, file: str, layer: str, key: str, material
 
 
 def setting_rows(laminate: Laminate) -> list[SettingRow]:
-    """Every (file, process) the build fires, with its settings, in job order. Raises
-    DesignError when a material has no setting for a process its paths need."""
+    """Every (file, process) the build fires, with its settings, in job order, then the test
+    coupon's. Raises DesignError when a material has no setting for a process its paths need."""
+    return file_rows(laminate) + coupon_rows(laminate)
+
+
+def file_rows(laminate: Laminate) -> list[SettingRow]:
+    """The rows of the build's own files (all but the coupon), each setting at its layer's thickness."""
     design = laminate.design
     layers = {layer.name: layer for layer in design.layers}
     rigid = next(layer for layer in design.layers if layer.role == "rigid")
@@ -80,8 +89,8 @@ def setting_rows(laminate: Laminate) -> list[SettingRow]:
         if file.layer is None:
             continue
         if file.layer == FIXTURE_LAYER:
-            key = design.fixtures.plate.material
-            rows += _material_rows(laminate, file.name, file.layer, key, design.material_library[key],
+            plate = design.fixtures.plate
+            rows += _material_rows(laminate, file.name, file.layer, plate.material, plate.thickness_mm,
                                    ("fixtures", "plate", "material"))
         elif file.layer == RELEASE_LAYER:
             settings = release_settings(design)
@@ -94,38 +103,48 @@ def setting_rows(laminate: Laminate) -> list[SettingRow]:
                                  weld[process]))
         elif file.layer in barb_layers:
             pouch = layers[barb_layers[file.layer]]
-            setting = barb_hole_setting(design.material_of(pouch))
+            setting = at_thickness(barb_hole_setting(design.material_of(pouch)), "cut", pouch.thickness_mm)
             material = f"{pouch.material}, the outer ply alone"
             rows.append(_row(file.name, file.layer, material, "cut", setting, laminate.kerf_mm[file.layer], None))
         else:
             layer = layers[file.layer]
-            rows += _material_rows(laminate, file.name, layer.name, layer.material, design.material_of(layer),
+            rows += _material_rows(laminate, file.name, layer.name, layer.material, layer.total_thickness_mm,
                                    ("materials", layer.material, "laser"))
-    return rows + coupon_rows(laminate)
+    return rows
 
 
 def coupon_rows(laminate: Laminate) -> list[SettingRow]:
-    """The test coupon's rows: per material block (``layer`` is the material; its DXF layers
-    are ``<material>_<process>``) and process. Its paths are not kerf-compensated (kerf 0)."""
+    """The test coupon's rows: per stock block (``layer`` is the stock; its DXF layers are
+    ``<stock>_<process>``) and process, each setting at the stock's thickness, not
+    kerf-compensated (kerf 0); then the test joint's, exactly the rows its own files would
+    have, on layers ``joint_<layer>``."""
     design = laminate.design
     coupon = build_coupon(design)
     library = design.material_library
     rows = []
-    for material in dict.fromkeys(p.layer for p in coupon.paths):
-        used = {p.process for p in coupon.paths if p.layer == material}
+    for stock in coupon.stocks:
+        used = {p.process for p in coupon.paths if p.layer == stock.layer}
+        material = library[stock.material]
         for process in (p for p in PROCESS_ORDER if p in used):
+            weld: float | None = None
             if process == FILM_CUT:
-                setting = film_cut_setting(library[material].laser["cut_bond"], 1, False)
-                weld: float | None = release_weld_width_mm(design)
+                setting = film_cut_setting(_needed(design, stock.material, "cut_bond", stock.thickness_mm), 1, False)
+                weld = material.weld_width_mm("cut_bond")
             else:
-                own = library[material].laser.get(process)  # type: ignore[arg-type]  # a release process is not a key: None
-                if own is None:
-                    raise design.error(f"the coupon needs a {process!r} laser setting for material {material!r}",
-                                       ("materials", material, "laser"))
-                setting = own
-                weld = library[material].weld_width_mm(process) if process in BOND_PROCESSES else None
-            rows.append(_row(COUPON_FILE, material, material, process, setting, 0.0, weld))
+                setting = _needed(design, stock.material, process, stock.thickness_mm)  # type: ignore[arg-type]  # no release process here
+                weld = material.weld_width_mm(process) if process in BOND_PROCESSES else None
+            rows.append(_row(COUPON_FILE, stock.layer, stock.material, process, setting, 0.0, weld))
+    for row in file_rows(coupon.test_joint):
+        rows.append(replace(row, file=COUPON_FILE, layer=TEST_JOINT_PREFIX + row.layer))
     return rows
+
+
+def _needed(design: Design, material: str, process: Process, thickness_mm: float) -> LaserSetting:
+    setting = design.material_library[material].setting_for(process, thickness_mm)
+    if setting is None:
+        raise design.error(f"the coupon needs a {process!r} laser setting for material {material!r}",
+                           ("materials", material, "laser"))
+    return setting
 
 
 def _row(file: str, layer: str, material: str, process: PathProcess, setting: LaserSetting, kerf_mm: float,

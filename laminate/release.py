@@ -49,7 +49,8 @@ def film_cut_of(design: Design) -> LaserSetting:
         return film
     pouches = _layers(design, "pouch")
     # the hottest cut-and-bond of the pouch films, so every sheet is cut through
-    known = [s for s in (design.material_of(layer).laser.get("cut_bond") for layer in pouches) if s is not None]
+    known = [s for s in (design.material_of(layer).setting_for("cut_bond", layer.total_thickness_mm) for layer in pouches)
+             if s is not None]
     if not known:
         layer = pouches[0]
         raise design.error(
@@ -73,7 +74,7 @@ def bridge_cut_of(design: Design) -> LaserSetting:
             f"but material {rigid.material!r} has none",
             ("materials", rigid.material, "laser"),
         )
-    return bridge_cut_setting(cut)
+    return bridge_cut_setting(cut, sum(layer.total_thickness_mm for layer in design.layers))
 
 
 def release_settings(design: Design) -> dict[ReleaseProcess, LaserSetting]:

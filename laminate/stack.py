@@ -8,6 +8,7 @@ with its source in the comment beside it (see docs/model.md §7).
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -48,6 +49,12 @@ class LaserSetting(Strict):
         description="bond and cut_bond: width of the weld (the melted band centred on the path) this setting makes, mm",
     )
     source: str = Field(default="", description="where these values come from (a paper's table, an assumption, your own test)")
+    thickness_mm: float | None = Field(
+        default=None, gt=0, le=30,
+        description="thickness of the sheet (all its plies) this setting was made for, mm: a layer of another thickness "
+                    "gets a setting derived from it by the thickness rule (README, 'Laser settings that follow "
+                    "thickness'); none: used as given at any thickness",
+    )
 
 
 # Weld width: an audit of laser welds on two-ply TPU measured 0.3-0.6 mm. Table 1's internal bond
@@ -103,7 +110,13 @@ class MaterialRules(Strict):
 class Material(Strict):
     """A sheet material: density, kerf, laser settings per process and its design-rule limits."""
 
-    description: str = ""
+    description: str = Field(default="", description="what the stock is, without its thickness (the sheet adds the layer's)")
+    catalogue: str = Field(default="", description="the product or part number of the stock, as the sheet names it")
+    catalogue_thickness_mm: float | None = Field(
+        default=None, gt=0, le=30,
+        description="thickness of one ply of the catalogue product, mm: the sheet names the product only for a layer "
+                    "this thick",
+    )
     density_kg_m3: float = Field(gt=0, description="density, kg/m^3")
     kerf_mm: float = Field(default=0.0, ge=0, le=2, description="laser kerf width, mm")
     laser: dict[Process, LaserSetting] = Field(
@@ -120,6 +133,22 @@ class Material(Strict):
             return setting.bond_width_mm
         return TPU_WELD_WIDTH_MM
 
+    def setting_for(self, process: Process, thickness_mm: float) -> LaserSetting | None:
+        """This material's setting for ``process`` on a sheet ``thickness_mm`` thick (all its
+        plies), by the thickness rule (:func:`at_thickness`); None if it has no such setting."""
+        setting = self.laser.get(process)
+        return None if setting is None else at_thickness(setting, process, thickness_mm)
+
+    def stock_name(self, ply_mm: float, plies: int = 1, key: str = "") -> str:
+        """The stock to put on the bed, by its real thickness (``ply_mm`` a ply; ``key`` names a
+        material without a description): the catalogue product only when ``ply_mm`` is its
+        thickness (a part number of another thickness would be the wrong sheet)."""
+        what = f"{self.description or key}, {ply_mm:g} mm" + (" a ply" if plies > 1 else "")
+        ref = self.catalogue_thickness_mm
+        if self.catalogue and ref is not None and math.isclose(ply_mm, ref, rel_tol=0.0, abs_tol=THICKNESS_TOL_MM):
+            what += f" ({self.catalogue})"
+        return what
+
 
 class Layer(Strict):
     """One layer of the stack. Layers are listed top to bottom."""
@@ -135,6 +164,71 @@ class Layer(Strict):
         return self.thickness_mm * self.plies
 
 
+# --- settings that follow thickness ----------------------------------------------------------
+# Table 1 gives one setting per material at one thickness (FR4 0.01 in; the TPU and adhesive
+# thicknesses are not given: the defaults below are assumptions). A layer of another thickness
+# gets a setting derived from its material's by one rule per kind of process, each from the
+# first-order model of CO2 laser work: the depth the beam melts or ablates grows with the energy
+# it puts into each mm of path (power x passes / speed, at a fixed PPI). Every derived setting says
+# so in its source and is to be calibrated on the coupon, which carries the layer at its thickness.
+THICKNESS_TOL_MM = 1e-6
+"""a layer this close to a setting's thickness (mm) is that thickness: its setting is kept as given"""
+CUT_DEPTH_PER_PASS = 1.0
+"""Through-cuts (cut, the release's cuts): one pass cuts at most this fraction of the thickness its
+setting was made for, so passes = reference passes x thickness / (reference thickness x this),
+rounded up, at the reference power, speed and PPI, and never fewer than the reference's (a setting
+that cuts a sheet through cuts a thinner one through). The assumption: the depth cut per pass stays
+the same pass after pass, as it does while the kerf stays open (a few passes)."""
+WELD_ENERGY_EXPONENT = 1.0
+"""Welds (bond, cut_bond): the energy per length scales as (thickness / reference)^this, by the
+speed (speed x (reference / thickness)^this), and by the power instead where that speed would pass
+100 %; the passes are kept, as a second pass re-melts a weld and widens it. The assumption: the melt
+must reach through the ply in proportion to its thickness (1: heat crossing a thin film in the
+pulse time), neither cutting through a bond nor stopping short of the interface."""
+SETTING_STEP_PCT = 0.1
+"""derived power and speed are rounded to this step, %: the resolution of the ULS and LightBurn fields"""
+WELD_PROCESSES: tuple[PathProcess, ...] = ("bond", "cut_bond")
+"""processes whose setting follows thickness by :data:`WELD_ENERGY_EXPONENT`; the marks do not follow
+it (they score the surface) and every other process is a through-cut (:data:`CUT_DEPTH_PER_PASS`)"""
+MAX_PASSES = 20
+
+
+def _step(pct: float) -> float:
+    return max(SETTING_STEP_PCT, round(round(pct / SETTING_STEP_PCT) * SETTING_STEP_PCT, 6))
+
+
+def _origin(source: str) -> str:
+    """A setting's source as the start of a derived one's (without a second 'derived from')."""
+    return source.removeprefix(f"{DERIVED} ") or "the given setting"
+
+
+def at_thickness(setting: LaserSetting, process: PathProcess, thickness_mm: float) -> LaserSetting:
+    """``setting`` (made for ``setting.thickness_mm``) for a sheet ``thickness_mm`` thick, by the
+    thickness rule of ``process`` (see :data:`CUT_DEPTH_PER_PASS`, :data:`WELD_ENERGY_EXPONENT`);
+    unchanged for a mark, a setting of no stated thickness, or a sheet of its own thickness."""
+    ref = setting.thickness_mm
+    if ref is None or process == "mark" or math.isclose(thickness_mm, ref, rel_tol=0.0, abs_tol=THICKNESS_TOL_MM):
+        return setting
+    ratio = thickness_mm / ref
+    power, speed, passes = setting.power_pct, setting.speed_pct, setting.passes
+    if process in WELD_PROCESSES:
+        speed = speed / ratio ** WELD_ENERGY_EXPONENT
+        if speed > 100.0:  # as fast as the head goes: the rest of the energy off the power
+            power, speed = power * 100.0 / speed, 100.0
+        rule = f"speed × ({ref:g}/{thickness_mm:g})^{WELD_ENERGY_EXPONENT:g}" + (
+            ", power where the speed would pass 100 %" if power != setting.power_pct else "")
+    else:
+        needed = max(setting.passes, math.ceil(setting.passes * ratio / CUT_DEPTH_PER_PASS - THICKNESS_TOL_MM))
+        passes = min(needed, MAX_PASSES)
+        speed = speed * passes / needed  # past MAX_PASSES: the same energy, slower
+        rule = f"passes × {thickness_mm:g}/{ref:g} rounded up ({setting.passes} → {passes})"
+    return setting.model_copy(update={
+        "power_pct": _step(power), "speed_pct": _step(speed), "passes": passes, "thickness_mm": thickness_mm,
+        "source": f"{DERIVED} {_origin(setting.source)} ({ref:g} mm) for {thickness_mm:g} mm by {rule} "
+                  "— calibrate on the coupon",
+    })
+
+
 # FR4 0.01 in sheet (thesis ch. 1, McMaster 1331T59); density from docs/model.md §7.
 FR4_THICKNESS_MM = 0.254
 FR4_DENSITY_KG_M3 = 1850.0
@@ -145,6 +239,8 @@ TPU_KERF_MM = 0.10
 ADHESIVE_KERF_MM = 0.10
 # Stretchlon 200 thickness is not published; 38-51 um is typical of bagging film (docs/model.md §7).
 TPU_PLY_THICKNESS_MM = 0.045
+# Table 1's TPU rows work the pressed two-ply sheet: the thickness they are taken to be made for.
+TPU_SHEET_MM = 2 * TPU_PLY_THICKNESS_MM
 TPU_DENSITY_KG_M3 = 1150.0  # middle of the 1120-1210 kg/m^3 range for TPU film (docs/model.md §7)
 # Silicone transfer adhesive (AR7876): about 25-50 um and ~1100 kg/m^3 (docs/model.md §7).
 ADHESIVE_THICKNESS_MM = 0.05
@@ -175,7 +271,8 @@ def _plate(description: str, density: float, kerf: float, cut_speed_pct: float, 
     return Material(
         description=description, density_kg_m3=density, kerf_mm=kerf, colour=colour,
         laser={
-            "cut": LaserSetting(power_pct=100, speed_pct=cut_speed_pct, ppi=1000, source=ASSUMED),
+            "cut": LaserSetting(power_pct=100, speed_pct=cut_speed_pct, ppi=1000, source=ASSUMED,
+                                thickness_mm=PLATE_THICKNESS_MM),
             "mark": LaserSetting(power_pct=20, speed_pct=mark_speed_pct, ppi=500, source=ASSUMED),
         },
     )
@@ -183,32 +280,38 @@ def _plate(description: str, density: float, kerf: float, cut_speed_pct: float, 
 
 BUILTIN_MATERIALS: dict[str, Material] = {
     "fr4": Material(
-        description="FR4 glass-epoxy sheet, 0.01 in (McMaster 1331T59)",
+        description="FR4 glass-epoxy sheet",
+        catalogue="McMaster 1331T59, 0.01 in", catalogue_thickness_mm=FR4_THICKNESS_MM,
         density_kg_m3=FR4_DENSITY_KG_M3,
         kerf_mm=FR4_KERF_MM,
-        laser={"cut": LaserSetting(power_pct=40, speed_pct=5, ppi=1000, source=TABLE_1), "mark": MARK_FR4},
+        laser={"cut": LaserSetting(power_pct=40, speed_pct=5, ppi=1000, source=TABLE_1, thickness_mm=FR4_THICKNESS_MM),
+               "mark": MARK_FR4},
         colour="#c8b560",
     ),
     "silicone_adhesive": Material(
-        description="pressure-sensitive silicone transfer adhesive (Adhesive Research AR7876)",
+        description="pressure-sensitive silicone transfer adhesive",
+        catalogue="Adhesive Research AR7876", catalogue_thickness_mm=ADHESIVE_THICKNESS_MM,
         density_kg_m3=ADHESIVE_DENSITY_KG_M3,
         kerf_mm=ADHESIVE_KERF_MM,
-        laser={"cut": LaserSetting(power_pct=50, speed_pct=60, ppi=1000, source=TABLE_1)},
+        laser={"cut": LaserSetting(power_pct=50, speed_pct=60, ppi=1000, source=TABLE_1, thickness_mm=ADHESIVE_THICKNESS_MM)},
         colour="#9ecae1",
     ),
     "tpu": Material(
-        description="TPU film (Stretchlon 200, FibreGlast), two plies heat-pressed 120 s at 77 C",
+        description="TPU film (two plies heat-pressed 120 s at 77 C)",
+        catalogue="Stretchlon 200, FibreGlast", catalogue_thickness_mm=TPU_PLY_THICKNESS_MM,
         density_kg_m3=TPU_DENSITY_KG_M3,
         kerf_mm=TPU_KERF_MM,
         laser={
-            "cut_bond": LaserSetting(power_pct=80, speed_pct=100, ppi=500, bond_width_mm=TPU_WELD_WIDTH_MM, source=TABLE_1),
-            "bond": LaserSetting(power_pct=60, speed_pct=80, ppi=500, bond_width_mm=TPU_WELD_WIDTH_MM, source=TABLE_1),
+            "cut_bond": LaserSetting(power_pct=80, speed_pct=100, ppi=500, bond_width_mm=TPU_WELD_WIDTH_MM, source=TABLE_1,
+                                     thickness_mm=TPU_SHEET_MM),
+            "bond": LaserSetting(power_pct=60, speed_pct=80, ppi=500, bond_width_mm=TPU_WELD_WIDTH_MM, source=TABLE_1,
+                                 thickness_mm=TPU_SHEET_MM),
             "mark": MARK_TPU,
         },
         colour="#e377c2",
     ),
-    "acrylic": _plate("cast acrylic plate, 3 mm (fixture)", ACRYLIC_DENSITY_KG_M3, ACRYLIC_KERF_MM, 3.0, 60.0, "#a6d8f0"),
-    "mdf": _plate("MDF plate, 3 mm (fixture)", MDF_DENSITY_KG_M3, MDF_KERF_MM, 2.5, 50.0, "#b08850"),
+    "acrylic": _plate("cast acrylic plate (fixture)", ACRYLIC_DENSITY_KG_M3, ACRYLIC_KERF_MM, 3.0, 60.0, "#a6d8f0"),
+    "mdf": _plate("MDF plate (fixture)", MDF_DENSITY_KG_M3, MDF_KERF_MM, 2.5, 50.0, "#b08850"),
 }
 
 THESIS_LAYERS: tuple[Layer, ...] = (
@@ -235,27 +338,36 @@ PRESETS: dict[str, tuple[Layer, ...]] = {"thesis": THESIS_LAYERS}
 # - bridge_cut, only across each FR4 bridge: there the beam meets the whole stack (film,
 #   adhesive, FR4, adhesive, film, ~0.53 mm). FR4's Table 1 cut (40 % / 5 % / 1000 PPI) goes
 #   through the 0.254 mm FR4 in one pass; a second pass takes the films and adhesive round it.
+#   That is the setting for the thesis stack; a stack of another thickness gets it by the
+#   through-cut rule (CUT_DEPTH_PER_PASS), as its own layers do.
 BRIDGE_CUT_PASSES = 2
 ADHESIVE_EDGE_PASSES = 1
+THESIS_STACK_MM = sum(layer.total_thickness_mm for layer in THESIS_LAYERS)
+"""the thesis stack's thickness, mm (0.534): what the bridge cut's two passes are made for"""
+THESIS_SKIN_MM = THESIS_STACK_MM - FR4_THICKNESS_MM
+"""the films and adhesive round the thesis stack's FR4, mm (0.28)"""
 
 
 def film_cut_setting(pouch_cut_bond: LaserSetting, pouch_sheets: int, has_adhesive: bool) -> LaserSetting:
-    """The release film cut: the pouch sheets' cut-and-bond setting, one pass per pouch sheet
-    and one more for the adhesive edge (see the note above)."""
+    """The release film cut: the pouch sheets' cut-and-bond setting (already at their
+    thickness), one pass per pouch sheet and one more for the adhesive edge (see the note above)."""
     passes = pouch_sheets + (ADHESIVE_EDGE_PASSES if has_adhesive else 0)
     return pouch_cut_bond.model_copy(update={
-        "passes": min(passes, 20),
-        "source": f"{DERIVED} {pouch_cut_bond.source or 'the pouch cut_bond setting'}: "
+        "passes": min(passes, MAX_PASSES),
+        "source": f"{DERIVED} {_origin(pouch_cut_bond.source)}: "
                   f"{passes} pass{'' if passes == 1 else 'es'}, one per pouch sheet"
                   + (" and one for the adhesive edge" if has_adhesive else "") + " (assumption)",
     })
 
 
-def bridge_cut_setting(rigid_cut: LaserSetting) -> LaserSetting:
-    """The release cut across the bridges: the rigid layer's cut, with a pass more for the
-    films and adhesive round it (see the note above)."""
-    return rigid_cut.model_copy(update={
-        "passes": min(rigid_cut.passes + BRIDGE_CUT_PASSES - 1, 20),
-        "source": f"{DERIVED} {rigid_cut.source or 'the rigid cut setting'}: "
-                  "a second pass for the films and adhesive (assumption)",
+def bridge_cut_setting(rigid_cut: LaserSetting, stack_mm: float) -> LaserSetting:
+    """The release cut across the bridges of a stack ``stack_mm`` thick: the rigid layer's cut
+    with a pass more for the films and adhesive round it, made for the rigid layer's thickness
+    between the thesis films (see the note above), and from there by the thickness rule."""
+    made_for = None if rigid_cut.thickness_mm is None else rigid_cut.thickness_mm + THESIS_SKIN_MM
+    bridge = rigid_cut.model_copy(update={
+        "passes": min(rigid_cut.passes + BRIDGE_CUT_PASSES - 1, MAX_PASSES),
+        "thickness_mm": made_for,
+        "source": f"{DERIVED} {_origin(rigid_cut.source)}: a second pass for the films and adhesive (assumption)",
     })
+    return at_thickness(bridge, "bridge_cut", stack_mm)
