@@ -238,7 +238,7 @@ def coupon_joint_design(design: Design) -> Design:
     pouch, ch = first.pouch, design.channels
     sizes = port_sizes(design, TEST_JOINTS)
     run = ch.width_mm + 2.0 * ch.min_bond_mm  # a channel passing a pouch, with a bond each side
-    base_mm = 2.0 * TEST_JOINTS * sizes.pitch + sizes.label + TEST_EDGE_SPARE_MM
+    base_mm = 2.0 * TEST_JOINTS * sizes.pitch + sizes.face_shift_u + sizes.label + TEST_EDGE_SPARE_MM
     width_mm = pouch.width_mm + 2.0 * pouch.seal_margin_mm + TEST_JOINTS * run + TEST_EDGE_SPARE_MM
     link_mm = pouch.length_mm + 2.0 * pouch.seal_margin_mm + TEST_LINK_SPARE_MM
     joint: dict[str, Any] = {"gap_mm": first.gap_mm, "pouch": pouch.model_dump()}

@@ -81,7 +81,7 @@ def flat(points) -> list[float]:
 
 def registered(cut: Path) -> list[Path]:
     """Every file of the build's jobs: all but the test coupon, which is cut from scraps before
-    them and registers with nothing (tests/test_ports.py checks it)."""
+    them and registers with nothing but its own test joint's plate (tests/test_coupon.py checks it)."""
     return sorted(p for p in cut.glob("*.dxf") if p.name != COUPON_FILE)
 
 

@@ -13,6 +13,7 @@ import yaml
 from shapely.geometry import LinearRing, LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from laminate.coupon import TEST_JOINT_PREFIX, build_coupon
 from laminate.geometry import RELEASE_LAYER, Circle, Laminate, build_laminate, rings
 from laminate.kerf import grow_kept, hole_radius, shrink_removed
 from laminate.spec import design_from_data
@@ -165,9 +166,15 @@ def test_the_settings_and_fabrication_sheets_state_the_kerf_used(pair):
     comp, _ = pair
     rows = setting_rows(comp)
     rigid = next(layer for layer in comp.layers if layer.role == "rigid")
+    joint = build_coupon(comp.design).test_joint
     for row in rows:
         if row.file == "coupon.dxf":
-            assert row.kerf_mm == 0.0, row  # the coupon is drawn nominal: it measures the kerf
+            # the coupon is drawn nominal, as it measures the kerf; its test joint is drawn as the part is
+            own = row.layer.removeprefix(TEST_JOINT_PREFIX)
+            if own != row.layer:
+                assert row.kerf_mm == joint.kerf_mm[rigid.name if row.process == "bridge_cut" else own], row
+            else:
+                assert row.kerf_mm == 0.0, row
             continue
         # the bridge cut goes through the FR4 and is compensated like it
         layer = rigid.name if row.process == "bridge_cut" else row.layer

@@ -1,8 +1,8 @@
-"""Ports a tube fits, and the test coupon, read back from the written files with ezdxf and
+"""Ports a tube fits, read back from the written files with ezdxf and
 shapely: each pouch's sealed region (pouch, channel, mouth) crosses the release outline in a
 mouth wide enough for the tube laid flat; top and bottom mouths a tube and its clearance apart;
-barb holes in their own file per pouch layer, inside their pads with the land; the coupon's
-pieces and its settings rows. On the shipped designs and on generated ones."""
+barb holes in their own file per pouch layer, inside their pads with the land. On the shipped
+designs and on generated ones. (The test coupon: tests/test_coupon.py.)"""
 
 from __future__ import annotations
 
@@ -11,7 +11,6 @@ import csv
 import math
 import random
 from pathlib import Path
-from typing import cast
 
 import ezdxf
 import pytest
@@ -21,13 +20,11 @@ from shapely.geometry import LineString, Point, Polygon
 from conftest import DESIGNS
 from export.dxf import write_cut_files
 from export.fabrication import fabrication_text
-from export.files import COUPON_FILE, RELEASE_FILE, barb_hole_file_name
+from export.files import RELEASE_FILE, barb_hole_file_name
 from export.settings import write_settings
-from laminate.coupon import BOND_SPACINGS_MM, KERF_SQUARE_MM, build_coupon, coupon_materials
 from laminate.geometry import Laminate, build_laminate, face_of_layer
 from laminate.random_designs import random_design_data
 from laminate.spec import design_from_data
-from laminate.stack import Process
 
 TOL_MM = 1e-5
 
@@ -172,48 +169,6 @@ def test_the_port_table_lists_the_ports_in_order_along_their_edge():
     assert len(rows) == len(laminate.channels) and along == sorted(along)
     labels = [r.split("|")[3].strip() for r in rows]
     assert sorted(labels) == sorted(c.label_text() for c in laminate.channels)
-
-
-def test_the_coupon_exists_and_its_settings_rows_match(tmp_path):
-    laminate = build_laminate(design_from_data(_design("manipulator_3dof")))
-    cut = _written(laminate, tmp_path)
-    path = cut / COUPON_FILE
-    assert path.exists()
-    layers = {e.dxf.layer for e in _entities(path)}
-    with open(cut / "cut_settings.csv", newline="", encoding="utf-8") as handle:
-        rows = [r for r in csv.DictReader(handle) if r["file"] == COUPON_FILE]
-    assert {f"{r['layer']}_{r['process']}" for r in rows} == layers
-    assert len(rows) == len(layers), "one row per material and process"
-    library = laminate.design.material_library
-    for row in rows:
-        assert float(row["kerf_mm"]) == 0.0, "the coupon is drawn nominal: it measures the kerf"
-        if row["process"] != "film_cut":
-            setting = library[row["material"]].laser[cast(Process, row["process"])]  # the CSV holds a process name
-            assert (float(row["power_pct"]), float(row["speed_pct"]), int(row["ppi"])) == (setting.power_pct, setting.speed_pct,
-                                                                                           setting.ppi)
-    # a kerf square of every material, at its nominal side
-    squares = {}
-    for material in coupon_materials(laminate.design):
-        process = "cut_bond" if any(layer.material == material and layer.role == "pouch" for layer in laminate.layers) else "cut"
-        found = [p for p in _closed(path, f"{material}_{process}") if abs(p.area - KERF_SQUARE_MM ** 2) < 1e-6]
-        assert len(found) == 1, material
-        squares[material] = found[0]
-    # the bond ladder and the channel ladder, and the test pouch opened by the film cut
-    rungs = [e for e in _entities(path, "tpu_bond") if e.dxftype() == "LWPOLYLINE" and not e.closed]
-    assert len(rungs) == 2 * len(BOND_SPACINGS_MM)
-    (outline,) = _closed(path, "tpu_film_cut")
-    coupon = build_coupon(laminate.design)
-    opened = [p for p in _closed(path, "tpu_bond") if p.intersects(outline.exterior)]
-    assert len(opened) == len(coupon.channel_rungs) + 1
-    pouch = max(opened, key=lambda p: p.area)
-    mouth = outline.exterior.intersection(pouch)
-    ports = laminate.design.ports
-    assert mouth.length - _weld(laminate) >= math.pi * ports.tube_od_mm / 2.0 + ports.mouth_margin_mm - 1e-4
-    sheet = fabrication_text(laminate)
-    section = sheet[sheet.index("## Test coupon"):]
-    for key in ("kerf_mm", "laser.bond.bond_width_mm", "laser.cut_bond.bond_width_mm", "channels.width_mm",
-                "fixtures.release.film"):
-        assert key in section, key
 
 
 @pytest.mark.parametrize("seed", [3, 4, 5, 11, 13, 20])
