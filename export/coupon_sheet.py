@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from export.files import COUPON_FILE
 from export.pens import LIGHTBURN_LAYER, PROCESS_PENS
-from export.settings import SettingRow, coupon_rows
+from export.settings import RELEASE_PROCESSES, SettingRow, coupon_rows
 from laminate.coupon import (
     KERF_SQUARE_MM,
     RUNG_LENGTH_MM,
@@ -64,7 +64,7 @@ def _joint_rows(laminate: Laminate, coupon: Coupon, block: CouponBlock) -> list[
     joint = coupon.test_joint
     release = [r for r in coupon_rows(laminate) if r.layer == TEST_JOINT_PREFIX + RELEASE_LAYER]
     passes = ", ".join(f"{r.process} {r.passes} pass{'' if r.passes == 1 else 'es'}" for r in release)
-    pens = _pens(TEST_JOINT_PREFIX + RELEASE_LAYER, [r.process for r in release])
+    pens = _pens(TEST_JOINT_PREFIX + RELEASE_LAYER, [p for p in RELEASE_PROCESSES if any(r.process == p for r in release)])
     first, second = (j.name for j in joint.linkage.joints[:2])
     n = len(joint.channels)
     opening = (

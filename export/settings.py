@@ -58,7 +58,8 @@ def _used(laminate: Laminate, layer: str) -> list[PathProcess]:
     return [process for process in PROCESS_ORDER if process in used]
 
 
-def _material_rows(laminate: Laminate, file: str, layer: str, key: str, thickness_mm: float, where: FieldPath) -> list[SettingRow]:
+def _material_rows(laminate: Laminate, file: str, layer: str, key: str, thickness_mm: float,
+                   where: FieldPath) -> list[SettingRow]:
     rows = []
     material = laminate.design.material_library[key]
     for process in _used(laminate, layer):

@@ -30,6 +30,7 @@ from laminate.stack import (
     THESIS_STACK_MM,
     WELD_ENERGY_EXPONENT,
     LaserSetting,
+    Process,
     at_thickness,
 )
 
@@ -109,7 +110,8 @@ def test_thicker_and_thinner_films_follow_by_speed_then_power():
     # 0.06 mm plies: 4/3 of the 0.045 mm assumed for Table 1, so 3/4 of its speeds; 0.03 mm plies: 3/2
     # of its speeds, past 100 % for both, so 100 % and the rest off the power (80 x 2/3, 60 x 100/120)
     for ply, cut_bond, bond in ((0.06, (80.0, 75.0), (60.0, 60.0)), (0.03, (53.3, 100.0), (50.0, 100.0))):
-        for process, expected in (("cut_bond", cut_bond), ("bond", bond)):
+        expectations: tuple[tuple[Process, tuple[float, float]], ...] = (("cut_bond", cut_bond), ("bond", bond))
+        for process, expected in expectations:
             setting = tpu.setting_for(process, 2 * ply)
             assert setting is not None
             assert (setting.power_pct, setting.speed_pct, setting.passes) == (*expected, 1), (ply, process)
@@ -138,7 +140,8 @@ def test_a_through_cut_gets_the_fewest_passes_of_at_most_one_reference_depth(thi
         assert (derived.passes, derived.speed_pct) == (needed, table_1.speed_pct)
     else:  # no more passes than a setting takes: the same energy per length, slower
         assert derived.passes == MAX_PASSES
-        assert derived.passes / derived.speed_pct == pytest.approx(needed / table_1.speed_pct, rel=SETTING_STEP_PCT / derived.speed_pct)
+        slack = SETTING_STEP_PCT / derived.speed_pct
+        assert derived.passes / derived.speed_pct == pytest.approx(needed / table_1.speed_pct, rel=slack)
 
 
 @given(thickness=st.floats(min_value=0.02, max_value=1.0), process=st.sampled_from(["bond", "cut_bond"]))
