@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import random
 from pathlib import Path
 
 import pytest
@@ -17,9 +18,10 @@ from hypothesis import strategies as st
 
 from conftest import DESIGNS
 from export.fabrication import fabrication_text
-from export.settings import write_settings
+from export.settings import file_rows, write_settings
 from laminate.geometry import build_laminate
-from laminate.spec import load_design
+from laminate.random_designs import random_design_data
+from laminate.spec import design_from_data, load_design
 from laminate.stack import (
     BUILTIN_MATERIALS,
     CUT_DEPTH_PER_PASS,
@@ -155,3 +157,23 @@ def test_a_weld_gets_energy_per_length_in_proportion_to_thickness(thickness, pro
     # within the rounding of power and speed to SETTING_STEP_PCT
     slack = SETTING_STEP_PCT / derived.speed_pct + SETTING_STEP_PCT / derived.power_pct
     assert energy == pytest.approx(target, rel=slack)
+
+
+@pytest.mark.parametrize("seed", [1, 6, 17])
+def test_generated_designs_on_a_core_of_any_thickness_derive_its_cut(seed):
+    rng = random.Random(4400 + seed)
+    data = random_design_data(rng, ("chain", "tree", "polygon")[seed % 3])
+    core = round(rng.uniform(0.1, 1.6), 3)
+    layers = [layer.model_dump() for layer in design_from_data(data).layers]
+    for layer in layers:
+        if layer["role"] == "rigid":
+            layer["thickness_mm"] = core
+    laminate = build_laminate(design_from_data({**data, "stack": {"layers": layers}}))
+    rows = {(r.file, r.process): r for r in file_rows(laminate)}
+    cut = next(r for (file, process), r in rows.items() if process == "cut" and r.material == "fr4")
+    assert cut.passes == max(1, math.ceil(core / FR4_THICKNESS_MM - 1e-9)), core
+    assert f"for {core:g} mm by passes" in cut.source and "calibrate on the coupon" in cut.source
+    stack = sum(layer["thickness_mm"] * layer.get("plies", 1) for layer in layers)
+    assert rows[("release.dxf", "bridge_cut")].passes == max(2, math.ceil(2 * stack / THESIS_STACK_MM - 1e-9))
+    text = fabrication_text(laminate)
+    assert f"FR4 glass-epoxy sheet, {core:g} mm" in text and "1331T59" not in text
