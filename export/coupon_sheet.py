@@ -74,9 +74,9 @@ def _joint_rows(laminate: Laminate, coupon: Coupon, block: CouponBlock) -> list[
     )
     return [
         f"| test joint: its layers | every stock | {_where(block)} | `{TEST_JOINT_PREFIX}<layer>_<process>` | cut and "
-        f"stack it as the build's steps say, from the fixture to the stack on its pins, each `{TEST_JOINT_PREFIX}<layer>` in place of that layer's file and "
-        f"`{TEST_JOINT_PREFIX}fixture` in place of the fixture (a plate scrap taped to the bed, the coupon placed the same "
-        "way for every job) | — |",
+        "stack it as the build's steps say, from the fixture to the stack on its pins, each "
+        f"`{TEST_JOINT_PREFIX}<layer>` in place of that layer's file and `{TEST_JOINT_PREFIX}fixture` in place of the "
+        "fixture (a plate scrap taped to the bed, the coupon placed the same way for every job) | — |",
         f"| test joint: release through the moat | the bonded stack, {sum(x.total_thickness_mm for x in design.layers):.3f} "
         f"mm | its frame | {pens} | run as the build's release ({passes}): the film cut must go through both sheets across "
         "the empty moat, the bottom one after the top, and leave the bottom ply free of the backing; the bridge cut "
