@@ -17,7 +17,7 @@ from laminate.coupon import (
     film_cut_stop_mm,
 )
 from laminate.geometry import RELEASE_LAYER, Laminate
-from laminate.stack import DERIVED, PathProcess
+from laminate.stack import CALIBRATE, PathProcess
 
 
 def _pens(layer: str, processes: list[PathProcess]) -> str:
@@ -93,7 +93,7 @@ def _joint_rows(laminate: Laminate, coupon: Coupon, block: CouponBlock) -> list[
 
 def _derived_notes(rows: list[SettingRow]) -> list[str]:
     """The settings the coupon checks that were derived for a thickness (not measured)."""
-    derived = [r for r in rows if r.source.startswith(DERIVED) and "calibrate on the coupon" in r.source]
+    derived = [r for r in rows if r.source.endswith(CALIBRATE)]
     if not derived:
         return []
     lines = ["", "Settings derived for a thickness Table 1 does not give (calibrate them on these pieces first, then set "

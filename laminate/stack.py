@@ -191,6 +191,9 @@ WELD_PROCESSES: tuple[PathProcess, ...] = ("bond", "cut_bond")
 """processes whose setting follows thickness by :data:`WELD_ENERGY_EXPONENT`; the marks do not follow
 it (they score the surface) and every other process is a through-cut (:data:`CUT_DEPTH_PER_PASS`)"""
 MAX_PASSES = 20
+"""the most passes a setting takes (``LaserSetting.passes``)"""
+CALIBRATE = "— calibrate on the coupon"
+"""how every setting derived for a thickness ends its source"""
 
 
 def _step(pct: float) -> float:
@@ -215,17 +218,22 @@ def at_thickness(setting: LaserSetting, process: PathProcess, thickness_mm: floa
         speed = speed / ratio ** WELD_ENERGY_EXPONENT
         if speed > 100.0:  # as fast as the head goes: the rest of the energy off the power
             power, speed = power * 100.0 / speed, 100.0
-        rule = f"speed × ({ref:g}/{thickness_mm:g})^{WELD_ENERGY_EXPONENT:g}" + (
+        exponent = "" if WELD_ENERGY_EXPONENT == 1.0 else f"^{WELD_ENERGY_EXPONENT:g}"
+        rule = f"speed × ({ref:g}/{thickness_mm:g}){exponent}" + (
             ", power where the speed would pass 100 %" if power != setting.power_pct else "")
     else:
-        needed = max(setting.passes, math.ceil(setting.passes * ratio / CUT_DEPTH_PER_PASS - THICKNESS_TOL_MM))
+        # less a hair, so float noise in an exact multiple of the reference adds no pass
+        needed = max(setting.passes, math.ceil(setting.passes * ratio / CUT_DEPTH_PER_PASS - 1e-9))
         passes = min(needed, MAX_PASSES)
         speed = speed * passes / needed  # past MAX_PASSES: the same energy, slower
         rule = f"passes × {thickness_mm:g}/{ref:g} rounded up ({setting.passes} → {passes})"
+    how = f"({ref:g} mm) for {thickness_mm:g} mm by {rule} {CALIBRATE}"
+    # a setting from Table 1 stays marked as derived from it; an assumption stays an assumption
+    from_table = setting.source.startswith((TABLE_1, DERIVED))
+    source = f"{DERIVED} {_origin(setting.source)} {how}" if from_table else f"{setting.source or 'as given'} {how}"
     return setting.model_copy(update={
         "power_pct": _step(power), "speed_pct": _step(speed), "passes": passes, "thickness_mm": thickness_mm,
-        "source": f"{DERIVED} {_origin(setting.source)} ({ref:g} mm) for {thickness_mm:g} mm by {rule} "
-                  "— calibrate on the coupon",
+        "source": source,
     })
 
 
