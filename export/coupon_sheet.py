@@ -45,11 +45,11 @@ def _film_rows(laminate: Laminate, coupon: Coupon, block: CouponBlock) -> list[s
         f"the width of the weld along its edge, under a loupe | `materials.{m}.kerf_mm`; "
         f"`materials.{m}.laser.cut_bond.bond_width_mm` |",
         f"| bond ladder | {name} | lower left: rungs of two {RUNG_LENGTH_MM:g} mm bond lines "
-        + ", ".join(f"{s:g}" for s, _ in coupon.bond_rungs)
+        + ", ".join(dict.fromkeys(f"{s:g}" for s, _ in coupon.bond_rungs))
         + " mm apart | bond | the weld's width on the widest rung; the closest rung whose two welds still leave clear film "
         f"between them | `materials.{m}.laser.bond.bond_width_mm`; `materials.{m}.rules.min_bond_land_mm` |",
         f"| channel ladder | {name} | upper left: channels drawn "
-        + ", ".join(f"{w:g}" for w, _ in coupon.channel_rungs)
+        + ", ".join(dict.fromkeys(f"{w:g}" for w, _ in coupon.channel_rungs))
         + f" mm wide, running past the top edge | bond, film_cut | the film cut stops {stop:.2f} mm short of the "
         "channels, as the release stops short of the mouths (its melt would weld them shut): lay a steel rule along the "
         "top edge and cut the film between the cut's two ends with a scalpel, then blow into each open end (or push a "

@@ -102,8 +102,6 @@ class Coupon:
     """(centre-to-centre spacing, the rung's lower left end), mm"""
     channel_rungs: tuple[tuple[float, Vec], ...]
     """(drawn width, the channel's open end on the block edge), mm"""
-    film_cuts: tuple[LineString, ...]
-    """each film block's film cut: its outline, open along the top edge where the scalpel cuts, mm"""
     test_joint: Laminate
     """the test joint as the part's files would draw it, before it is moved onto the coupon"""
     joint_offset: Vec
@@ -136,7 +134,6 @@ def build_coupon(design: Design) -> Coupon:
     blocks: list[CouponBlock] = []
     bond_rungs: list[tuple[float, Vec]] = []
     channel_rungs: list[tuple[float, Vec]] = []
-    film_cuts: list[LineString] = []
     x = top = 0.0
     pouches = {(layer.material, layer.thickness_mm, layer.plies) for layer in design.layers if layer.role == "pouch"}
     stocks = coupon_stocks(design)
@@ -147,7 +144,6 @@ def build_coupon(design: Design) -> Coupon:
             blocks.append(film.block)
             bond_rungs += film.bond_rungs
             channel_rungs += film.channel_rungs
-            film_cuts.append(film.film_cut)
             box = film.block.box
         else:
             box = _square(x, 0.0)
@@ -159,8 +155,7 @@ def build_coupon(design: Design) -> Coupon:
     offset = (-minx, top + BLOCK_GAP_MM - miny)
     paths += [_moved(p, offset) for p in joint.paths]
     blocks.append(CouponBlock(None, "test joint", affinity.translate(joint.sheet, *offset)))
-    return Coupon(tuple(paths), tuple(blocks), tuple(stocks), tuple(bond_rungs), tuple(channel_rungs), tuple(film_cuts),
-                  joint, offset)
+    return Coupon(tuple(paths), tuple(blocks), tuple(stocks), tuple(bond_rungs), tuple(channel_rungs), joint, offset)
 
 
 def _moved(path: Path, offset: Vec) -> Path:
@@ -180,7 +175,6 @@ class _FilmBlock:
     block: CouponBlock
     bond_rungs: tuple[tuple[float, Vec], ...]
     channel_rungs: tuple[tuple[float, Vec], ...]
-    film_cut: LineString
 
 
 def _film_block(design: Design, stock: Stock, x0: float) -> _FilmBlock:
@@ -219,7 +213,7 @@ def _film_block(design: Design, stock: Stock, x0: float) -> _FilmBlock:
     film_cut = LineString([(opening[1], height), (x1, height), (x1, 0.0), (x0, 0.0), (x0, height), (opening[0], height)])
     paths.insert(0, Path(name, "film_cut", film_cut, "coupon_outline", stock.material))
     block = CouponBlock(stock, "film block: bond and channel ladders, kerf square", shapely.box(x0, 0.0, x1, height))
-    return _FilmBlock(tuple(paths), block, tuple(bond_rungs), tuple(channel_rungs), film_cut)
+    return _FilmBlock(tuple(paths), block, tuple(bond_rungs), tuple(channel_rungs))
 
 
 def film_cut_stop_mm(design: Design, material: str) -> float:
