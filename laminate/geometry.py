@@ -75,7 +75,7 @@ class Path:
     process: PathProcess
     shape: LinearRing | Circle | LineString
     kind: str
-    """what the path makes: sheet, hole, moat, gap, pouch, seal, window, sensor, release, bridge"""
+    """what the path makes: sheet, hole, moat, gap, pouch, seal, window, sensor, release (release_open: a piece of it between edge mouths), bridge"""
     owner: str = ""
     """the joint or link the path belongs to, if any"""
 
@@ -238,7 +238,8 @@ def build_layers(routes: Routes) -> Laminate:
             removed[name] = rigid_removed
             material[name] = links
     kerfs[RELEASE_LAYER] = release_kerfs_mm(design)[FILM_CUT]
-    paths += [Path(RELEASE_LAYER, process, shape, kind) for process, shape, kind in release_paths(design, outline, bridges)]
+    mouths = tuple(c.port for c in channels if not outline.covers(c.port))  # edge mouths the film cut stops short of
+    paths += [Path(RELEASE_LAYER, process, shape, kind) for process, shape, kind in release_paths(design, outline, bridges, mouths)]
     kerfs[FIXTURE_LAYER] = fixture_kerf_mm(design)
     paths += [Path(FIXTURE_LAYER, process, shape, kind) for process, shape, kind in fixture_paths(design, sheet, holes)]
     return Laminate(

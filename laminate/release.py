@@ -2,8 +2,12 @@
 
 Two processes on their own pens (see :data:`laminate.stack.ReleaseProcess`):
 
-- ``film_cut``: the whole part outline, through the films (and the adhesive edge) that still
-  span the moat; it uses the pouch films' kerf, so the films come out at the nominal outline.
+- ``film_cut``: the part outline, through the films (and the adhesive edge) that still span the
+  moat; it uses the pouch films' kerf, so the films come out at the nominal outline. It seals
+  the plies it cuts (it is a cut-and-bond), so it stops short of every edge mouth: each mouth
+  keeps a gap in it as wide as the mouth's outer weld edges plus ``fixtures.release.
+  mouth_clearance_mm`` and half the film cut's melt each side, where the films (a tab of both
+  pouch sheets) stay whole until they are cut by hand, with a blade, which opens the mouth.
 - ``bridge_cut``: only across each FR4 bridge, ``fixtures.release.bridge_overlap_mm`` past each
   side of it, along the outline grown by half the rigid layer's kerf (where the rigid layer's own
   cuts put the FR4 edge); everywhere else the FR4 was cut already by the moat.
@@ -142,10 +146,56 @@ def bridge_cut_lines(design: Design, outline: Polygon, bridges: tuple[Polygon, .
     return sorted(lines, key=lambda g: (round(g.coords[0][0], 6), round(g.coords[0][1], 6)))
 
 
-def release_paths(design: Design, outline: Polygon,
-                  bridges: tuple[Polygon, ...]) -> list[tuple[ReleaseProcess, LinearRing | LineString, str]]:
-    """The film cut round the outline, then the bridge cuts, as ``(process, shape, kind)``."""
+def mouth_gap_zone(design: Design, mouth: Polygon) -> Polygon:
+    """Where the film cut may not run near an edge mouth (drawn between its weld centre lines):
+    the mouth out to its welds' outer edges, then ``mouth_clearance_mm`` of clear film, then the
+    half of the film cut's own melt that reaches past the end of its path, mm."""
+    weld = max(design.material_of(layer).weld_width_mm("bond") for layer in _layers(design, "pouch"))
+    reach = weld / 2.0 + design.fixtures.release.mouth_clearance_mm + release_weld_width_mm(design) / 2.0
+    return cast(Polygon, mouth.buffer(reach, join_style="mitre"))
+
+
+def _pieces_outside(line: LineString, spans: list[tuple[float, float]]) -> list[LineString]:
+    """The pieces of the closed ``line`` outside the merged arc-length ``spans`` (which may run
+    past either end of it), from the end of each span to the start of the next."""
+    length = line.length
+    doubled = LineString(list(line.coords) + list(line.coords)[1:])
+    starts = sorted((a % length, a % length + b - a) for a, b in spans)
+    merged: list[tuple[float, float]] = []
+    for a, b in starts:
+        if merged and a <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], b))
+        else:
+            merged.append((a, b))
+    if len(merged) > 1 and merged[-1][1] >= merged[0][0] + length:  # the last span wraps onto the first
+        merged[0] = (merged[-1][0] - length, max(merged[0][1], merged[-1][1] - length))
+        merged.pop()
+    pieces = []
+    for (_, end), (start, _) in zip(merged, [*merged[1:], (merged[0][0] + length, 0.0)], strict=True):
+        if start - end > 0:
+            shift = length if end < 0 else 0.0
+            pieces.append(cast(LineString, substring(doubled, end + shift, start + shift)))
+    return pieces
+
+
+def film_cut_lines(design: Design, outline: Polygon, mouths: tuple[Polygon, ...]) -> list[LinearRing | LineString]:
+    """The film cut: the outline grown by half the films' kerf, less a gap at each edge mouth
+    (see :func:`mouth_gap_zone`); a closed ring where no mouth crosses it."""
     film = grow_kept(outline, release_kerfs_mm(design)[FILM_CUT])
-    paths: list[tuple[ReleaseProcess, LinearRing | LineString, str]] = [(FILM_CUT, ring, "release") for ring in _rings(film)]
+    zones = tuple(mouth_gap_zone(design, mouth) for mouth in mouths)
+    lines: list[LinearRing | LineString] = []
+    for ring in _rings(film):
+        spans = _intervals_across(LineString(ring.coords), zones, 0.0)
+        lines += _pieces_outside(LineString(ring.coords), spans) if spans else [ring]
+    return sorted(lines, key=lambda g: (round(g.coords[0][0], 6), round(g.coords[0][1], 6)))
+
+
+def release_paths(design: Design, outline: Polygon, bridges: tuple[Polygon, ...],
+                  mouths: tuple[Polygon, ...] = ()) -> list[tuple[ReleaseProcess, LinearRing | LineString, str]]:
+    """The film cut round the outline, stopping short of each edge mouth in ``mouths``, then the
+    bridge cuts, as ``(process, shape, kind)``."""
+    paths: list[tuple[ReleaseProcess, LinearRing | LineString, str]] = [
+        (FILM_CUT, line, "release" if line.is_ring else "release_open") for line in film_cut_lines(design, outline, mouths)
+    ]
     paths += [(BRIDGE_CUT, line, "bridge") for line in bridge_cut_lines(design, outline, bridges)]
     return paths

@@ -25,6 +25,7 @@ from laminate.stack import (
     MIN_CHANNEL_WIDTH_MM,
     PLATE_THICKNESS_MM,
     PRESETS,
+    RELEASE_CLEARANCE_MM,
     LaserSetting,
     Layer,
     Material,
@@ -52,6 +53,9 @@ SEAL_LINE_SPACING_MM = 1.0
 # FR4 cut past each side of a bridge by the release: the ends of a vector cut start and stop
 # while the head accelerates, and the stack sits on the pins to within their 0.075 mm clearance.
 BRIDGE_CUT_OVERLAP_MM = 0.5
+# Clear film between each edge mouth's welds and the ends of the release film cut beside it: the
+# clear film the design rules keep between any weld and the release melt (release_clearance).
+MOUTH_CLEARANCE_MM = RELEASE_CLEARANCE_MM
 
 
 class Pouch(Strict):
@@ -219,6 +223,11 @@ class Release(Strict):
     )
     bridge_overlap_mm: float = Field(
         default=BRIDGE_CUT_OVERLAP_MM, ge=0, le=10, description="the bridge cut runs this far past each side of a bridge, mm"
+    )
+    mouth_clearance_mm: float = Field(
+        default=MOUTH_CLEARANCE_MM, ge=0, le=10,
+        description="edge mouths: the film cut stops this far (clear film, between the melt at its end and the mouth's outer "
+                    "weld edge) short of each side of every mouth, whose film tab is then cut by hand, mm",
     )
 
 

@@ -36,6 +36,20 @@ def lines_of(paths: Iterable[Path]) -> list[LineString]:
     return out
 
 
+def closed_film_cut(lines: Iterable[LineString]) -> Polygon:
+    """The outline the release film cut follows: its one ring, or its pieces joined, each end to
+    the nearest start of another, by a straight chord across the gap it leaves at the edge mouths
+    (they stand on one straight edge)."""
+    pieces = list(lines)
+    if len(pieces) == 1 and pieces[0].is_ring:
+        return Polygon(pieces[0].coords)
+    chain = [pieces.pop(0)]
+    while pieces:
+        end = Point(chain[-1].coords[-1])
+        chain.append(pieces.pop(min(range(len(pieces)), key=lambda i: end.distance(Point(pieces[i].coords[0])))))
+    return Polygon([c for line in chain for c in line.coords])
+
+
 def systems(laminate: Laminate) -> dict[tuple[str, str], Polygon]:
     """(joint, face) -> its pouch interior united with its channel and port (mouth or pad)."""
     out: dict[tuple[str, str], Polygon] = {}

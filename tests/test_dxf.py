@@ -24,7 +24,7 @@ from laminate.stack import PathProcess
 INSUNITS_MM = 4  # DXF $INSUNITS code for millimetres
 COORD_TOL_MM = 1e-5  # the files round coordinates to 1e-6 mm
 CUT_PROCESSES = ("cut", "cut_bond", "film_cut", "bridge_cut")
-OPEN_KINDS = ("seal", "bridge")  # paths drawn as open polylines
+OPEN_KINDS = ("seal", "bridge", "release_open")  # paths drawn as open polylines
 
 
 def dxf_files(laminate) -> dict[str, tuple[str | None, list]]:

@@ -17,6 +17,7 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from conftest import SHIPPED, design_for, laminate_for
+from invariants import closed_film_cut
 from export.dxf import write_cut_files
 from export.fabrication import write_fabrication_sheet
 from export.files import COUPON_FILE
@@ -63,6 +64,15 @@ def closed(path: Path, layer: str) -> list[Polygon]:
 
 def open_lines(path: Path, layer: str) -> list[LineString]:
     return [LineString(list(e.get_points("xy"))) for e in entities(path, layer) if e.dxftype() == "LWPOLYLINE" and not e.closed]
+
+
+def film_lines(path: Path) -> list[LineString]:
+    """The release film cut: its ring, or its pieces where it stops short of the edge mouths."""
+    out = []
+    for e in entities(path, "film_cut"):
+        points = list(e.get_points("xy"))
+        out.append(LineString(points + points[:1] if e.closed else points))
+    return out
 
 
 def settings(cut: Path) -> list[dict[str, str]]:
@@ -157,7 +167,7 @@ def _fr4_from_files(cut: Path, key: str) -> tuple[Polygon, BaseGeometry, BaseGeo
     design = design_for(key)
     rigid = next(i for i, layer in enumerate(design.layers, start=1) if layer.role == "rigid")
     fr4 = next(p for p in layer_files(cut) if p.name.startswith(f"{rigid:02d}_"))
-    (film,) = closed(cut / "release.dxf", "film_cut")
+    film = closed_film_cut(film_lines(cut / "release.dxf"))
     outline = film.buffer(-kerf_of(cut, "release.dxf", "film_cut") / 2, **MITRE)
     rings = sorted(closed(fr4, "cut"), key=lambda p: -p.area)
     kerf = kerf_of(cut, fr4.name, "cut")

@@ -23,6 +23,7 @@ from conftest import (
     design_for,
     laminate_for,
 )
+from invariants import closed_film_cut
 from laminate.geometry import RELEASE_LAYER, Circle, Laminate, build_laminate, face_of_layer
 from laminate.registration import FIXTURE_LAYER
 from laminate.spec import design_from_data
@@ -195,8 +196,9 @@ def test_symmetry_check_catches_a_symmetric_pattern():
 # --- every path -----------------------------------------------------------------------------
 
 
-# open paths: a second seal line round a pouch (none by default), a release cut across a bridge
-OPEN_KINDS = {"seal", "bridge"}
+# open paths: a second seal line round a pouch (none by default), a release cut across a bridge,
+# the release film cut where it stops short of the edge mouths
+OPEN_KINDS = {"seal", "bridge", "release_open"}
 
 
 def test_every_path_is_closed_valid_and_on_the_sheet(laminate):
@@ -356,14 +358,23 @@ def test_release_film_cut_is_the_outline_and_the_fr4_cut_only_crosses_bridges(la
     release = laminate.paths_of(RELEASE_LAYER)
     films = [p for p in release if p.process == "film_cut"]
     bridges = [p for p in release if p.process == "bridge_cut"]
-    assert len(films) == 1 and len(films) + len(bridges) == len(release)
+    assert films and len(films) + len(bridges) == len(release)
     # the film cut runs half the films' kerf outside the outline, so the films come out nominal
     half_kerf = kerf_of(laminate, RELEASE_LAYER) / 2
-    path = Polygon(films[0].shape)
+    path = closed_film_cut(f.shape for f in films)
     outline = laminate.linkage.outline
     nominal = path.buffer(-half_kerf, join_style="mitre") if half_kerf else path
     assert nominal.symmetric_difference(outline).area < 1e-4
     assert path.exterior.distance(outline.exterior) == pytest.approx(half_kerf, abs=LENGTH_TOL_MM)
+    # one piece, a ring unless edge mouths break it: it stops short of every mouth (no sealing
+    # cut runs across one), and nowhere else
+    mouths = [c.port for c in laminate.channels if not outline.covers(c.port)]
+    assert all(f.shape.is_ring for f in films) == (not mouths)
+    cut = shapely.union_all([f.shape for f in films])
+    for mouth in mouths:
+        assert cut.distance(mouth) > 0.0
+    gaps = path.exterior.difference(cut.buffer(LENGTH_TOL_MM))
+    assert all(shapely.union_all(mouths).buffer(2.0).covers(g) for g in shapely.get_parts(gaps))
     # the FR4 cut: on the outline grown by half the rigid kerf, across every bridge and nowhere else
     rigid_half = kerf_of(laminate, layer_of_role(laminate, "rigid")[0]) / 2
     overlap = laminate.design.fixtures.release.bridge_overlap_mm

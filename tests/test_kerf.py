@@ -13,6 +13,7 @@ import yaml
 from shapely.geometry import LinearRing, LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from invariants import closed_film_cut
 from laminate.geometry import RELEASE_LAYER, Circle, Laminate, build_laminate, rings
 from laminate.kerf import grow_kept, hole_radius, shrink_removed
 from laminate.spec import design_from_data
@@ -75,9 +76,13 @@ def test_kerf_zero_gives_the_nominal_geometry_exactly(pair):
         # the very rings of the nominal removed region, vertex for vertex (in normal order)
         normal = lambda rs: sorted(shapely.normalize(Polygon(r)).wkb for r in rs)  # noqa: E731
         assert normal(cut) == normal(rings(zero.removed[name]))
-    release = zero.paths_of(RELEASE_LAYER, "film_cut")[0]
-    assert Polygon(release.shape).equals(zero.linkage.outline)
-    assert list(release.shape.coords) == list(rings(zero.linkage.outline)[0].coords)
+    # the film cut: pieces of the very ring of the outline, vertex for vertex between the ends
+    # it stops short of the edge mouths at
+    films = [p.shape for p in zero.paths_of(RELEASE_LAYER, "film_cut")]
+    assert closed_film_cut(films).equals(zero.linkage.outline)
+    vertices = set(rings(zero.linkage.outline)[0].coords)
+    for film in films:
+        assert set(film.coords[1:-1]) <= vertices
     for cut in zero.paths_of(RELEASE_LAYER, "bridge_cut"):
         assert cut.shape.distance(zero.linkage.outline.exterior) < TOL_MM
 
@@ -143,7 +148,7 @@ def test_release_cuts_grow_the_outline_by_half_their_kerfs(pair):
     rigid = next(layer for layer in comp.layers if layer.role == "rigid")
     film_half = KERFS_MM["tpu"] / 2
     assert comp.kerf_mm[RELEASE_LAYER] == KERFS_MM["tpu"]
-    release = Polygon(comp.paths_of(RELEASE_LAYER, "film_cut")[0].shape)
+    release = closed_film_cut(p.shape for p in comp.paths_of(RELEASE_LAYER, "film_cut"))
     outline = comp.linkage.outline
     assert release.covers(outline)
     assert shapely.distance(_edge_midpoints(release), outline.exterior) == pytest.approx(film_half, abs=TOL_MM)

@@ -19,6 +19,7 @@ import yaml
 from shapely.geometry import LineString, Point, Polygon
 
 from conftest import DESIGNS
+from invariants import closed_film_cut
 from export.dxf import write_cut_files
 from export.fabrication import fabrication_text
 from export.files import COUPON_FILE, RELEASE_FILE, barb_hole_file_name
@@ -40,6 +41,13 @@ def _closed(path: Path, layer: str) -> list[Polygon]:
     return [Polygon(list(e.get_points("xy"))) for e in _entities(path, layer) if e.dxftype() == "LWPOLYLINE" and e.closed]
 
 
+def _release_outline(cut: Path) -> Polygon:
+    """The outline the release film cut follows, its gaps at the edge mouths bridged."""
+    lines = [LineString(list(e.get_points("xy")) + (list(e.get_points("xy"))[:1] if e.closed else []))
+             for e in _entities(cut / RELEASE_FILE, "film_cut")]
+    return closed_film_cut(lines)
+
+
 def _circles(path: Path, layer: str) -> list[tuple[Point, float]]:
     return [(Point(e.dxf.center.x, e.dxf.center.y), e.dxf.radius) for e in _entities(path, layer) if e.dxftype() == "CIRCLE"]
 
@@ -56,8 +64,7 @@ def _weld(laminate: Laminate) -> float:
 
 def _mouths(laminate: Laminate, cut: Path) -> dict[str, list[LineString]]:
     """face -> where each sealed region of that face's pouch file crosses the release film cut."""
-    (release,) = _closed(cut / RELEASE_FILE, "film_cut")
-    edge = release.exterior
+    edge = _release_outline(cut).exterior
     out: dict[str, list[LineString]] = {}
     for index, layer in enumerate(laminate.layers, start=1):
         if layer.role != "pouch":
@@ -108,8 +115,7 @@ def check_barb_ports(laminate: Laminate, cut: Path) -> None:
             land = hole.exterior.distance(pad.exterior) - _weld(laminate) / 2.0
             assert pad.covers(hole) and land >= ports.barb_land_mm - 1e-4
             # the release never opens a barb's pad
-            (release,) = _closed(cut / RELEASE_FILE, "film_cut")
-            assert release.covers(pad)
+            assert _release_outline(cut).covers(pad)
         centres[face] = [c for c, _ in holes]
     apart = min(t.distance(b) for t in centres["top"] for b in centres["bottom"])
     assert apart >= ports.barb_flange_mm + ports.face_clearance_mm - 1e-4
