@@ -14,6 +14,7 @@ every file has the same extents and each job can be placed where the last one wa
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import itertools
 import math
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -24,6 +25,7 @@ import numpy as np
 from ezdxf.document import Drawing
 from ezdxf.entities import LWPolyline
 from ezdxf.sections.classes import REQ_R2004, REQUIRED_CLASSES
+from shapely import affinity
 from shapely.geometry import LineString
 
 from export.files import COUPON_FILE, cut_files
@@ -195,6 +197,24 @@ def _save(doc: Drawing, path: Path) -> None:
         doc.saveas(path, encoding="utf-8")
 
 
+def mirrored_paths(laminate: Laminate, paths: Iterable[LaserPath]) -> list[LaserPath]:
+    """``paths`` mirrored left to right about the sheet's vertical centre line: the layer as seen
+    from below. Turned over about that line, a sheet cut from them lies as the layer does in the
+    stack, its alignment holes on the pins (the frame, and so every file's extents, is symmetric
+    about it)."""
+    minx, _, maxx, _ = laminate.sheet.bounds
+    axis = (minx + maxx) / 2.0
+    out = []
+    for path in paths:
+        shape = path.shape
+        if isinstance(shape, Circle):
+            moved: Circle | LineString = dataclasses.replace(shape, centre=(2.0 * axis - shape.centre[0], shape.centre[1]))
+        else:
+            moved = affinity.scale(shape, xfact=-1.0, yfact=1.0, origin=(axis, 0.0))
+        out.append(dataclasses.replace(path, shape=moved))
+    return out
+
+
 def write_coupon(laminate: Laminate, folder: Path) -> None:
     """``coupon.dxf``: the test coupon (see :mod:`laminate.coupon`), each material's pieces on
     DXF layers ``<material>_<process>``. It is cut from scraps before anything else and
@@ -215,6 +235,8 @@ def write_cut_files(laminate: Laminate, out: Path) -> None:
         add_registration(doc, laminate)
         if file.layer is None:
             add_paths(doc, laminate.paths, lambda p: f"{p.layer}_{p.process}", prepared)
+        elif file.mirrored:
+            add_paths(doc, mirrored_paths(laminate, laminate.paths_of(file.layer)), lambda p: p.process)
         else:
             add_paths(doc, laminate.paths_of(file.layer), lambda p: p.process, prepared)
         _save(doc, folder / file.name)

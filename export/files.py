@@ -15,8 +15,19 @@ FIXTURE_FILE = "fixture.dxf"
 VIEW_FILE = "laminate.dxf"
 
 
-def cut_file_name(index: int, layer: str) -> str:
-    return f"{index:02d}_{layer}.dxf"
+MIRRORED = "_mirrored"
+
+
+def cut_file_name(index: int, layer: str, mirrored: bool = False) -> str:
+    return f"{index:02d}_{layer}{MIRRORED if mirrored else ''}.dxf"
+
+
+def mirrored_layers(laminate: Laminate) -> frozenset[str]:
+    """The layers whose file is drawn mirrored, as seen from below: each single-lined adhesive,
+    cut adhesive up on its liner and turned over onto the stack adhesive down."""
+    design = laminate.design
+    return frozenset(layer.name for layer in design.layers
+                     if layer.role == "adhesive" and design.material_of(layer).liner_of_adhesive().form == "single")
 
 
 def barb_hole_file_name(index: int, layer: str) -> str:
@@ -32,6 +43,8 @@ class CutFile:
     name: str
     layer: str | None
     contents: str
+    mirrored: bool = False
+    """drawn mirrored left to right about the sheet's vertical centre line (the layer seen from below)"""
 
 
 def cut_files(laminate: Laminate) -> list[CutFile]:
@@ -43,8 +56,12 @@ def cut_files(laminate: Laminate) -> list[CutFile]:
         CutFile(barb_hole_file_name(i, layer), holes, f"barb holes in the outer ply of layer {layer}, before pressing")
         for i, layer, holes in barb_hole_layers(laminate)
     ]
-    files += [CutFile(cut_file_name(i, layer.name), layer.name, f"layer {layer.name}")
-              for i, layer in enumerate(laminate.layers, start=1)]
+    mirrored = mirrored_layers(laminate)
+    files += [
+        CutFile(cut_file_name(i, layer.name, layer.name in mirrored), layer.name,
+                f"layer {layer.name}" + (", mirrored: seen from below" if layer.name in mirrored else ""), layer.name in mirrored)
+        for i, layer in enumerate(laminate.layers, start=1)
+    ]
     files.append(CutFile(RELEASE_FILE, RELEASE_LAYER, "release cut through the bonded stack"))
     files.append(CutFile(VIEW_FILE, None, "every layer, for viewing"))
     return files

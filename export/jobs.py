@@ -1,15 +1,17 @@
 """The laser jobs of a build, one per cut file, in the order an operator runs them: what goes on
-the bed, the thickness to enter, the settings' provenance, focus, pens in order, passes, air
-assist, backing and which side is up. ``fabrication.md`` opens with them as a table.
+the bed, the thickness to enter (the focus height: plate, backing and material, :mod:`export.bed`),
+the settings' provenance, focus, pens in order, passes, air assist, backing, hold-down and which
+side is up. ``fabrication.md`` opens with them as a table.
 
-Air assist and backing are not in the thesis: each is a named assumption below, to be checked on
-scrap with the laser at hand.
+Air assist, backing and hold-down are not in the thesis: each is a named assumption below, to be
+checked on scrap with the laser at hand.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from export.bed import Bed, bed_of
 from export.files import VIEW_FILE, cut_files
 from export.pens import LIGHTBURN_LAYER
 from export.settings import SettingRow, setting_rows
@@ -30,14 +32,25 @@ AIR_ASSIST = {
     "release": "off for the film cut; on for the bridge cut if your driver sets air per pen",
     "fixture": "on",
 }
-# What lies under each sheet: film on paper, so the bottom ply cannot weld to the plate; the
-# release on the bare plate, as stacked on its pins (assumptions).
-BACKING = {
-    "pouch": "a sheet of plain paper on the fixture plate, pins out",
-    "adhesive": "its liner, on a sheet of paper on the fixture plate, pins out",
-    "rigid": "the fixture plate, pins out",
-    "release": "the fixture plate, pins in: the stack as built on them",
-    "fixture": "the laser bed: tape the plate blank down; it stays there for every later job",
+# Where the backing (export.bed) lies and what holds it: pins out for the sheets, which need no
+# registration (each cuts its own alignment holes); for the release the paper goes on first,
+# pressed down over the pins so they pierce it, and the stack is built on it.
+BACKING_PLACE = {
+    "pouch": "on the fixture plate, pins out",
+    "adhesive": "on the fixture plate, pins out",
+    "rigid": "on the fixture plate, pins out",
+    "release": "pressed down over the pins so they pierce it, before the first layer goes on: the stack is built on it",
+}
+# With air assist off nothing blows the film about, but thin film curls, which lifts it off focus
+# and moves its holes: a strip of masking tape on each corner of the stock, outside the sheet
+# outline (the outermost path) by at least HOLD_DOWN_CLEAR_MM, holds it flat (assumption).
+HOLD_DOWN_CLEAR_MM = 5.0
+HOLD_DOWN = {
+    "pouch": f"tape each corner of the stock at least {HOLD_DOWN_CLEAR_MM:g} mm outside the scored sheet outline",
+    "adhesive": f"tape each corner of the stock at least {HOLD_DOWN_CLEAR_MM:g} mm outside the scored sheet outline",
+    "rigid": f"tape each corner of the stock at least {HOLD_DOWN_CLEAR_MM:g} mm outside the scored sheet outline",
+    "release": "the pins, and the rolled-down layers; no tape on the stack",
+    "fixture": "tape the blank to the bed at its corners, outside the frame",
 }
 
 
@@ -47,6 +60,7 @@ class Job:
     file: str
     on_the_bed: str
     thickness_mm: float
+    """the thickness to enter: the focus height, the material's top above the laser bed, mm"""
     settings_from: str
     """laser, lens, and which of the file's settings come from Table 1"""
     focus: str
@@ -55,6 +69,7 @@ class Job:
     passes: str
     air_assist: str
     backing: str
+    hold_down: str
     side_up: str
 
 
@@ -78,35 +93,43 @@ def _pens(rows: list[SettingRow]) -> tuple[str, str]:
     return pens, passes
 
 
-def _what(laminate: Laminate, layer: str) -> tuple[str, str, float, str]:
-    """(role, what lies on the bed, thickness to enter in mm, which side up) of a job's layer."""
+def _backing(role: str, bed: Bed) -> str:
+    if bed.backing is None:
+        return "the laser bed: tape the plate blank down; it stays there for every later job"
+    return f"{bed.backing.what}, {BACKING_PLACE[role]}"
+
+
+def _what(laminate: Laminate, layer: str) -> tuple[str, str, str]:
+    """(role, what lies on the bed, which side up) of a job's layer."""
     design = laminate.design
     if layer == FIXTURE_LAYER:
         plate = design.fixtures.plate
         text = design.material_library[plate.material].description or plate.material
-        return "fixture", f"{text}, at least 20 mm larger than the frame each way", plate.thickness_mm, "either"
+        return "fixture", f"{text}, at least 20 mm larger than the frame each way", "either"
     if layer == RELEASE_LAYER:
-        total = sum(layer.total_thickness_mm for layer in design.layers)
-        return "release", "the bonded stack, on the pins", total, f"{design.layers[0].name} up, as stacked"
+        return "release", "the bonded stack, on the pins", f"{design.layers[0].name} up, as stacked"
     barbs = {holes: pouch for _, pouch, holes in barb_hole_layers(laminate)}
     if layer in barbs:
         spec = next(s for s in design.layers if s.name == barbs[layer])
         outer = "upper" if face_of_layer(design, spec.name) == "top" else "lower"
         return (
             "pouch", f"a single ply of {spec.material} film, not pressed: the {outer} (outer) ply of layer {spec.name}",
-            spec.thickness_mm,
             "as drawn; it goes on the outside when the plies are pressed",
         )
     spec = next(s for s in design.layers if s.name == layer)
     material = design.material_of(spec)
     what = material.description or spec.material
+    seen = " (the drawing is this layer seen from above, as it lies in the stack)" if face_of_layer(design, layer) == "bottom" else ""
     if spec.role == "adhesive":
-        what = f"{what}, on its liner (add the liner to the thickness)"
-    face = face_of_layer(design, layer)
-    side = "face up as drawn, never mirrored"
-    if face == "bottom":
-        side += " (the drawing is this layer seen from above, as it lies in the stack)"
-    return spec.role, what, spec.total_thickness_mm, side
+        liner = material.liner_of_adhesive()
+        if liner.form == "single":
+            return spec.role, f"{what}, on its one liner ({liner.thickness_mm:g} mm), liner down, adhesive up", (
+                "adhesive up: the file is mirrored (this layer seen from below); through-cut, adhesive and liner; "
+                "turned over left to right onto the stack, adhesive down"
+            )
+        what = f"{what}, between its two liners ({liner.thickness_mm:g} mm each)"
+        return spec.role, what, f"face up as drawn, never mirrored{seen}; through-cut, adhesive and both liners"
+    return spec.role, what, f"face up as drawn, never mirrored{seen}"
 
 
 def jobs(laminate: Laminate) -> list[Job]:
@@ -115,11 +138,12 @@ def jobs(laminate: Laminate) -> list[Job]:
     out = []
     for order, file in enumerate((f for f in cut_files(laminate) if f.layer is not None), start=1):
         mine = [row for row in rows if row.file == file.name]
-        role, what, thickness, side = _what(laminate, file.layer)  # type: ignore[arg-type]
+        role, what, side = _what(laminate, file.layer)  # type: ignore[arg-type]
         pens, passes = _pens(mine)
         focus = FOCUS.get(role, FOCUS_DEFAULT)
-        out.append(Job(order, file.name, what, thickness, _provenance(mine), focus, pens, passes, AIR_ASSIST[role], BACKING[role],
-                       side))
+        bed = bed_of(laminate, file.layer)  # type: ignore[arg-type]
+        out.append(Job(order, file.name, what, bed.focus_height_mm, _provenance(mine), focus, pens, passes, AIR_ASSIST[role],
+                       _backing(role, bed), HOLD_DOWN[role], side))
     return out
 
 
@@ -127,14 +151,14 @@ def job_table(laminate: Laminate) -> list[str]:
     """The job table as Markdown lines, with the file that is never cut last."""
     lines = [
         "| # | file | on the bed | thickness to enter | settings made on | focus on | pens, in the order they run | passes "
-        "| air assist | backing | side up |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| air assist | backing | hold-down | side up |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for job in jobs(laminate):
         lines.append(
-            f"| {job.order} | `cut/{job.file}` | {job.on_the_bed} | {job.thickness_mm:.3g} mm | {job.settings_from} "
+            f"| {job.order} | `cut/{job.file}` | {job.on_the_bed} | {job.thickness_mm:.3f} mm | {job.settings_from} "
             f"| {job.focus} "
-            f"| {job.pens} | {job.passes} | {job.air_assist} | {job.backing} | {job.side_up} |"
+            f"| {job.pens} | {job.passes} | {job.air_assist} | {job.backing} | {job.hold_down} | {job.side_up} |"
         )
-    lines.append(f"| - | `cut/{VIEW_FILE}` | never cut: every layer together, for viewing | - | - | - | - | - | - | - | - |")
+    lines.append(f"| - | `cut/{VIEW_FILE}` | never cut: every layer together, for viewing | - | - | - | - | - | - | - | - | - |")
     return lines

@@ -1,7 +1,8 @@
 """Laser settings sheets: ``cut/cut_settings.csv`` and ``cut/cut_settings.json``.
 
 One row per file and process it fires: the pen (colour name, RGB, ACI) the paths are drawn with,
-the power, speed, PPI and passes to give that pen in the laser driver, the kerf the paths are
+the power, speed, PPI and passes to give that pen in the laser driver, the focus height (the
+material's top above the laser bed: plate, backing and material, :mod:`export.bed`), the kerf the paths are
 compensated for, the weld width the design rules assumed (bond processes and the release film
 cut), and where the values come from. The registration layer never fires and has no row. The
 test coupon's rows come last, one per material and process (see :mod:`laminate.coupon`).
@@ -15,6 +16,7 @@ import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from export.bed import bed_of, coupon_bed
 from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS
 from laminate.coupon import build_coupon
@@ -40,6 +42,8 @@ class SettingRow:
     speed_pct: float
     ppi: int
     passes: int
+    focus_height_mm: float | None
+    """the material's top above the laser bed, the thickness to enter, mm (None: a coupon material no layer is made of)"""
     kerf_mm: float
     bond_width_mm: float | None
     """width of the weld the design rules assumed for this process, mm (None: not a weld)"""
@@ -57,6 +61,7 @@ def _used(laminate: Laminate, layer: str) -> list[PathProcess]:
 
 def _material_rows(laminate: Laminate, file: str, layer: str, key: str, material: Material, where: FieldPath) -> list[SettingRow]:
     rows = []
+    focus = bed_of(laminate, layer).focus_height_mm
     for process in _used(laminate, layer):
         setting = material.laser.get(process)  # type: ignore[arg-type]  # a release process is not a key: None
         if setting is None:
@@ -64,7 +69,7 @@ def _material_rows(laminate: Laminate, file: str, layer: str, key: str, material
                 f"layer {layer!r} needs a {process!r} laser setting but material {key!r} has none", where,
             )
         weld = material.weld_width_mm(process) if process in BOND_PROCESSES else None
-        rows.append(_row(file, layer, key, process, setting, laminate.kerf_mm[layer], weld))
+        rows.append(_row(file, layer, key, process, setting, laminate.kerf_mm[layer], weld, focus))
     return rows
 
 
@@ -89,14 +94,16 @@ def setting_rows(laminate: Laminate) -> list[SettingRow]:
             what = {FILM_CUT: "pouch films and adhesive edge (bonded stack)", BRIDGE_CUT: "whole bonded stack at each bridge"}
             weld = {FILM_CUT: release_weld_width_mm(design), BRIDGE_CUT: None}
             used = _used(laminate, RELEASE_LAYER)  # the release layer has only the release processes
+            focus = bed_of(laminate, RELEASE_LAYER).focus_height_mm
             for process in (p for p in RELEASE_PROCESSES if p in used):
                 rows.append(_row(file.name, RELEASE_LAYER, what[process], process, settings[process], kerfs[process],
-                                 weld[process]))
+                                 weld[process], focus))
         elif file.layer in barb_layers:
             pouch = layers[barb_layers[file.layer]]
             setting = barb_hole_setting(design.material_of(pouch))
             material = f"{pouch.material}, the outer ply alone"
-            rows.append(_row(file.name, file.layer, material, "cut", setting, laminate.kerf_mm[file.layer], None))
+            rows.append(_row(file.name, file.layer, material, "cut", setting, laminate.kerf_mm[file.layer], None,
+                             bed_of(laminate, file.layer).focus_height_mm))
         else:
             layer = layers[file.layer]
             rows += _material_rows(laminate, file.name, layer.name, layer.material, design.material_of(layer),
@@ -113,6 +120,7 @@ def coupon_rows(laminate: Laminate) -> list[SettingRow]:
     rows = []
     for material in dict.fromkeys(p.layer for p in coupon.paths):
         used = {p.process for p in coupon.paths if p.layer == material}
+        bed = coupon_bed(design, material)
         for process in (p for p in PROCESS_ORDER if p in used):
             if process == FILM_CUT:
                 setting = film_cut_setting(library[material].laser["cut_bond"], 1, False)
@@ -124,17 +132,19 @@ def coupon_rows(laminate: Laminate) -> list[SettingRow]:
                                        ("materials", material, "laser"))
                 setting = own
                 weld = library[material].weld_width_mm(process) if process in BOND_PROCESSES else None
-            rows.append(_row(COUPON_FILE, material, material, process, setting, 0.0, weld))
+            rows.append(_row(COUPON_FILE, material, material, process, setting, 0.0, weld,
+                             bed.focus_height_mm if bed is not None else None))
     return rows
 
 
 def _row(file: str, layer: str, material: str, process: PathProcess, setting: LaserSetting, kerf_mm: float,
-         bond_width_mm: float | None) -> SettingRow:
+         bond_width_mm: float | None, focus_height_mm: float | None) -> SettingRow:
     pen = PROCESS_PENS[process]
     return SettingRow(
         file=file, layer=layer, material=material, process=process, colour=pen.name,
         rgb="{},{},{}".format(*pen.rgb), aci=pen.aci, power_pct=setting.power_pct,
-        speed_pct=setting.speed_pct, ppi=setting.ppi, passes=setting.passes, kerf_mm=kerf_mm,
+        speed_pct=setting.speed_pct, ppi=setting.ppi, passes=setting.passes,
+        focus_height_mm=None if focus_height_mm is None else round(focus_height_mm, 6), kerf_mm=kerf_mm,
         bond_width_mm=bond_width_mm, source=setting.source,
     )
 
@@ -153,6 +163,8 @@ def write_settings(laminate: Laminate, out: Path) -> None:
         "power_pct": "%", "speed_pct": "%", "ppi": "pulses per inch",
         "kerf_mm": "mm; cut paths are offset by half of it, bond and mark paths are not",
         "bond_width_mm": "mm; the weld width the design rules assumed (empty: not a weld)",
+        "focus_height_mm": "mm; the material's top above the laser bed (fixture plate + backing + material): the "
+                           "thickness to enter where the laser focuses by thickness",
     }
     document = {"stamp": stamp(laminate), "units": units, "settings": [asdict(r) for r in rows]}
     (folder / "cut_settings.json").write_text(json.dumps(document, indent=2, sort_keys=True) + "\n", encoding="utf-8")

@@ -14,7 +14,9 @@ Per layer role (see docs/model.md §1):
   by a moat cut all round the part, interrupted by bridges, and from each other by the gaps;
   sensor placement is marked.
 - adhesive: everything the rigid layer keeps, less every pouch's inflating region, so the pouch
-  ends and the sensor pads are bonded to the links and no pouch is glued shut.
+  ends and the sensor pads are bonded to the links and no pouch is glued shut; the bottom
+  adhesive also less the bottom sensor windows (:func:`bottom_windows`), so no bare adhesive
+  faces the plate.
 - pouch (two TPU plies): the sheet outline, alignment holes and a window over each sensor pad are
   cut and bonded; each pouch's interior with its channel and port pad is bounded by a bond line.
 - release: the part outline through the films of the bonded stack once it is assembled, and the
@@ -226,10 +228,13 @@ def build_layers(routes: Routes) -> Laminate:
             if not adhesive:  # every adhesive layer cuts the same region: made once
                 adhesive["cut"] = shapely.union_all([rigid_removed, interiors])
                 adhesive["material"] = links.difference(interiors)
-            cut_out = adhesive["cut"]
+            cut_out, kept = adhesive["cut"], adhesive["material"]
+            windows = bottom_windows(layouts) if _face(design, layer) == "bottom" else Polygon()
+            if not windows.is_empty:  # nothing sticky faces the plate while the stack is built and released
+                cut_out, kept = cut_out.union(windows), kept.difference(windows)
             paths += [Path(name, "cut", r, "adhesive") for r in rings(shrink_removed(cut_out, kerf))]
             removed[name] = cut_out
-            material[name] = adhesive["material"]
+            material[name] = kept
         else:
             paths += [Path(name, "cut", r, "moat") for r in rings(shrink_removed(rigid_removed, kerf))]
             # both faces' pads share one plan; the duplicate mark is dropped by _unique
@@ -238,7 +243,7 @@ def build_layers(routes: Routes) -> Laminate:
             removed[name] = rigid_removed
             material[name] = links
     kerfs[RELEASE_LAYER] = release_kerfs_mm(design)[FILM_CUT]
-    mouths = tuple(c.port for c in channels if not outline.covers(c.port))  # edge mouths the film cut stops short of
+    mouths = edge_mouths(outline, channels)  # the film cut stops short of each
     paths += [Path(RELEASE_LAYER, process, shape, kind) for process, shape, kind in release_paths(design, outline, bridges, mouths)]
     kerfs[FIXTURE_LAYER] = fixture_kerf_mm(design)
     paths += [Path(FIXTURE_LAYER, process, shape, kind) for process, shape, kind in fixture_paths(design, sheet, holes)]
@@ -257,9 +262,23 @@ def build_layers(routes: Routes) -> Laminate:
     )
 
 
+def bottom_windows(layouts: dict[str, JointLayout]) -> BaseGeometry:
+    """The bottom face's sensor windows, which the bottom adhesive is cut away under: through
+    them it would face the plate, bare, while the stack is built and released. Each cut-out,
+    kept on its liner(s), is the patch that later bonds the sensor in its window."""
+    windows = [pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre") for (_, face), pad in sorted(_pads(layouts).items())
+               if face == "bottom"]
+    return shapely.union_all(windows) if windows else Polygon()
+
+
+def edge_mouths(outline: Polygon, channels: tuple[Channel, ...]) -> tuple[Polygon, ...]:
+    """The ports that run out past the outline: the edge mouths (none for barb pads)."""
+    return tuple(c.port for c in channels if not outline.covers(c.port))
+
+
 def mouth_room(design: Design, outline: Polygon, channels: tuple[Channel, ...]) -> BaseGeometry:
     """The edge mouths, and half a tube's width round them: where no bridge goes."""
-    mouths = [c.port for c in channels if not outline.covers(c.port)]
+    mouths = edge_mouths(outline, channels)
     return shapely.union_all(mouths).buffer(design.ports.tube_od_mm / 2.0) if mouths else Polygon()
 
 

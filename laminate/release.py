@@ -155,39 +155,58 @@ def mouth_gap_zone(design: Design, mouth: Polygon) -> Polygon:
     return cast(Polygon, mouth.buffer(reach, join_style="mitre"))
 
 
-def _pieces_outside(line: LineString, spans: list[tuple[float, float]]) -> list[LineString]:
-    """The pieces of the closed ``line`` outside the merged arc-length ``spans`` (which may run
-    past either end of it), from the end of each span to the start of the next."""
-    length = line.length
-    doubled = LineString(list(line.coords) + list(line.coords)[1:])
-    starts = sorted((a % length, a % length + b - a) for a, b in spans)
+def _normalised(spans: list[tuple[float, float]], length: float) -> list[tuple[float, float]]:
+    """Arc-length ``spans`` on a closed line of ``length``, each starting in [0, length), sorted
+    and merged, the last merged onto the first where it wraps round past it."""
     merged: list[tuple[float, float]] = []
-    for a, b in starts:
+    for a, b in sorted((a % length, a % length + b - a) for a, b in spans):
         if merged and a <= merged[-1][1]:
             merged[-1] = (merged[-1][0], max(merged[-1][1], b))
         else:
             merged.append((a, b))
-    if len(merged) > 1 and merged[-1][1] >= merged[0][0] + length:  # the last span wraps onto the first
+    if len(merged) > 1 and merged[-1][1] >= merged[0][0] + length:
         merged[0] = (merged[-1][0] - length, max(merged[0][1], merged[-1][1] - length))
         merged.pop()
-    pieces = []
-    for (_, end), (start, _) in zip(merged, [*merged[1:], (merged[0][0] + length, 0.0)], strict=True):
-        if start - end > 0:
-            shift = length if end < 0 else 0.0
-            pieces.append(cast(LineString, substring(doubled, end + shift, start + shift)))
-    return pieces
+    return merged
+
+
+def _pieces(line: LineString, spans: list[tuple[float, float]]) -> list[LineString]:
+    """The pieces of the closed ``line`` along arc-length ``spans`` (-length <= start < end <= 2 length)."""
+    length = line.length
+    doubled = LineString(list(line.coords) + list(line.coords)[1:])
+    return [cast(LineString, substring(doubled, a + (length if a < 0 else 0.0), b + (length if a < 0 else 0.0)))
+            for a, b in spans if b > a]
+
+
+def _mouth_spans(design: Design, line: LineString, mouths: tuple[Polygon, ...]) -> list[tuple[float, float]]:
+    zones = tuple(mouth_gap_zone(design, mouth) for mouth in mouths)
+    return _normalised(_intervals_across(line, zones, 0.0), line.length) if zones else []
+
+
+def _film_lines(design: Design, outline: Polygon) -> list[LineString]:
+    return [LineString(ring.coords) for ring in _rings(grow_kept(outline, release_kerfs_mm(design)[FILM_CUT]))]
 
 
 def film_cut_lines(design: Design, outline: Polygon, mouths: tuple[Polygon, ...]) -> list[LinearRing | LineString]:
     """The film cut: the outline grown by half the films' kerf, less a gap at each edge mouth
     (see :func:`mouth_gap_zone`); a closed ring where no mouth crosses it."""
-    film = grow_kept(outline, release_kerfs_mm(design)[FILM_CUT])
-    zones = tuple(mouth_gap_zone(design, mouth) for mouth in mouths)
     lines: list[LinearRing | LineString] = []
-    for ring in _rings(film):
-        spans = _intervals_across(LineString(ring.coords), zones, 0.0)
-        lines += _pieces_outside(LineString(ring.coords), spans) if spans else [ring]
+    for line in _film_lines(design, outline):
+        spans = _mouth_spans(design, line, mouths)
+        if not spans:
+            lines.append(LinearRing(line.coords))
+            continue
+        between = [(end, start) for (_, end), (start, _) in zip(spans, [*spans[1:], (spans[0][0] + line.length, 0.0)],
+                                                                  strict=True)]
+        lines += _pieces(line, between)
     return sorted(lines, key=lambda g: (round(g.coords[0][0], 6), round(g.coords[0][1], 6)))
+
+
+def film_cut_gaps(design: Design, outline: Polygon, mouths: tuple[Polygon, ...]) -> list[LineString]:
+    """The stretches of the film cut's line it leaves uncut, one across each edge mouth (or
+    run of mouths closer together than their gaps): the film tabs cut by hand, mm."""
+    gaps = [piece for line in _film_lines(design, outline) for piece in _pieces(line, _mouth_spans(design, line, mouths))]
+    return sorted(gaps, key=lambda g: (round(g.coords[0][0], 6), round(g.coords[0][1], 6)))
 
 
 def release_paths(design: Design, outline: Polygon, bridges: tuple[Polygon, ...],

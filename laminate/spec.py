@@ -28,6 +28,7 @@ from laminate.stack import (
     RELEASE_CLEARANCE_MM,
     LaserSetting,
     Layer,
+    Liner,
     Material,
     MaterialRules,
     Process,
@@ -278,6 +279,7 @@ class MaterialPatch(Strict):
     laser: dict[Process, LaserSetting] | None = None
     colour: str | None = Field(default=None, pattern=r"^#[0-9a-fA-F]{6}$")
     rules: MaterialRules | None = Field(default=None, description="design-rule limits to override")
+    liner: Liner | None = Field(default=None, description="adhesive sheets: the release liner(s) it comes on")
 
 
 class Stack(Strict):

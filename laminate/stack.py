@@ -100,6 +100,35 @@ class MaterialRules(Strict):
                                 description="material from an alignment hole to the sheet edge or the moat, mm")
 
 
+LinerForm = Literal["single", "double"]
+# The thesis names its adhesive (AR7876, Adhesive Research; ch. 1) but not the form it came in.
+# Transfer adhesives sold for die- and laser-cut parts come double-lined (a release liner on each
+# face): that is the assumption. Their liners are typically 2 mil (51 um) PET (assumption),
+# counted in the focus height of the job that cuts the sheet.
+LINER_FORM: LinerForm = "double"
+LINER_THICKNESS_MM = 0.051
+
+
+class Liner(Strict):
+    """The release liner(s) an adhesive sheet comes on. The laser cuts through the adhesive and
+    every liner (a through-cut: a kiss cut would leave the carrier liner without pin holes)."""
+
+    form: LinerForm = Field(
+        default=LINER_FORM,
+        description="double: a liner on each face (cut face up as drawn); single: one liner (cut adhesive up from a "
+                    "mirrored file, then turned over onto the stack adhesive down)",
+    )
+    thickness_mm: float = Field(default=LINER_THICKNESS_MM, gt=0, le=1, description="thickness of one liner, mm")
+
+    @property
+    def count(self) -> int:
+        return 2 if self.form == "double" else 1
+
+    @property
+    def total_thickness_mm(self) -> float:
+        return self.count * self.thickness_mm
+
+
 class Material(Strict):
     """A sheet material: density, kerf, laser settings per process and its design-rule limits."""
 
@@ -111,6 +140,14 @@ class Material(Strict):
     )
     colour: str = Field(default="#888888", description="display colour (#rrggbb) in previews")
     rules: MaterialRules = Field(default_factory=MaterialRules, description="design-rule limits")
+    liner: Liner | None = Field(
+        default=None, description="adhesive sheets: the release liner(s) it comes on; default for an adhesive layer: "
+                                  f"{LINER_FORM}-lined, {LINER_THICKNESS_MM:g} mm each",
+    )
+
+    def liner_of_adhesive(self) -> Liner:
+        """The liner(s) of this material as an adhesive layer: its own, else the default."""
+        return self.liner if self.liner is not None else Liner()
 
     def weld_width_mm(self, process: Process) -> float:
         """Width of the weld ``process`` makes in this material, mm: the setting's own
@@ -195,6 +232,7 @@ BUILTIN_MATERIALS: dict[str, Material] = {
         kerf_mm=ADHESIVE_KERF_MM,
         laser={"cut": LaserSetting(power_pct=50, speed_pct=60, ppi=1000, source=TABLE_1)},
         colour="#9ecae1",
+        liner=Liner(),
     ),
     "tpu": Material(
         description="TPU film (Stretchlon 200, FibreGlast), two plies heat-pressed 120 s at 77 C",
