@@ -119,7 +119,8 @@ def _what(laminate: Laminate, layer: str) -> tuple[str, str, str]:
     spec = next(s for s in design.layers if s.name == layer)
     material = design.material_of(spec)
     what = material.description or spec.material
-    seen = " (the drawing is this layer seen from above, as it lies in the stack)" if face_of_layer(design, layer) == "bottom" else ""
+    bottom = face_of_layer(design, layer) == "bottom"
+    seen = " (the drawing is this layer seen from above, as it lies in the stack)" if bottom else ""
     if spec.role == "adhesive":
         liner = material.liner_of_adhesive()
         if liner.form == "single":

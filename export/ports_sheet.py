@@ -30,7 +30,8 @@ def ports_section(laminate: Laminate) -> list[str]:
         width = min(_crossing(laminate, c) for c in laminate.channels) - weld
         intro = [
             f"Every channel ends in a mouth on the edge of link `{design.port_link}` from {_edge_words(first)}, opened by "
-            f"the release cut. A mouth is {width:.2f} mm wide inside its welds: a {ports.tube_od_mm:g} mm tube laid flat "
+            "hand after the release (see *Steps*: the release's film cut stops short of them). "
+            f"A mouth is {width:.2f} mm wide inside its welds: a {ports.tube_od_mm:g} mm tube laid flat "
             f"takes {math.pi * ports.tube_od_mm / 2.0:.2f} mm. Top (`t`) and bottom (`b`) mouths alternate along the edge, "
             f"at least {ports.tube_od_mm + ports.face_clearance_mm:g} mm apart centre to centre. Each is marked beside it "
             "with its number and face on its own face (the bottom's read from below).",
@@ -70,20 +71,4 @@ def barb_step(laminate: Laminate) -> str:
         "outside when the two are pressed (the upper ply for a top layer, the lower for a bottom one), edges together, "
         "with a silicone pad over the stems (assumption), and the pressed pair is laid in the scored outline as the "
         "barb-hole file was."
-    )
-
-
-def tube_step(laminate: Laminate) -> str:
-    """The last step: a tube into (or onto) every port."""
-    ports = laminate.design.ports
-    n = len(laminate.channels)
-    if ports.style == "edge":
-        return (
-            f"8. **Tubes.** The release cut has opened each of the {n} mouths on the edge (see *Ports* below, in order "
-            f"along it). Slide a {ports.tube} ({ports.tube_od_mm:g} mm OD) {ports.mouth_depth_mm:g} mm into each mouth, "
-            "between the two plies, and seal it there with silicone adhesive. Inflate gently to check every pouch and channel."
-        )
-    return (
-        f"8. **Tubes.** Push a {ports.tube} ({ports.tube_od_mm:g} mm OD) over each of the {n} barb stems (see *Ports* "
-        "below) and seal it. Inflate gently to check every pouch and channel."
     )

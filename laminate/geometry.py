@@ -77,7 +77,8 @@ class Path:
     process: PathProcess
     shape: LinearRing | Circle | LineString
     kind: str
-    """what the path makes: sheet, hole, moat, gap, pouch, seal, window, sensor, release (release_open: a piece of it between edge mouths), bridge"""
+    """what the path makes: sheet, hole, moat, gap, pouch, seal, window, sensor, release (release_open: a piece
+    of it between edge mouths), bridge; on the fixture, hole and stem (a bottom barb's clearance hole)"""
     owner: str = ""
     """the joint or link the path belongs to, if any"""
 
@@ -244,9 +245,13 @@ def build_layers(routes: Routes) -> Laminate:
             material[name] = links
     kerfs[RELEASE_LAYER] = release_kerfs_mm(design)[FILM_CUT]
     mouths = edge_mouths(outline, channels)  # the film cut stops short of each
-    paths += [Path(RELEASE_LAYER, process, shape, kind) for process, shape, kind in release_paths(design, outline, bridges, mouths)]
+    paths += [Path(RELEASE_LAYER, process, shape, kind)
+              for process, shape, kind in release_paths(design, outline, bridges, mouths)]
     kerfs[FIXTURE_LAYER] = fixture_kerf_mm(design)
-    paths += [Path(FIXTURE_LAYER, process, shape, kind) for process, shape, kind in fixture_paths(design, sheet, holes)]
+    stems = tuple(Circle(c.port_centre, design.ports.barb_od_mm / 2.0) for c in channels
+                  if c.hole is not None and c.face == "bottom")
+    paths += [Path(FIXTURE_LAYER, process, shape, kind)
+              for process, shape, kind in fixture_paths(design, sheet, holes, stems)]
     return Laminate(
         design=design,
         linkage=linkage,

@@ -152,7 +152,7 @@ def mouth_gap_zone(design: Design, mouth: Polygon) -> Polygon:
     half of the film cut's own melt that reaches past the end of its path, mm."""
     weld = max(design.material_of(layer).weld_width_mm("bond") for layer in _layers(design, "pouch"))
     reach = weld / 2.0 + design.fixtures.release.mouth_clearance_mm + release_weld_width_mm(design) / 2.0
-    return cast(Polygon, mouth.buffer(reach, join_style="mitre"))
+    return mouth.buffer(reach, join_style="mitre")
 
 
 def _normalised(spans: list[tuple[float, float]], length: float) -> list[tuple[float, float]]:

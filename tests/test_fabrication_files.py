@@ -17,11 +17,11 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from conftest import SHIPPED, design_for, laminate_for
-from invariants import closed_film_cut
 from export.dxf import write_cut_files
 from export.fabrication import write_fabrication_sheet
 from export.files import COUPON_FILE
 from export.settings import write_settings
+from invariants import closed_film_cut
 
 KEYS = (*SHIPPED, "chain_1", "chain_3", "chain_8", "outline_oblique", "outline_three")
 REGISTRATION = "registration"

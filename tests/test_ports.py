@@ -19,11 +19,11 @@ import yaml
 from shapely.geometry import LineString, Point, Polygon
 
 from conftest import DESIGNS
-from invariants import closed_film_cut
 from export.dxf import write_cut_files
 from export.fabrication import fabrication_text
 from export.files import COUPON_FILE, RELEASE_FILE, barb_hole_file_name
 from export.settings import write_settings
+from invariants import closed_film_cut
 from laminate.coupon import BOND_SPACINGS_MM, KERF_SQUARE_MM, build_coupon, coupon_materials
 from laminate.geometry import Laminate, build_laminate, face_of_layer
 from laminate.random_designs import random_design_data
