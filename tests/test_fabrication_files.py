@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import functools
+import json
 import re
 from pathlib import Path
 from typing import Any
@@ -285,18 +286,56 @@ def test_the_sheet_opens_with_a_job_table_of_every_file(key, folders):
         assert [p.split()[-1] for p in pens.split(" → ")] == [r["process"] for r in mine], file
         assert row[col["passes"]] == ", ".join(f"{r['process']} {r['passes']}" for r in mine)
         assert "PLS6MW" in row[col["settings made on"]] and "lens" in row[col["settings made on"]]
-    total = sum(layer.total_thickness_mm for layer in design.layers)
-    assert jobs["release.dxf"][col["thickness to enter"]] == f"{total:.3g} mm"
     for index, layer in enumerate(design.layers, start=1):
         row = jobs[f"{index:02d}_{layer.name}.dxf"]
-        assert row[col["thickness to enter"]] == f"{layer.total_thickness_mm:.3g} mm"
         assert "never mirrored" in row[col["side up"]]
+
+
+def _backing_mm(cell: str) -> float:
+    """The backing's thickness as the job table states it ('... (about 0.1 mm) ...'); the bed itself is 0."""
+    if cell.startswith("the laser bed"):
+        return 0.0
+    (value,) = re.findall(r"\(about ([0-9.]+) mm\)", cell)
+    return float(value)
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_thickness_to_enter_is_the_height_of_the_material_top_above_the_bed(key, folders):
+    """Every job's thickness to enter (and its rows' focus_height_mm in cut_settings) is the
+    fixture plate + the backing the row names + the material: the fixture job the plate alone."""
+    out = folders(key)
+    design = design_for(key)
+    sheet = (out / "fabrication.md").read_text(encoding="utf-8")
+    header, rows = job_rows(sheet)
+    col = {name: header.index(name) for name in header}
+    plate = design.fixtures.plate.thickness_mm
+    stack = sum(layer.total_thickness_mm for layer in design.layers)
+    material = {"fixture.dxf": plate, "release.dxf": stack}
+    for index, layer in enumerate(design.layers, start=1):
+        liner = design.material_of(layer).liner_of_adhesive() if layer.role == "adhesive" else None
+        liners = liner.count * liner.thickness_mm if liner else 0.0
+        material[f"{index:02d}_{layer.name}.dxf"] = layer.total_thickness_mm + liners
+    csv_rows = settings(out / "cut")
+    seen = set()
+    for row in rows:
+        file = row[col["file"]].strip("`").removeprefix("cut/")
+        if file == "laminate.dxf":
+            continue
+        expected = (0.0 if file == "fixture.dxf" else plate) + _backing_mm(row[col["backing"]]) + material[file]
+        assert row[col["thickness to enter"]] == f"{expected:.3f} mm", file
+        assert all(float(r["focus_height_mm"]) == pytest.approx(expected, abs=1e-6) for r in csv_rows if r["file"] == file)
+        seen.add(file)
+    assert seen == set(material)
+    assert "plus the backing sheet on it" in sheet and "for the fixture job, the plate alone" in sheet
+    document = json.loads((out / "cut" / "cut_settings.json").read_text(encoding="utf-8"))
+    assert all(r["focus_height_mm"] is not None for r in document["settings"] if r["file"] != "coupon.dxf")
 
 
 def test_the_thesis_stack_is_about_half_a_millimetre_at_release(folders):
     header, rows = job_rows((folders("manipulator_3dof") / "fabrication.md").read_text(encoding="utf-8"))
     release = next(row for row in rows if "release.dxf" in row[1])
-    assert release[header.index("thickness to enter")] == "0.534 mm"
+    # 0.534 mm of stack on 0.1 mm of paper on the 3 mm plate
+    assert release[header.index("thickness to enter")] == "3.634 mm"
 
 
 @pytest.mark.parametrize("key", SHIPPED)
