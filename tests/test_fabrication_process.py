@@ -10,14 +10,17 @@ import copy
 import random
 import re
 from pathlib import Path
+from typing import cast
 
 import ezdxf
 import pytest
 import shapely
 import yaml
+from ezdxf.entities import LWPolyline
 from shapely import affinity
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
+from shapely.ops import substring
 
 from conftest import DESIGNS, SHIPPED
 from export.dxf import write_cut_files
@@ -48,7 +51,7 @@ def _lines(path: Path, layer: str) -> list[LineString]:
     """Every polyline on ``layer`` as a line (closed ones closed)."""
     out = []
     for e in ezdxf.readfile(path).modelspace():
-        if e.dxf.layer == layer and e.dxftype() == "LWPOLYLINE":
+        if e.dxf.layer == layer and isinstance(e, LWPolyline):
             points = list(e.get_points("xy"))
             out.append(LineString(points + points[:1] if e.closed else points))
     return out
@@ -74,7 +77,7 @@ def _passages(laminate: Laminate) -> list[tuple[str, LineString, Polygon]]:
         crossing = outline.exterior.intersection(channel.port)
         (line,) = [g for g in shapely.get_parts(crossing) if g.length > TOL_MM]
         half = _weld(laminate) / 2.0
-        out.append((channel.face, shapely.ops.substring(line, half, line.length - half), channel.port))
+        out.append((channel.face, cast(LineString, substring(line, half, line.length - half)), channel.port))
     return out
 
 
