@@ -84,8 +84,12 @@ def bed_of(laminate: Laminate, file_layer: str) -> Bed:
 
 
 def coupon_bed(design: Design, material: str) -> Bed | None:
-    """The bed of the coupon's pieces of ``material``: a scrap as thick as the thickest layer of
-    it, on paper on the fixture plate (None: no layer is made of it)."""
+    """The bed of the coupon's pieces of ``material``: a scrap of the plate's stock on the bed
+    itself, or a scrap as thick as the thickest layer of it on paper on the fixture plate (None:
+    no layer nor the plate is made of it)."""
+    plate = design.fixtures.plate
+    if material == plate.material:
+        return Bed(0.0, None, plate.thickness_mm)
     layers = [layer for layer in design.layers if layer.material == material]
     if not layers:
         return None

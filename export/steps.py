@@ -208,7 +208,8 @@ def _sensors(laminate: Laminate) -> str:
     return (
         f"**Sensors.** Bond one liquid-metal sensor in each window ({len(pads)} in all), across the gap, on the mark of the "
         f"rigid layer seen through it, on the adhesive exposed there.{patch} Lay each with its trace across the gap and its "
-        f"leads off the pad on the side of the joint's parent link ({leads}), then run them along that link, away from the gap "
+        f"leads off the pad where the triangle marked on the FR4 inside the pad points, the side of the joint's parent link "
+        f"({leads}), then run them along that link, away from the gap "
         "(where they would flex) and from the mouths, and tape them down."
     )
 

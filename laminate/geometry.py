@@ -12,7 +12,8 @@ Per layer role (see docs/model.md §1):
 
 - rigid (FR4): the sheet outline and alignment holes are cut; the links are freed from the frame
   by a moat cut all round the part, interrupted by bridges, and from each other by the gaps;
-  sensor placement is marked.
+  sensor placement is marked, with a triangle at the pad's parent-side edge where the leads leave
+  it (:func:`lead_mark`).
 - adhesive: everything the rigid layer keeps, less every pouch's inflating region, so the pouch
   ends and the sensor pads are bonded to the links and no pouch is glued shut; the bottom
   adhesive also less the bottom sensor windows (:func:`bottom_windows`), so no bare adhesive
@@ -60,6 +61,11 @@ BARB_HOLES = "_barb_holes"
 # Fraction of the top edge at which the fourth alignment hole sits: anything but 0, 0.5 and 1
 # breaks every symmetry of the sheet, so a flipped or turned layer cannot be pinned.
 ASYMMETRIC_HOLE_FRACTION = 0.35
+# The sensor lead mark on the rigid layer: a triangle this far inside the pad's parent-side edge,
+# this deep and twice this wide, mm: large enough to see through the window, small beside the pad.
+LEAD_MARK_INSET_MM = 0.5
+LEAD_MARK_DEPTH_MM = 1.0
+LEAD_MARK_HALF_WIDTH_MM = 0.6
 
 
 @dataclass(frozen=True)
@@ -78,7 +84,8 @@ class Path:
     shape: LinearRing | Circle | LineString
     kind: str
     """what the path makes: sheet, hole, moat, gap, pouch, seal, window, sensor, release (release_open: a piece
-    of it between edge mouths), bridge; on the fixture, hole and stem (a bottom barb's clearance hole)"""
+    of it between edge mouths), bridge, leads (the sensor lead mark); on the fixture, hole and stem (a bottom
+    barb's clearance hole)"""
     owner: str = ""
     """the joint or link the path belongs to, if any"""
 
@@ -241,6 +248,7 @@ def build_layers(routes: Routes) -> Laminate:
             # both faces' pads share one plan; the duplicate mark is dropped by _unique
             for (joint, _), pad in sorted(_pads(layouts).items()):
                 paths.append(Path(name, "mark", _ring(pad), "sensor", joint))
+                paths.append(Path(name, "mark", _ring(lead_mark(layouts[joint], pad)), "leads", joint))
             removed[name] = rigid_removed
             material[name] = links
     kerfs[RELEASE_LAYER] = release_kerfs_mm(design)[FILM_CUT]
@@ -265,6 +273,19 @@ def build_layers(routes: Routes) -> Laminate:
         removed=removed,
         kerf_mm=kerfs,
     )
+
+
+def lead_mark(layout: JointLayout, pad: Polygon) -> Polygon:
+    """A small triangle marked inside the sensor pad at its parent-link edge, pointing out of it:
+    the sensor's leads leave the pad there and run along the parent link, off the gap."""
+    joint = layout.joint
+    local = [joint.to_local(p) for p in pad.exterior.coords]
+    s_mid = (min(s for s, _ in local) + max(s for s, _ in local)) / 2.0
+    edge = min(t for _, t in local)
+    inset, depth, half = LEAD_MARK_INSET_MM, LEAD_MARK_DEPTH_MM, LEAD_MARK_HALF_WIDTH_MM
+    corners = [(s_mid, edge + inset), (s_mid + half, edge + inset + depth), (s_mid - half, edge + inset + depth)]
+    (ox, oy), (ax, ay), (nx, ny) = joint.origin, joint.axis, joint.normal
+    return Polygon([(ox + s * ax + t * nx, oy + s * ay + t * ny) for s, t in corners])
 
 
 def bottom_windows(layouts: dict[str, JointLayout]) -> BaseGeometry:

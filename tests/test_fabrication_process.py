@@ -319,3 +319,24 @@ def test_a_design_without_sensors_says_so(tmp_path):
     assert "(0 in all)" not in sheet
     (sensors,) = [s for s in _steps(sheet) if s.startswith("**Sensors")]
     assert "None" in sensors and "sensor.faces" in sensors
+
+
+@pytest.mark.parametrize("key", SHIPPED)
+def test_the_fr4_marks_where_each_sensors_leads_leave_toward_its_parent_link(key, builds):
+    laminate, out = builds[key]
+    fr4 = next(f"{i:02d}_{s.name}.dxf" for i, s in enumerate(laminate.layers, start=1) if s.role == "rigid")
+    marks = [Polygon(line.coords) for line in _lines(out / "cut" / fr4, "mark")]
+    triangles = [m for m in marks if len(m.exterior.coords) == 4]
+    pads = [m for m in marks if len(m.exterior.coords) > 4]
+    assert len(triangles) == len(pads) == len(laminate.linkage.joints)
+    for joint in laminate.linkage.joints:
+        (pad,) = [p for p in pads if p.intersects(joint.gap)]
+        (mark,) = [t for t in triangles if pad.contains(t)]
+        parent, child = (laminate.linkage.link(n).polygon for n in (joint.parent, joint.child))
+        assert parent.contains(mark) and not mark.intersects(child)
+        # it points out of the pad, toward the parent: its apex is the vertex nearest the pad's edge
+        apex, *base = sorted(mark.exterior.coords[:3], key=lambda p: pad.exterior.distance(Point(p)))
+        middle = Point((base[0][0] + base[1][0]) / 2, (base[0][1] + base[1][1]) / 2)
+        assert joint.gap.distance(Point(apex)) > joint.gap.distance(middle) + 0.5
+    sensors = next(s for s in _steps((out / "fabrication.md").read_text(encoding="utf-8")) if s.startswith("**Sensors"))
+    assert "triangle" in sensors and all(f"toward `{j.parent}`" in sensors for j in laminate.linkage.joints)
