@@ -61,7 +61,7 @@ def _fixture(laminate: Laminate, n_sheet_jobs: tuple[int, int]) -> str:
     return (
         f"**Fixture** (once per bed set-up). Tape a {plate.thickness_mm:g} mm {plate.material} blank to the bed at its corners, "
         f"cut `cut/{FIXTURE_FILE}` and leave the plate there: every later job lies on it. "
-        + (f"It also cuts a clearance hole under each of the {len(stems)} bottom barb stems. " if stems else "")
+        + (f"It also cuts a clearance hole under each bottom barb stem ({len(stems)}). " if stems else "")
         + f"Push {len(laminate.holes)} dowel pins, 1/8 in by {_inches(length)} ({length * MM_PER_IN:.2f} mm) long, into its pin "
         f"holes from above until each stands on the bed: they stand {proud:.2f} mm proud of the plate. Pull them out (pliers) "
         f"for the sheet jobs ({first}-{last}), which need no registration: each cuts its own alignment holes."
@@ -93,15 +93,16 @@ def _adhesive(laminate: Laminate) -> str:
     for layer in (s for s in design.layers if s.role == "adhesive"):
         forms.setdefault(design.material_of(layer).liner_of_adhesive().form, []).append(f"`{layer.name}`")
     how = {
-        "double": "double-lined: cut between its two liners, face up as drawn",
-        "single": "single-lined: its file is mirrored (`_mirrored`, the layer seen from below); lay it liner down, adhesive "
-                  "up (never adhesive down on the paper: it would stick)",
+        "double": "double-lined: cut each between its two liners, face up as drawn",
+        "single": "single-lined: each file is mirrored (`_mirrored`, the layer seen from below); lay each liner down, "
+                  "adhesive up (never adhesive down on the paper: it would stick)",
     }
     texts = [f"{' and '.join(names)} {'is' if len(names) == 1 else 'are'} {how[form]}" for form, names in forms.items()]
     bottom = [s.name for s in design.layers if s.role == "adhesive" and _face(laminate, s) == "bottom"]
     windows = sum(1 for (_, face) in laminate.sensor_pads if face == "bottom")
-    keep = (f" Keep the {windows} window cut-out(s) of `{bottom[0]}` on their liner(s): the bottom windows hold no adhesive "
-            "(nothing sticky may face the plate), and these patches bond the bottom sensors." if bottom and windows else "")
+    keep = (f" Keep the cut-out of each bottom sensor window ({windows}) of `{bottom[0]}` on its liner(s): the bottom windows "
+            "hold no adhesive (nothing sticky may face the plate), and these patches bond the bottom sensors."
+            if bottom and windows else "")
     return (
         f"**Adhesive sheets.** {'; '.join(texts)}. Each is a through-cut: Table 1's adhesive setting cuts the adhesive and its "
         "liner(s), so every alignment hole goes through (a kiss cut would leave the carrier liner without pin holes). Weed: "
@@ -131,7 +132,7 @@ def _stack(laminate: Laminate) -> str:
     design = laminate.design
     stems = [p for p in laminate.paths_of(FIXTURE_LAYER) if p.kind == "stem"]
     paper = (f"Lay {BACKING_OF_ROLE['release'].what} on the plate and press it down over the pins so each pierces it"
-             + (f"; cut a cross in it over each of the {len(stems)} stem clearance holes" if stems else "") + ".")
+             + (f"; cut a cross in it over each stem clearance hole ({len(stems)})" if stems else "") + ".")
     if design.ports.style == "edge":
         after = "Nothing goes in the mouths yet: they are opened after the release."
     else:
@@ -164,8 +165,9 @@ def _release(laminate: Laminate) -> str:
     if not gaps:
         return text + " Lift the part out: it is one body; the frame stays on the pins."
     return text + (
-        f" The film cut seals what it cuts, so it stops short of the edge mouths: it leaves {len(gaps)} gap(s) in the part "
-        f"edge ({_gap_words(gaps)}), where both pouch sheets still join the part to the frame. These film tabs are cut by hand "
+        f" The film cut seals what it cuts, so it stops short of the edge mouths: it leaves {len(gaps)} "
+        f"{'gap' if len(gaps) == 1 else 'gaps'} in the part edge ({_gap_words(gaps)}), where both pouch sheets still join "
+        "the part to the frame. These film tabs are cut by hand "
         "in the next step; leave the stack on the pins."
     )
 
@@ -201,16 +203,19 @@ def _sensors(laminate: Laminate) -> str:
         return "**Sensors.** None: `sensor.faces` is empty in this design, so no window was cut and none is bonded."
     leads = ", ".join(f"{joint}: toward `{laminate.layouts[joint].joint.parent}`"
                       for joint in dict.fromkeys(joint for joint, _ in sorted(pads)))
-    bottom = any(face == "bottom" for (_, face) in pads)
-    patch = (" In each bottom window, which holds no adhesive, first bond its saved adhesive cut-out (step 4) on the FR4: peel "
-             "one liner (a single-lined patch: turn it over, adhesive down), press it into the window, peel the other." if bottom
-             else "")
+    bottom = [s for s in laminate.layers if s.role == "adhesive" and _face(laminate, s) == "bottom"]
+    single = bool(bottom) and laminate.design.material_of(bottom[0]).liner_of_adhesive().form == "single"
+    how = ("turn it over, adhesive down, press it into the window and peel its liner" if single
+           else "peel one liner, press it into the window adhesive down and peel the other")
+    patch = (f" In each bottom window, which holds no adhesive, first bond its saved adhesive cut-out (step 4) on the FR4: "
+             f"{how}." if any(face == "bottom" for (_, face) in pads) else "")
+    away = "the mouths" if laminate.design.ports.style == "edge" else "the ports"
     return (
         f"**Sensors.** Bond one liquid-metal sensor in each window ({len(pads)} in all), across the gap, on the mark of the "
         f"rigid layer seen through it, on the adhesive exposed there.{patch} Lay each with its trace across the gap and its "
         f"leads off the pad where the triangle marked on the FR4 inside the pad points, the side of the joint's parent link "
         f"({leads}), then run them along that link, away from the gap "
-        "(where they would flex) and from the mouths, and tape them down."
+        f"(where they would flex) and from {away}, and tape them down."
     )
 
 
@@ -231,8 +236,8 @@ def _leak_test(laminate: Laminate) -> str:
     ratings = [j.rated_pressure_kpa if j.rated_pressure_kpa is not None else design.rated_pressure_kpa for j in design.joints]
     rated = min(ratings)
     return (
-        f"**Leak test.** One pouch at a time, bring it to {LEAK_TEST_FRACTION * rated:.0f} kPa ({LEAK_TEST_FRACTION:.0%} of the "
-        f"lowest rated pressure, {rated:g} kPa, so no sound pouch is strained past use), close the line and hold "
+        f"**Leak test.** One pouch at a time, bring it to {LEAK_TEST_FRACTION * rated:.0f} kPa "
+        f"({LEAK_TEST_FRACTION * 100:.0f} % of the lowest rated pressure, {rated:g} kPa, so no sound pouch is strained past use), close the line and hold "
         f"{LEAK_HOLD_S} s: the gauge must not fall by more than {LEAK_DROP_PCT} %. Brush soapy water over a pouch that loses "
         "pressure to find the leak: at a tube, reseal it and cure again; at a weld, that pouch cannot be mended."
     )
