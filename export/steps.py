@@ -237,7 +237,8 @@ def _leak_test(laminate: Laminate) -> str:
     rated = min(ratings)
     return (
         f"**Leak test.** One pouch at a time, bring it to {LEAK_TEST_FRACTION * rated:.0f} kPa "
-        f"({LEAK_TEST_FRACTION * 100:.0f} % of the lowest rated pressure, {rated:g} kPa, so no sound pouch is strained past use), close the line and hold "
+        f"({LEAK_TEST_FRACTION * 100:.0f} % of the lowest rated pressure, {rated:g} kPa, so no sound pouch is strained past "
+        "use), close the line and hold "
         f"{LEAK_HOLD_S} s: the gauge must not fall by more than {LEAK_DROP_PCT} %. Brush soapy water over a pouch that loses "
         "pressure to find the leak: at a tube, reseal it and cure again; at a weld, that pouch cannot be mended."
     )
