@@ -17,8 +17,8 @@ PortStyle = Literal["edge", "barb"]
 MOUTH_MARGIN_MM = 0.5
 # How far the tube goes into its mouth: enough to glue it over a length of ~2.5 OD (assumption).
 MOUTH_DEPTH_MM = 4.0
-# The mouth runs on this far past the part outline, so the release cut opens it even placed a
-# little off (0.075 mm pin clearance) and leaves its welded end on the frame (assumption).
+# The mouth runs on this far past the part outline, so the blade cut along the part edge opens it
+# even a little off the edge and leaves its welded end on the frame (assumption).
 MOUTH_PAST_MM = 1.0
 # Top and bottom ports stand at least a tube OD plus this apart along the edge, so two tubes
 # never share a spot (assumption: finger room to push one in without loosening the other).
@@ -36,8 +36,8 @@ class Ports(Strict):
     """Where each pouch's channel is plumbed: one port per pouch and face.
 
     ``edge`` (default): each channel runs to an outer edge of the port link and ends in a flared
-    mouth past the outline, which the release cut opens; a tube laid flat between the plies goes
-    in. ``barb``: each channel ends in a round pad, and a hole cut in the pad's outer ply before
+    mouth past the outline, which the release stops short of and a blade cuts open after it; a
+    tube laid flat between the plies goes in. ``barb``: each channel ends in a round pad, and a hole cut in the pad's outer ply before
     the plies are heat-pressed takes a flanged barb."""
 
     style: PortStyle = Field(default="edge", description="edge mouths, or pads for flanged barbs")

@@ -8,7 +8,7 @@ pitch further back than the one inside it (a staircase), each turns inward to it
 and runs along it (``u`` along the edge away from the joint, ``v`` inward):
 
 - ``edge`` ports: on to the next edge of the link, past the outline, widening into a mouth a
-  tube goes into once the release cut has opened it. Top and bottom mouths alternate along
+  tube goes into once it is cut open (after the release, by blade, on the part edge). Top and bottom mouths alternate along
   that edge, half a port pitch apart, so two tubes never share a spot; each mouth's label
   stands between its line and the next, inward of the mouths.
 - ``barb`` ports: to a round pad in a row across the edge, for a barb through a hole in the

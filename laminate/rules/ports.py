@@ -1,7 +1,7 @@
 """Rules of the ports (see :mod:`laminate.ports`), measured on the built pouch layers:
 
 - ``mouth_width``: edge style. Each pouch's sealed region (pouch, channel, mouth) crosses the
-  part outline, where the release cut opens it, in one mouth whose open width there (the drawn
+  part outline, where it is cut open after the release, in one mouth whose open width there (the drawn
   width less one weld) takes the tube laid flat: at least pi OD / 2 + ``ports.mouth_margin_mm``.
   A region that never reaches the outline measures 0.
 - ``port_separation``: each top-face port from the nearest bottom-face port, centre to centre:

@@ -8,7 +8,7 @@
   walls weld by ``bond``, windows and alignment holes by ``cut_bond``.
 - ``release_clearance``: the clear film between any pouch or channel weld and the melt of the
   release film cut along the part edge (as wide as its setting's weld). Where a channel's own
-  port crosses the outline (an edge port whose mouth the release cut opens), its welds within
+  port crosses the outline (an edge port, whose mouth is cut open there), its welds within
   the port and within reach of the crossing are exempt.
 - ``seal_lines``: each pouch's seal weld(s) lie inside its seal margin, and a double seal leaves
   clear film between its two welds.
@@ -235,7 +235,7 @@ def min_channel_width(ctx: _Context) -> RuleResult:
 
 def _mouth_zone(channel: Channel, welds: BaseGeometry, edge: BaseGeometry, reach: float) -> BaseGeometry | None:
     """Where the channel's own port crosses the part edge (an edge port's mouth, which the
-    release cut opens): the port and everything within ``reach`` of its welds' crossings."""
+    blade opens after the release): the port and everything within ``reach`` of its welds' crossings."""
     port = channel.port.buffer(_ON_TOL_MM)
     if not channel.port.intersects(edge):
         return None
