@@ -37,8 +37,8 @@ class Ports(Strict):
 
     ``edge`` (default): each channel runs to an outer edge of the port link and ends in a flared
     mouth past the outline, which the release stops short of and a blade cuts open after it; a
-    tube laid flat between the plies goes in. ``barb``: each channel ends in a round pad, and a hole cut in the pad's outer ply before
-    the plies are heat-pressed takes a flanged barb."""
+    tube laid flat between the plies goes in. ``barb``: each channel ends in a round pad, and a
+    hole cut in the pad's outer ply before the plies are heat-pressed takes a flanged barb."""
 
     style: PortStyle = Field(default="edge", description="edge mouths, or pads for flanged barbs")
     link: Name | None = Field(default=None, pattern=NAME_PATTERN, description="the link the ports are on; default: the base")
