@@ -340,3 +340,21 @@ def test_the_fr4_marks_where_each_sensors_leads_leave_toward_its_parent_link(key
         assert joint.gap.distance(Point(apex)) > joint.gap.distance(middle) + 0.5
     sensors = next(s for s in _steps((out / "fabrication.md").read_text(encoding="utf-8")) if s.startswith("**Sensors"))
     assert "triangle" in sensors and all(f"toward `{j.parent}`" in sensors for j in laminate.linkage.joints)
+
+
+@pytest.mark.parametrize("at", [(0.0, 0.0), (0.0, 10.0), (20.0, 0.0), (40.0, 30.0), (0.0, 29.0), (1.0, 0.0)])
+def test_the_film_cut_and_its_gaps_make_the_whole_outline_wherever_a_mouth_stands(at):
+    """The film cut's pieces and its gaps tile the outline exactly, the gaps only round the
+    mouths, wherever they stand on it (the ring's start and its corners included)."""
+    from laminate.release import FILM_CUT, film_cut_gaps, film_cut_lines, mouth_gap_zone, release_kerfs_mm
+
+    design = build_laminate(design_from_data(_data("single_joint"))).design
+    outline = shapely.box(0.0, 0.0, 40.0, 30.0)
+    mouths = (shapely.box(at[0] - 1.5, at[1] - 1.5, at[0] + 1.5, at[1] + 1.5), shapely.box(10.0, 28.0, 13.0, 31.0))
+    pieces, gaps = film_cut_lines(design, outline, mouths), film_cut_gaps(design, outline, mouths)
+    ring = outline.buffer(release_kerfs_mm(design)[FILM_CUT] / 2.0, join_style="mitre").exterior
+    assert ring.length == pytest.approx(sum(p.length for p in pieces) + sum(g.length for g in gaps), abs=1e-6)
+    zones = shapely.union_all([mouth_gap_zone(design, m) for m in mouths])
+    assert all(zones.buffer(1e-6).covers(g) for g in gaps)
+    assert all(p.distance(m) > 0 for p in pieces for m in mouths)
+    assert shapely.union_all([*pieces, *gaps]).buffer(1e-6).covers(ring)
