@@ -33,6 +33,8 @@ PAPER = Backing("paper", "a sheet of plain 80 g/m2 copy paper (about 0.1 mm)", 0
 # 0.4 mm) under it takes what comes through the FR4, so no beam reaches the plate's pin-hole
 # walls, which every layer's alignment-hole cut runs over (assumption: replace it when burnt through).
 CARD = Backing("card", "a sheet of 300 g/m2 card (about 0.4 mm)", 0.40)
+# The release's backing is paper, which the pins pierce so it registers with the stack; the bridge
+# cut (FR4's setting) may mark the plate through it under each bridge, far from the pin holes.
 BACKING_OF_ROLE = {"pouch": PAPER, "adhesive": PAPER, "rigid": CARD, "release": PAPER}
 
 

@@ -161,7 +161,8 @@ def _gaps(laminate: Laminate) -> list[LineString]:
 def _release(laminate: Laminate) -> str:
     gaps = _gaps(laminate)
     text = (f"**Release.** Without moving the stack, run `cut/{RELEASE_FILE}`: the yellow film cut along the part outline, "
-            f"then the orange cut across each of the {len(laminate.bridges)} bridges.")
+            f"then the orange cut across each of the {len(laminate.bridges)} bridges (it may mark the plate through the paper "
+            "under each bridge, far from the pin holes: harmless).")
     if not gaps:
         return text + " Lift the part out: it is one body; the frame stays on the pins."
     return text + (
