@@ -134,9 +134,13 @@ def test_every_file_carries_the_same_registration_holes_and_frame(key, folders):
     # every layer cuts its alignment holes exactly there, at the nominal size less half its kerf
     centres = sorted((x, y) for x, y, _ in circles(files[0], REGISTRATION))
     radius = circles(files[0], REGISTRATION)[0][2]
+    (frame,) = closed(files[0], REGISTRATION)
+    axis = (frame.bounds[0] + frame.bounds[2]) / 2
     for path in layer_files(cut):
         process = sheet_cut_process(path)
         cut_holes = circles(path, process)
+        if path.stem.endswith("_mirrored"):  # the layer seen from below: turned over about the frame's centre line
+            cut_holes = [(2 * axis - x, y, r) for x, y, r in cut_holes]
         assert flat(sorted((x, y) for x, y, _ in cut_holes)) == pytest.approx(flat(centres), abs=TOL_MM), path.name
         half = kerf_of(cut, path.name, process) / 2
         assert all(r + half == pytest.approx(radius, abs=TOL_MM) for _, _, r in cut_holes), path.name
