@@ -1,7 +1,8 @@
 """Laser settings sheets: ``cut/cut_settings.csv`` and ``cut/cut_settings.json``.
 
 One row per file and process it fires: the pen (colour name, RGB, ACI) the paths are drawn with,
-the power, speed, PPI and passes to give that pen in the laser driver, the kerf the paths are
+the power, speed, PPI and passes to give that pen in the laser driver, the focus height (the
+material's top above the laser bed: plate, backing and material, :mod:`export.bed`), the kerf the paths are
 compensated for, the weld width the design rules assumed (bond processes and the release film
 cut), and where the values come from. The registration layer never fires and has no row. The
 test coupon's rows come last, one per stock and process, then its test joint's (see
@@ -17,6 +18,7 @@ import json
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
+from export.bed import bed_of, coupon_bed
 from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS
 from laminate.coupon import TEST_JOINT_PREFIX, build_coupon
@@ -43,6 +45,8 @@ class SettingRow:
     speed_pct: float
     ppi: int
     passes: int
+    focus_height_mm: float | None
+    """the material's top above the laser bed, the thickness to enter, mm (None: a coupon material no layer is made of)"""
     kerf_mm: float
     bond_width_mm: float | None
     """width of the weld the design rules assumed for this process, mm (None: not a weld)"""
@@ -62,6 +66,7 @@ def _material_rows(laminate: Laminate, file: str, layer: str, key: str, thicknes
                    where: FieldPath) -> list[SettingRow]:
     rows = []
     material = laminate.design.material_library[key]
+    focus = bed_of(laminate, layer).focus_height_mm
     for process in _used(laminate, layer):
         setting = material.setting_for(process, thickness_mm)  # type: ignore[arg-type]  # a release process is not a key: None
         if setting is None:
@@ -69,7 +74,7 @@ def _material_rows(laminate: Laminate, file: str, layer: str, key: str, thicknes
                 f"layer {layer!r} needs a {process!r} laser setting but material {key!r} has none", where,
             )
         weld = material.weld_width_mm(process) if process in BOND_PROCESSES else None
-        rows.append(_row(file, layer, key, process, setting, laminate.kerf_mm[layer], weld))
+        rows.append(_row(file, layer, key, process, setting, laminate.kerf_mm[layer], weld, focus))
     return rows
 
 
@@ -99,14 +104,16 @@ def file_rows(laminate: Laminate) -> list[SettingRow]:
             what = {FILM_CUT: "pouch films and adhesive edge (bonded stack)", BRIDGE_CUT: "whole bonded stack at each bridge"}
             weld = {FILM_CUT: release_weld_width_mm(design), BRIDGE_CUT: None}
             used = _used(laminate, RELEASE_LAYER)  # the release layer has only the release processes
+            focus = bed_of(laminate, RELEASE_LAYER).focus_height_mm
             for process in (p for p in RELEASE_PROCESSES if p in used):
                 rows.append(_row(file.name, RELEASE_LAYER, what[process], process, settings[process], kerfs[process],
-                                 weld[process]))
+                                 weld[process], focus))
         elif file.layer in barb_layers:
             pouch = layers[barb_layers[file.layer]]
             setting = at_thickness(barb_hole_setting(design.material_of(pouch)), "cut", pouch.thickness_mm)
             material = f"{pouch.material}, the outer ply alone"
-            rows.append(_row(file.name, file.layer, material, "cut", setting, laminate.kerf_mm[file.layer], None))
+            rows.append(_row(file.name, file.layer, material, "cut", setting, laminate.kerf_mm[file.layer], None,
+                             bed_of(laminate, file.layer).focus_height_mm))
         else:
             layer = layers[file.layer]
             rows += _material_rows(laminate, file.name, layer.name, layer.material, layer.total_thickness_mm,
@@ -126,6 +133,7 @@ def coupon_rows(laminate: Laminate) -> list[SettingRow]:
     for stock in coupon.stocks:
         used = {p.process for p in coupon.paths if p.layer == stock.layer}
         material = library[stock.material]
+        focus = coupon_bed(design, stock.material, stock.thickness_mm).focus_height_mm
         for process in (p for p in PROCESS_ORDER if p in used):
             weld: float | None = None
             if process == FILM_CUT:
@@ -134,7 +142,7 @@ def coupon_rows(laminate: Laminate) -> list[SettingRow]:
             else:
                 setting = _needed(design, stock.material, process, stock.thickness_mm)  # type: ignore[arg-type]  # no release process here
                 weld = material.weld_width_mm(process) if process in BOND_PROCESSES else None
-            rows.append(_row(COUPON_FILE, stock.layer, stock.material, process, setting, 0.0, weld))
+            rows.append(_row(COUPON_FILE, stock.layer, stock.material, process, setting, 0.0, weld, focus))
     for row in file_rows(coupon.test_joint):
         rows.append(replace(row, file=COUPON_FILE, layer=TEST_JOINT_PREFIX + row.layer))
     return rows
@@ -149,12 +157,13 @@ def _needed(design: Design, material: str, process: Process, thickness_mm: float
 
 
 def _row(file: str, layer: str, material: str, process: PathProcess, setting: LaserSetting, kerf_mm: float,
-         bond_width_mm: float | None) -> SettingRow:
+         bond_width_mm: float | None, focus_height_mm: float | None) -> SettingRow:
     pen = PROCESS_PENS[process]
     return SettingRow(
         file=file, layer=layer, material=material, process=process, colour=pen.name,
         rgb="{},{},{}".format(*pen.rgb), aci=pen.aci, power_pct=setting.power_pct,
-        speed_pct=setting.speed_pct, ppi=setting.ppi, passes=setting.passes, kerf_mm=kerf_mm,
+        speed_pct=setting.speed_pct, ppi=setting.ppi, passes=setting.passes,
+        focus_height_mm=None if focus_height_mm is None else round(focus_height_mm, 6), kerf_mm=kerf_mm,
         bond_width_mm=bond_width_mm, source=setting.source,
     )
 
@@ -173,6 +182,8 @@ def write_settings(laminate: Laminate, out: Path) -> None:
         "power_pct": "%", "speed_pct": "%", "ppi": "pulses per inch",
         "kerf_mm": "mm; cut paths are offset by half of it, bond and mark paths are not",
         "bond_width_mm": "mm; the weld width the design rules assumed (empty: not a weld)",
+        "focus_height_mm": "mm; the material's top above the laser bed (fixture plate + backing + material): the "
+                           "thickness to enter where the laser focuses by thickness",
     }
     document = {"stamp": stamp(laminate), "units": units, "settings": [asdict(r) for r in rows]}
     (folder / "cut_settings.json").write_text(json.dumps(document, indent=2, sort_keys=True) + "\n", encoding="utf-8")

@@ -12,9 +12,12 @@ Per layer role (see docs/model.md §1):
 
 - rigid (FR4): the sheet outline and alignment holes are cut; the links are freed from the frame
   by a moat cut all round the part, interrupted by bridges, and from each other by the gaps;
-  sensor placement is marked.
+  sensor placement is marked, with a triangle at the pad's parent-side edge where the leads leave
+  it (:func:`lead_mark`).
 - adhesive: everything the rigid layer keeps, less every pouch's inflating region, so the pouch
-  ends and the sensor pads are bonded to the links and no pouch is glued shut.
+  ends and the sensor pads are bonded to the links and no pouch is glued shut; the bottom
+  adhesive also less the bottom sensor windows (:func:`bottom_windows`), so no bare adhesive
+  faces the plate.
 - pouch (two TPU plies): the sheet outline, alignment holes and a window over each sensor pad are
   cut and bonded; each pouch's interior with its channel and port pad is bounded by a bond line.
 - release: the part outline through the films of the bonded stack once it is assembled, and the
@@ -58,6 +61,11 @@ BARB_HOLES = "_barb_holes"
 # Fraction of the top edge at which the fourth alignment hole sits: anything but 0, 0.5 and 1
 # breaks every symmetry of the sheet, so a flipped or turned layer cannot be pinned.
 ASYMMETRIC_HOLE_FRACTION = 0.35
+# The sensor lead mark on the rigid layer: a triangle this far inside the pad's parent-side edge,
+# this deep and twice this wide, mm: large enough to see through the window, small beside the pad.
+LEAD_MARK_INSET_MM = 0.5
+LEAD_MARK_DEPTH_MM = 1.0
+LEAD_MARK_HALF_WIDTH_MM = 0.6
 
 
 @dataclass(frozen=True)
@@ -75,7 +83,9 @@ class Path:
     process: PathProcess
     shape: LinearRing | Circle | LineString
     kind: str
-    """what the path makes: sheet, hole, moat, gap, pouch, seal, window, sensor, release, bridge"""
+    """what the path makes: sheet, hole, moat, gap, pouch, seal, window, sensor, release (release_open: a piece
+    of it between edge mouths), bridge, leads (the sensor lead mark); on the fixture, hole and stem (a bottom
+    barb's clearance hole)"""
     owner: str = ""
     """the joint or link the path belongs to, if any"""
 
@@ -226,21 +236,30 @@ def build_layers(routes: Routes) -> Laminate:
             if not adhesive:  # every adhesive layer cuts the same region: made once
                 adhesive["cut"] = shapely.union_all([rigid_removed, interiors])
                 adhesive["material"] = links.difference(interiors)
-            cut_out = adhesive["cut"]
+            cut_out, kept = adhesive["cut"], adhesive["material"]
+            windows = bottom_windows(layouts) if _face(design, layer) == "bottom" else Polygon()
+            if not windows.is_empty:  # nothing sticky faces the plate while the stack is built and released
+                cut_out, kept = cut_out.union(windows), kept.difference(windows)
             paths += [Path(name, "cut", r, "adhesive") for r in rings(shrink_removed(cut_out, kerf))]
             removed[name] = cut_out
-            material[name] = adhesive["material"]
+            material[name] = kept
         else:
             paths += [Path(name, "cut", r, "moat") for r in rings(shrink_removed(rigid_removed, kerf))]
             # both faces' pads share one plan; the duplicate mark is dropped by _unique
             for (joint, _), pad in sorted(_pads(layouts).items()):
                 paths.append(Path(name, "mark", _ring(pad), "sensor", joint))
+                paths.append(Path(name, "mark", _ring(lead_mark(layouts[joint], pad)), "leads", joint))
             removed[name] = rigid_removed
             material[name] = links
     kerfs[RELEASE_LAYER] = release_kerfs_mm(design)[FILM_CUT]
-    paths += [Path(RELEASE_LAYER, process, shape, kind) for process, shape, kind in release_paths(design, outline, bridges)]
+    mouths = edge_mouths(outline, channels)  # the film cut stops short of each
+    paths += [Path(RELEASE_LAYER, process, shape, kind)
+              for process, shape, kind in release_paths(design, outline, bridges, mouths)]
     kerfs[FIXTURE_LAYER] = fixture_kerf_mm(design)
-    paths += [Path(FIXTURE_LAYER, process, shape, kind) for process, shape, kind in fixture_paths(design, sheet, holes)]
+    stems = tuple(Circle(c.port_centre, design.ports.barb_od_mm / 2.0) for c in channels
+                  if c.hole is not None and c.face == "bottom")
+    paths += [Path(FIXTURE_LAYER, process, shape, kind)
+              for process, shape, kind in fixture_paths(design, sheet, holes, stems)]
     return Laminate(
         design=design,
         linkage=linkage,
@@ -256,9 +275,36 @@ def build_layers(routes: Routes) -> Laminate:
     )
 
 
+def lead_mark(layout: JointLayout, pad: Polygon) -> Polygon:
+    """A small triangle marked inside the sensor pad at its parent-link edge, pointing out of it:
+    the sensor's leads leave the pad there and run along the parent link, off the gap."""
+    joint = layout.joint
+    local = [joint.to_local(p) for p in pad.exterior.coords]
+    s_mid = (min(s for s, _ in local) + max(s for s, _ in local)) / 2.0
+    edge = min(t for _, t in local)
+    inset, depth, half = LEAD_MARK_INSET_MM, LEAD_MARK_DEPTH_MM, LEAD_MARK_HALF_WIDTH_MM
+    corners = [(s_mid, edge + inset), (s_mid + half, edge + inset + depth), (s_mid - half, edge + inset + depth)]
+    (ox, oy), (ax, ay), (nx, ny) = joint.origin, joint.axis, joint.normal
+    return Polygon([(ox + s * ax + t * nx, oy + s * ay + t * ny) for s, t in corners])
+
+
+def bottom_windows(layouts: dict[str, JointLayout]) -> BaseGeometry:
+    """The bottom face's sensor windows, which the bottom adhesive is cut away under: through
+    them it would face the plate, bare, while the stack is built and released. Each cut-out,
+    kept on its liner(s), is the patch that later bonds the sensor in its window."""
+    windows = [pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre") for (_, face), pad in sorted(_pads(layouts).items())
+               if face == "bottom"]
+    return shapely.union_all(windows) if windows else Polygon()
+
+
+def edge_mouths(outline: Polygon, channels: tuple[Channel, ...]) -> tuple[Polygon, ...]:
+    """The ports that run out past the outline: the edge mouths (none for barb pads)."""
+    return tuple(c.port for c in channels if not outline.covers(c.port))
+
+
 def mouth_room(design: Design, outline: Polygon, channels: tuple[Channel, ...]) -> BaseGeometry:
     """The edge mouths, and half a tube's width round them: where no bridge goes."""
-    mouths = [c.port for c in channels if not outline.covers(c.port)]
+    mouths = edge_mouths(outline, channels)
     return shapely.union_all(mouths).buffer(design.ports.tube_od_mm / 2.0) if mouths else Polygon()
 
 

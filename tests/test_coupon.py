@@ -209,7 +209,6 @@ def test_the_sheet_opens_the_test_joint_mouths_with_the_scalpel(tmp_path):
     assert "flow check" in section
 
 
-@pytest.mark.xfail(strict=True, reason="issue 19 part A: the release film cut stops short of each mouth (then drop this mark)")
 def test_no_sealing_pen_crosses_a_test_joint_mouth(tmp_path):
     design = load_design(DESIGNS / "manipulator_3dof.yaml")
     path, _ = _written(build_laminate(design), tmp_path)
