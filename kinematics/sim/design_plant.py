@@ -6,7 +6,9 @@ Per joint, each value from the block where it gives one, else the fallback:
 
 - ``c_k``, ``c_b``, the angle limits: ``c_k0_nm_per_rad_psi`` ... ``theta_max_deg``, else the pouch
   geometry and Table 2's damping (:func:`laminate.joint_physics.lumped_parameters`);
-- the two pump-channels (top, bottom): ``pump`` (:func:`pumps_of`), else Table 2's;
+- the two pump-channels (top, bottom): ``pump`` (:func:`pumps_of`), else Table 2's pump; each
+  channel's ``R_f`` and ``C_f`` from the layout (:mod:`laminate.pneumatics`), or Table 2's for a
+  joint with an ``identified:`` block, the thesis's identified case (:func:`joint_pumps`);
 - the simulated sensors: ``sensors`` (:func:`sensors_of`), else :data:`DEFAULT_SENSORS`;
 - the estimator's lines and variances: ``sensors`` (:func:`estimator_of`), else matched to the
   default sensors;
@@ -36,6 +38,7 @@ from kinematics.sim.joint_tasks import Plant
 from kinematics.sim.placement import ChainStrength
 from laminate.geometry import Laminate, build_laminate
 from laminate.joint_physics import lumped_parameters
+from laminate.pneumatics import PouchChannel, pouch_channels
 from laminate.spec import Design
 
 PumpPair = tuple[PumpChannelParams, PumpChannelParams]
@@ -83,6 +86,22 @@ def pumps_of(identified: Any) -> PumpPair:
     (a00, _), (_, a11) = p.a_p_psi_per_v
     top = pump_channel(a00, p.natural_frequency_rad_s, p.damping_ratio)
     return (top, top if a11 == a00 else pump_channel(a11, p.natural_frequency_rad_s, p.damping_ratio))
+
+
+def with_channel(pump: PumpChannelParams, channel: PouchChannel) -> PumpChannelParams:
+    """``pump`` feeding ``channel``: its ``R_f`` and ``C_f`` from the layout."""
+    return replace(pump, R_f_ns_per_m5=channel.resistance_ns_per_m5, C_f_m5_per_n=channel.compliance_m5_per_n)
+
+
+def joint_pumps(channels: dict[tuple[str, str], PouchChannel], name: str, identified: Any) -> tuple[PumpPair, str]:
+    """The joint's (top, bottom) pump-channels and where their channels come from: a joint with an
+    ``identified:`` block is the identified case, Table 2's channel inside :func:`pumps_of`
+    (``identified``; the bench's fit of the pump's mode holds Table 2's channel inside it, docs/model.md
+    §8); any other gets its channels' ``R_f`` and ``C_f`` from the layout (``geometry``)."""
+    pumps = pumps_of(identified)
+    if identified is not None:
+        return pumps, "identified"
+    return (with_channel(pumps[0], channels[(name, "top")]), with_channel(pumps[1], channels[(name, "bottom")])), "geometry"
 
 
 def _identified_sensor(base: SensorParams, slope_v_per_rad: float, offset_v: float, variance_v2: float) -> SensorParams:
@@ -202,11 +221,16 @@ def chain_model(laminate: Laminate, chain: Chain) -> ChainModel:
     given = {i: float(ident.inertia_kg_m2) for i, ident in enumerate(identified)
              if ident is not None and ident.inertia_kg_m2 is not None}
     chain, inertia_sources = with_identified_inertia(chain, given)
+    channels = pouch_channels(laminate)
+    pumps = []
     for i, (name, ident) in enumerate(zip(chain.joint_names, identified, strict=True)):
+        pair, sources[name]["R_f"] = joint_pumps(channels, name, ident)
+        sources[name]["C_f"] = sources[name]["R_f"]
+        pumps.append(pair)
         sources[name]["pump"] = "identified" if _block(ident, "pump") is not None else "default"
         sources[name]["sensors"] = "identified" if _block(ident, "sensors") is not None else "default"
         sources[name]["inertia_kg_m2"] = inertia_sources.get(i, "layers")
-    return ChainModel(chain, actuators, tuple(pumps_of(i) for i in identified), tuple(sensors_of(i) for i in identified),
+    return ChainModel(chain, actuators, tuple(pumps), tuple(sensors_of(i) for i in identified),
                       tuple(estimator_of(i) for i in identified), sources)
 
 
@@ -249,7 +273,8 @@ _SENSOR_SOURCES = {
 
 def design_joint_plant(design: Design) -> Plant:
     """The single-joint simulator's plant for a one-joint design: :func:`design_joint_params`, the
-    joint's pump-channels, sensors and estimator, and the sources of what its block set."""
+    joint's pump-channels (:func:`joint_pumps`), sensors and estimator, and the sources of what its
+    block and the layout set."""
     spec = design.joints[0]
     ident = spec.identified
     where = f"design: joint {spec.name!r} identified"
@@ -259,4 +284,27 @@ def design_joint_plant(design: Design) -> Plant:
                                      f"{where}.pump (A_p diagonal and mode, Table 2's R_m, L_m, K_t, K_v, channel)"))
     if _block(ident, "sensors") is not None:
         sources.update({symbol: f"{where}.sensors.{what}" for symbol, what in _SENSOR_SOURCES.items()})
-    return Plant(design_joint_params(design), pumps_of(ident), sensors_of(ident), estimator_of(ident), sources)
+    laminate = build_laminate(design)
+    channels = pouch_channels(laminate)
+    pumps, channel_source = joint_pumps(channels, spec.name, ident)
+    if channel_source == "geometry":
+        sources.update(channel_sources(channels[(spec.name, "top")], channels[(spec.name, "bottom")]))
+    else:
+        sources.update(dict.fromkeys(("R_f", "C_f", "channel_time_constant"),
+                                     f"Table 2: the identified case ({where} block present)"))
+    params = joint_params_from_spec(spec, single_joint_defaults(laminate))
+    return Plant(params, pumps, sensors_of(ident), estimator_of(ident), sources)
+
+
+def channel_sources(top: PouchChannel, bottom: PouchChannel) -> dict[str, str]:
+    """What the layout says of a joint's two channels, by docs/model.md symbol."""
+    def each(what: str) -> str:
+        return "; ".join(f"{c.face} " + what.format(c=c) for c in (top, bottom))
+
+    return {
+        "R_f": "geometry (laminate.pneumatics): " + each(
+            "{c.length_m:.4g} m channel, passage {c.passage_width_m:.3g} x {c.passage_height_m:.3g} m"),
+        "C_f": "geometry (laminate.pneumatics): " + each(
+            "{c.pouch_volume_m3:.3g} m^3 pouch + {c.channel_volume_m3:.3g} m^3 channel, isothermal at 1 atm"),
+        "channel_time_constant": "geometry: R_f C_f",
+    }
