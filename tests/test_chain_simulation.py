@@ -1,7 +1,7 @@
 """Issue 7: the whole chain driven by its pouch motors.
 
-Bounds stated here (and in the README): tip tracking of the shipped 3-DOF design on a 0.25 Hz tip
-circle within 1 mm RMS with gravity off and on (the model-based controller); a run at a 10x
+Bounds stated here (and in the README), on Table 2's channel (the layout's: tests/test_pneumatics.py):
+tip tracking of the shipped 3-DOF design on a 0.25 Hz tip circle within 1 mm RMS with gravity off and on (the model-based controller); a run at a 10x
 finer plant step agrees within 0.5 mm at the tip; energy drift of the unforced, undamped chain
 under 1 % of its kinetic-energy swing over 0.2 s at 0.1 ms (0.26 % measured), first order in the step.
 """
@@ -26,7 +26,7 @@ from kinematics.robot.chain import build_chain
 from kinematics.sim.actuation import advance_pumps, chain_hardware, sense
 from kinematics.sim.chain import ChainSimConfig, simulate_chain
 from kinematics.sim.chain_tasks import circle_task, points_task, sine_task, step_task, via_task
-from kinematics.sim.design_plant import chain_model
+from kinematics.sim.design_plant import chain_model, thesis_channels
 from kinematics.sim.errors import TaskError
 from laminate.examples import chain_design
 from laminate.geometry import build_laminate
@@ -39,7 +39,7 @@ DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 def arm():
     laminate = build_laminate(load_design(DESIGNS / "manipulator_3dof.yaml"))
     chain = build_chain(laminate)
-    return chain, chain_model(laminate, chain)
+    return chain, thesis_channels(chain_model(laminate, chain))
 
 
 def _no_passive(model, **changes):

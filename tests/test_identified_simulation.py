@@ -143,6 +143,7 @@ def test_each_joint_of_a_chain_runs_its_own_pumps(tmp_path):
     the gains, and the model-based bank designs each joint's pressure loops for its own pumps."""
     data = control_chain_data(3)
     links = data["linkage"]["chain"]["links"]
+    links[0]["joint"]["identified"] = {}  # the identified case: Table 2's channel, as the others
     links[1]["joint"]["identified"] = {"pump": _pump(0.3, 0.15, natural_frequency_rad_s=12.0, damping_ratio=0.7)}
     links[2]["joint"]["identified"] = {"pump": _pump(0.1, 0.25)}
     path = tmp_path / "pumps.yaml"
@@ -185,10 +186,15 @@ def _table2_as_identified(data: dict) -> dict:
 
 
 def test_table2_values_written_as_identified_reproduce_the_default_run(tmp_path):
-    path = tmp_path / "arm.yaml"
+    """Against the shipped arm in the identified case (an empty block: Table 2's channel)."""
+    path, plain = tmp_path / "arm.yaml", tmp_path / "plain.yaml"
     path.write_text(yaml.safe_dump(_table2_as_identified(yaml.safe_load(ARM.read_text()))))
+    data = yaml.safe_load(ARM.read_text())
+    for link in data["linkage"]["chain"]["links"]:
+        link["joint"]["identified"] = {}
+    plain.write_text(yaml.safe_dump(data))
     args = ("--task", "circle", "--duration", "3")
-    ours, shipped = _simulate(path, tmp_path / "ours", *args), _simulate(ARM, tmp_path / "shipped", *args)
+    ours, shipped = _simulate(path, tmp_path / "ours", *args), _simulate(plain, tmp_path / "shipped", *args)
     assert all(j["sources"]["pump"] == j["sources"]["sensors"] == "identified" for j in ours["params"]["joints"].values())
     assert all(j["sources"]["pump"] == j["sources"]["sensors"] == "default" for j in shipped["params"]["joints"].values())
 

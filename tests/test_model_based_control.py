@@ -29,7 +29,7 @@ from kinematics.robot.chain import build_chain
 from kinematics.sim import defaults
 from kinematics.sim.chain import ChainSimConfig, controller_bank, simulate_chain
 from kinematics.sim.chain_tasks import circle_task, points_task, sine_task, step_task
-from kinematics.sim.design_plant import chain_model
+from kinematics.sim.design_plant import chain_model, thesis_channels
 from kinematics.sim.errors import InfeasiblePath, TaskError
 from laminate.cli import app
 from laminate.examples import chain_data, control_chain_data
@@ -42,9 +42,11 @@ runner = CliRunner()
 
 
 def _model(data):
+    """The chain and its model on Table 2's channel, the plant these bounds were set on (the
+    layout's channels: tests/test_pneumatics.py)."""
     laminate = build_laminate(design_from_data(data))
     chain = build_chain(laminate)
-    return chain, chain_model(laminate, chain)
+    return chain, thesis_channels(chain_model(laminate, chain))
 
 
 def assert_estimate_within_limits(run, chain) -> None:

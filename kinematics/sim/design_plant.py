@@ -163,6 +163,15 @@ class ChainModel:
         return ChainStrength(model, self.actuators, self.p_max_psi)
 
 
+def thesis_channels(model: ChainModel) -> ChainModel:
+    """``model`` with every pump-channel's ``R_f`` and ``C_f`` Table 2's: the thesis's identified
+    channel (0.8 ms) in place of the layout's, to compare a design with the plant the controllers
+    were first tuned on."""
+    table2 = lambda p: replace(p, R_f_ns_per_m5=TABLE2_PUMP.R_f_ns_per_m5, C_f_m5_per_n=TABLE2_PUMP.C_f_m5_per_n)  # noqa: E731
+    sources = {name: {**s, "R_f": "Table 2", "C_f": "Table 2"} for name, s in model.sources.items()}
+    return replace(model, pumps=tuple((table2(top), table2(bottom)) for top, bottom in model.pumps), sources=sources)
+
+
 def with_identified_inertia(chain: Chain, inertia_kg_m2: dict[int, float]) -> tuple[Chain, dict[int, str]]:
     """``chain`` with joint ``i``'s inertia about its axis at the flat configuration (``M_ii`` of
     ``pin.crba``) equal to ``inertia_kg_m2[i]`` where given; and each given joint's source.
