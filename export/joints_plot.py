@@ -5,7 +5,8 @@ with all their names: a 100-joint chain of one joint design gets one panel, not 
 Each pouch works on its own side (top pouch: positive angles and torques; bottom pouch: negative),
 from the flat joint to its binding angle limit, by the pouch model of :mod:`laminate.joint_physics`.
 The dashed line is the work-equivalent linear spring (the geometric c of the lumped model) at the
-rated pressure, whatever the design has identified.
+rated pressure, whatever the design has identified. Where the build knows the pressure the pumps
+sustain (their DC gain at 12 V, what the robot gets), it is drawn in black over the rated fractions.
 Drawn directly (:mod:`drawing`), byte-identical across runs: fixed size, no metadata.
 """
 
@@ -15,6 +16,7 @@ import dataclasses
 import math
 import re
 import textwrap
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -56,6 +58,7 @@ FOOTER_LINE_PX = 13
 TICK_PX, LEGEND_PX, TITLE_PX, NOTE_PX = 10.0, 10.0, 13.0, 9.0
 CURVE_WIDTH_PX = 2.2
 LIMIT_STROKE = Stroke("#666666", 1.2, (1.5, 2.5))
+SUSTAINED_STROKE = Stroke("#000000", 2.6)
 ZERO_STROKE = Stroke("#999999", 1.0)
 _NUMBERED = re.compile(r"^(.*?)(\d+)$")
 
@@ -84,14 +87,14 @@ def joint_names_text(names: list[str]) -> str:
     return ", ".join(parts)
 
 
-def joint_groups(design: Design) -> list[tuple[list[str], JointAnalysis]]:
+def joint_groups(design: Design, sustained_kpa: Mapping[str, float] | None = None) -> list[tuple[list[str], JointAnalysis]]:
     """The design's joints grouped by what their panel draws (the pouch geometry, model and rated
-    pressure, i.e. the :class:`JointGeometry` without its name), in order of first appearance:
-    (names, the analysis of the first)."""
-    groups: dict[JointGeometry, tuple[list[str], JointAnalysis]] = {}
+    pressure, i.e. the :class:`JointGeometry` without its name, and the pumps' pressure), in order
+    of first appearance: (names, the analysis of the first)."""
+    groups: dict[tuple[JointGeometry, float | None], tuple[list[str], JointAnalysis]] = {}
     for joint in design.joints:
         analysis = analyse_joint(design, joint)
-        key = dataclasses.replace(analysis.geometry, name="")
+        key = (dataclasses.replace(analysis.geometry, name=""), (sustained_kpa or {}).get(joint.name))
         groups.setdefault(key, ([], analysis))[0].append(joint.name)
     return list(groups.values())
 
@@ -108,7 +111,8 @@ def _side_curves(side: SideAnalysis, rated_pa: float, sign: float) -> list[tuple
     return curves
 
 
-def _panel(canvas: Canvas, top_px: float, height_px: float, analysis: JointAnalysis, title: str) -> None:
+def _panel(canvas: Canvas, top_px: float, height_px: float, analysis: JointAnalysis, title: str,
+           sustained_kpa: float | None = None) -> None:
     """One joint design's panel: both pouches' torque curves, their limits and the legend."""
     rated = analysis.geometry.rated_pressure_pa
     sides = [(analysis.top, +1.0), (analysis.bottom, -1.0)]
@@ -129,6 +133,9 @@ def _panel(canvas: Canvas, top_px: float, height_px: float, analysis: JointAnaly
             axes.line(x, y, Stroke(colour, CURVE_WIDTH_PX))
         x, y = side_curves[-1]
         axes.line(x, y, Stroke(colours[-1], 1.6, (5.0, 3.0)))
+        if sustained_kpa is not None:  # linear in pressure: the rated curve scaled
+            x, y = side_curves[-2]
+            axes.line(x, y * sustained_kpa * PA_PER_KPA / rated, SUSTAINED_STROKE)
         limit_deg = sign * math.degrees(side.limits.limit_rad)
         axes.vline(limit_deg, LIMIT_STROKE)
         # near its limit a pouch's torque is ~0, so the label sits in the empty corner beside the line
@@ -139,15 +146,19 @@ def _panel(canvas: Canvas, top_px: float, height_px: float, analysis: JointAnaly
     entries = [LegendEntry(f"{f * rated / PA_PER_KPA:g} kPa", Stroke(c, CURVE_WIDTH_PX))
                for f, c in zip(PRESSURE_FRACTIONS, colours, strict=True)]
     entries.append(LegendEntry("linear, work-equivalent (rated)", Stroke(colours[-1], 1.6, (5.0, 3.0))))
+    if sustained_kpa is not None:
+        entries.insert(0, LegendEntry(f"{sustained_kpa:.3g} kPa, what the pumps sustain", SUSTAINED_STROKE))
     width, height = legend_size(entries, LEGEND_PX)
     draw_legend(canvas, entries, (box[2] - width - 4.0, box[3] - height - 4.0), LEGEND_PX,
                 frame=False)  # the quadrant no pouch uses
 
 
-def write_joints_png(design: Design, path: Path, footer: str | None = None) -> None:
+def write_joints_png(design: Design, path: Path, footer: str | None = None,
+                     sustained_kpa: Mapping[str, float] | None = None) -> None:
     """Write the torque-angle plot of every distinct joint design of ``design`` to ``path`` (PNG);
-    ``footer`` is a line of small print under it (the build's stamp)."""
-    groups = joint_groups(design)
+    ``footer`` is a line of small print under it (the build's stamp); ``sustained_kpa`` each
+    joint's pumps' largest sustained pressure, drawn where given."""
+    groups = joint_groups(design, sustained_kpa)
     titles = []
     for names, analysis in groups:
         geom = analysis.geometry
@@ -161,16 +172,16 @@ def write_joints_png(design: Design, path: Path, footer: str | None = None) -> N
     lines = [note] if footer is None else [note, footer]
     canvas = Canvas(PANEL_SIZE_PX[0], sum(heights) + FOOTER_LINE_PX * len(lines) + 4)
     top = 0.0
-    for (_names, analysis), title, height in zip(groups, titles, heights, strict=True):
-        _panel(canvas, top, height, analysis, title)
+    for (names, analysis), title, height in zip(groups, titles, heights, strict=True):
+        _panel(canvas, top, height, analysis, title, (sustained_kpa or {}).get(names[0]))
         top += height
     for i, line in enumerate(lines):
         canvas.text(6.0, top + FOOTER_LINE_PX * (i + 1) - 2.0, line, NOTE_PX, "#666666")
     Path(path).write_bytes(canvas.png())
 
 
-def write_joints_plot(laminate: Laminate, folder: Path) -> None:
+def write_joints_plot(laminate: Laminate, folder: Path, sustained_kpa: Mapping[str, float] | None = None) -> None:
     """Build step: ``OUT/joints.png``."""
     from laminate.provenance import stamp_line
 
-    write_joints_png(laminate.design, Path(folder) / JOINTS_PNG, footer=stamp_line(laminate))
+    write_joints_png(laminate.design, Path(folder) / JOINTS_PNG, footer=stamp_line(laminate), sustained_kpa=sustained_kpa)

@@ -1,5 +1,9 @@
 """The ``joints`` section of ``laminate check``: angle limits, lumped parameters, blocked torque.
 
+Torques are shown first at the pressure the pumps can hold (``sustained_kpa``: their DC gain at
+12 V, which the caller has from the pump model, 16.5 kPa for Table 2's pumps; what the simulators
+and the feasibility check plan with), the rating (``rated_pressure_kpa``) beside it.
+
 :func:`joints_report` is JSON-ready (plain dicts, floats, strings; ``null`` for a limit that is
 never reached); :func:`joints_table` renders the same numbers for people.
 """
@@ -7,6 +11,7 @@ never reached); :func:`joints_table` renders the same numbers for people.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 from rich.table import Table
@@ -19,6 +24,8 @@ from laminate.joint_physics import (
     AngleLimits,
     JointAnalysis,
     analyse_joint,
+    blocked_torque_nm,
+    peak_torque_nm,
 )
 from laminate.spec import Design
 
@@ -34,9 +41,12 @@ UNITS = {
     "c_b0": "N m s/(rad psi)",
     "c_b1": "N m s/(rad psi)",
     "rated_pressure_kpa": "kPa",
+    "torque_pressure_kpa": "kPa",
     "blocked_torque_nmm": "N mm",
     "peak_torque_nmm": "N mm",
     "peak_torque_at_deg": "deg",
+    "blocked_torque_at_rating_nmm": "N mm",
+    "peak_torque_at_rating_nmm": "N mm",
 }
 """Units of the numbers in each joint entry (also given as the entry's ``units``)."""
 
@@ -66,10 +76,22 @@ def _limits_deg(limits: AngleLimits) -> dict[str, float | None]:
     }
 
 
-def joint_entry(analysis: JointAnalysis) -> dict[str, Any]:
-    """One joint's JSON entry."""
+def _torques_nmm(analysis: JointAnalysis, pressure_pa: float) -> tuple[dict[str, float | None], dict[str, float | None]]:
+    """(blocked, peak) torque of each pouch at ``pressure_pa``, N mm."""
+    sides = {"top": analysis.top, "bottom": analysis.bottom}
+    blocked = {k: _num(blocked_torque_nm(s.pouch, pressure_pa) * NMM_PER_NM) for k, s in sides.items()}
+    peak = {k: _num(peak_torque_nm(s.pouch, pressure_pa, s.limits.limit_rad)[0] * NMM_PER_NM) for k, s in sides.items()}
+    return blocked, peak
+
+
+def joint_entry(analysis: JointAnalysis, sustained_kpa: float | None = None) -> dict[str, Any]:
+    """One joint's JSON entry; torques at ``sustained_kpa`` (the pumps' largest sustained
+    pressure), else at the rating, and at the rating beside them."""
     lumped, geom = analysis.lumped, analysis.geometry
     sources = {key: lumped.sources[field] for key, field in _SOURCE_KEYS.items()}
+    rated_kpa = geom.rated_pressure_pa / PA_PER_KPA
+    at_kpa = sustained_kpa if sustained_kpa is not None else rated_kpa
+    blocked, peak = _torques_nmm(analysis, at_kpa * PA_PER_KPA)
     return {
         "name": geom.name,
         "model": geom.model,
@@ -88,12 +110,16 @@ def joint_entry(analysis: JointAnalysis) -> dict[str, Any]:
         "c_b0": _num(lumped.c_b0_nms_per_rad_psi),
         "c_b1": _num(lumped.c_b1_nms_per_rad_psi),
         "sources": sources,
-        "rated_pressure_kpa": _num(geom.rated_pressure_pa / PA_PER_KPA),
-        "blocked_torque_nmm": {
+        "rated_pressure_kpa": _num(rated_kpa),
+        "torque_pressure_kpa": _num(at_kpa),
+        "torque_pressure": "pumps' largest sustained pressure" if sustained_kpa is not None else "rating",
+        "blocked_torque_nmm": blocked,
+        "peak_torque_nmm": peak,
+        "blocked_torque_at_rating_nmm": {
             "top": _num(analysis.top.blocked_torque_nm * NMM_PER_NM),
             "bottom": _num(analysis.bottom.blocked_torque_nm * NMM_PER_NM),
         },
-        "peak_torque_nmm": {
+        "peak_torque_at_rating_nmm": {
             "top": _num(analysis.top.peak_torque_nm * NMM_PER_NM),
             "bottom": _num(analysis.bottom.peak_torque_nm * NMM_PER_NM),
         },
@@ -106,13 +132,15 @@ def joint_entry(analysis: JointAnalysis) -> dict[str, Any]:
     }
 
 
-def joints_report(design: Design) -> list[dict[str, Any]]:
-    """The ``joints`` list of ``laminate check --json``: one entry per joint, in file order.
+def joints_report(design: Design, sustained_kpa: Mapping[str, float] | None = None) -> list[dict[str, Any]]:
+    """The ``joints`` list of ``laminate check --json``: one entry per joint, in file order, its
+    torques at ``sustained_kpa[joint]`` (the pumps' largest sustained pressure) where given.
 
     Raises :class:`~laminate.errors.DesignError` (located) for a pouch no longer than its gap or
     identified limits that cross the geometric ones.
     """
-    return [joint_entry(analyse_joint(design, joint)) for joint in design.joints]
+    given = sustained_kpa or {}
+    return [joint_entry(analyse_joint(design, joint), given.get(joint.name)) for joint in design.joints]
 
 
 def _angle_cell(entry: dict[str, Any], key: str) -> str:
@@ -135,22 +163,38 @@ def _c_cell(entry: dict[str, Any], key: str, mark: str) -> str:
 
 
 def _torque_cell(entry: dict[str, Any]) -> str:
-    """Blocked / peak torque; one line when both pouches agree, else top (+) and bottom (-)."""
-    blocked, peak, at = entry["blocked_torque_nmm"], entry["peak_torque_nmm"], entry["peak_torque_at_deg"]
-    symmetric = blocked["top"] == blocked["bottom"] and peak["top"] == peak["bottom"]
-    rows = [("", "top")] if symmetric else [("+ ", "top"), ("- ", "bottom")]
-    lines = [f"{prefix}{blocked[side]:.3g} / {peak[side]:.3g} [dim]({at[side]:+.0f}°)[/]" for prefix, side in rows]
-    return "\n".join(lines + [f"[dim]@ {entry['rated_pressure_kpa']:g} kPa[/]"])
+    """Blocked / peak torque at the pumps' pressure, then at the rating; one line each when both
+    pouches agree, else top (+) and bottom (-)."""
+    at = entry["peak_torque_at_deg"]
+    lines = []
+    for blocked, peak, label in ((entry["blocked_torque_nmm"], entry["peak_torque_nmm"], _pressure_label(entry)),
+                                 (entry["blocked_torque_at_rating_nmm"], entry["peak_torque_at_rating_nmm"],
+                                  f"@ {entry['rated_pressure_kpa']:g} kPa rating")):
+        symmetric = blocked["top"] == blocked["bottom"] and peak["top"] == peak["bottom"]
+        rows = [("", "top")] if symmetric else [("+ ", "top"), ("- ", "bottom")]
+        lines += [f"{prefix}{blocked[side]:.3g} / {peak[side]:.3g} [dim]({at[side]:+.0f}°)[/]" for prefix, side in rows]
+        lines.append(f"[dim]{label}[/]")
+        if entry["torque_pressure"] == "rating":
+            break
+    return "\n".join(lines)
 
 
-def joints_table(design: Design) -> Table:
+def _pressure_label(entry: dict[str, Any]) -> str:
+    """Where the first torques are: the pumps' pressure, or the rating when none is known."""
+    if entry["torque_pressure"] == "rating":
+        return f"@ {entry['rated_pressure_kpa']:g} kPa rating"
+    return f"@ {entry['torque_pressure_kpa']:.3g} kPa pumps"
+
+
+def joints_table(design: Design, sustained_kpa: Mapping[str, float] | None = None) -> Table:
     """A rich table of :func:`joints_report`'s numbers."""
-    entries = joints_report(design)
+    entries = joints_report(design, sustained_kpa)
     table = Table(
         title="Joints (pouch model, docs/model.md §6)",
         caption=(
-            "c: N m/(rad psi), * identified. Torque of each pouch at its rated pressure: blocked "
-            f"(flat joint, tension clamped at {FLAT_CLAMP_CONTRACTION:.0%} contraction) / peak (at bend)."
+            "c: N m/(rad psi), * identified. Torque of each pouch at the pressure its pumps sustain (DC gain x 12 V), "
+            f"then at its rating: blocked (flat joint, tension clamped at {FLAT_CLAMP_CONTRACTION:.0%} contraction) / "
+            "peak (at bend)."
         ),
         title_justify="left",
         caption_justify="left",

@@ -109,8 +109,9 @@ def _workspace(ctx: BuildContext, folder: Path) -> None:
 
 def _joint_torques(ctx: BuildContext, folder: Path) -> None:
     from export.joints_plot import write_joints_plot
+    from kinematics.plant.pump import sustained_pressures_kpa
 
-    write_joints_plot(ctx.laminate, folder)
+    write_joints_plot(ctx.laminate, folder, sustained_pressures_kpa(ctx.laminate.design))
 
 
 def build_steps() -> list[tuple[str, Step]]:

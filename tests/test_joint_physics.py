@@ -457,6 +457,8 @@ def test_joints_png_is_deterministic_with_a_panel_per_joint_design(tmp_path):
 
 
 def test_check_reports_joints_in_json_and_table():
+    from kinematics.plant.pump import sustained_pressures_kpa
+
     runner = CliRunner()
     path = DESIGNS / "manipulator_3dof.yaml"
     result = runner.invoke(app, ["check", str(path), "--json"])
@@ -464,6 +466,6 @@ def test_check_reports_joints_in_json_and_table():
     joints = json.loads(result.stdout)["joints"]
     design = load_design(path)
     assert [j["name"] for j in joints] == [j.name for j in design.joints]
-    assert joints == json.loads(json.dumps(joints_report(design)))
+    assert joints == json.loads(json.dumps(joints_report(design, sustained_pressures_kpa(design))))
     human = runner.invoke(app, ["check", str(path)])
     assert human.exit_code == 0 and "joints" in human.output and "stroke" in human.output

@@ -51,6 +51,7 @@ def _check(design_file: Path, as_json: bool, verbose: bool) -> None:
     import json
 
     from export.settings import setting_rows
+    from kinematics.plant.pump import sustained_pressures_kpa
     from laminate.cli.common import design_errors
     from laminate.geometry import build_laminate
     from laminate.joint_report import joints_report
@@ -61,9 +62,10 @@ def _check(design_file: Path, as_json: bool, verbose: bool) -> None:
         design = load_design(design_file)
         laminate = build_laminate(design)
         setting_rows(laminate)  # a layer whose material lacks a laser setting it needs fails the build
-        joints = joints_report(design)  # a pouch no longer than its gap is a located error
+        sustained = sustained_pressures_kpa(design)
+        joints = joints_report(design, sustained)  # a pouch no longer than its gap is a located error
     results = run_rules(laminate)
-    report: dict[str, Any] = {"ok": True, **summary(laminate), "joints": joints}
+    report: dict[str, Any] = {"ok": True, **summary(laminate), "joints": joints, "sustained_pressure_kpa": sustained}
     report["rules"] = [r.as_dict() for r in results]
     report["ok"] = not any(r.status == "fail" for r in results)
     if as_json:
@@ -86,7 +88,7 @@ def _print_report(report: dict[str, Any], results: Any, verbose: bool) -> None:
         from laminate.spec import load_design
 
         console.print(topology_table(report["topology"], f"{name}: linkage"))
-        console.print(joints_table(load_design(report["file"])))
+        console.print(joints_table(load_design(report["file"]), report["sustained_pressure_kpa"]))
     else:
         console.print(joints_compact(report["topology"], report["joints"], f"{name}: joints", console.width))
     console.print(rules_table(results, f"{name}: design rules", console.width, verbose=verbose))
