@@ -34,6 +34,7 @@ from kinematics.sim.chain_tasks import ChainTrajectory, circle_task, points_task
 from kinematics.sim.design_plant import ChainModel, chain_model
 from kinematics.sim.errors import TaskError
 from kinematics.sim.feasibility import check_feasible, path_demand
+from kinematics.sim.weak_results import chain_warnings
 from kinematics.view.viewer import FPS
 from laminate.geometry import Laminate
 from laminate.joint_physics.units import KPA_PER_PSI
@@ -197,6 +198,7 @@ def run_chain_job(laminate: Laminate, job: ChainJob, out_dir: Path, write_html: 
         "params": run_params(model, config),
         "trajectory_csv": {"file": TRAJECTORY_CSV, "row_period_s": ROW_PERIOD_S},
         "outputs": outputs + ["metrics.json"],
+        "warnings": chain_warnings(model, run),
     }
     (out_dir / "metrics.json").write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     return payload, run

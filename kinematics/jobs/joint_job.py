@@ -15,6 +15,7 @@ from typing import Any
 
 from kinematics.jobs.trajectory_csv import ROW_PERIOD_S, TRAJECTORY_CSV, joint_columns, write_trajectory_csv
 from kinematics.sim.joint_tasks import JointTask, Plant, plant_params, run_joint_task
+from kinematics.sim.weak_results import joint_warnings
 from kinematics.view import joint_plots
 from laminate.spec import Design, JointBase
 
@@ -61,6 +62,7 @@ def run_joint_job(design: Design, joint: JointBase, plant: Plant, task: JointTas
         "trajectory_csv": {"file": TRAJECTORY_CSV, "row_period_s": ROW_PERIOD_S,
                            "q_est": "the Bayes filter (Algorithm 1); the angle fed back is the 'feedback' field's"},
         "outputs": outputs + ["metrics.json"],
+        "warnings": joint_warnings(plant, task, result),
     }
     (out_dir / "metrics.json").write_text(json.dumps(payload, indent=2) + "\n")
     return payload

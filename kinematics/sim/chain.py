@@ -85,17 +85,22 @@ class ChainRun:
     config: ChainSimConfig
     gains: dict[str, Any]
     """the controller bank's gains, bandwidths and margins (:meth:`ControllerBank.gains_report`)"""
+    sensed: tuple[bool, ...] = ()
+    """per joint, whether it has angle sensors (() for all); an unsensed joint's estimate is its
+    reference, which its controller acts on (open loop on the angle)"""
 
     def metrics(self) -> dict[str, Any]:
         """RMS errors over the tracking window (after any lead-in) and the final state."""
         w = self.trajectory.tracking
         err = (self.q_rad - self.trajectory.q_rad)[w]
         final = self.pressure_psi[-1]
+        sensed = np.array(self.sensed, dtype=bool) if self.sensed else np.ones(len(self.joint_names), dtype=bool)
+        estimate_err = (self.q_hat_rad - self.q_rad)[w][:, sensed]
         out: dict[str, Any] = {  # a JSON document (metrics.json)
             "tracking_from_s": float(self.trajectory.settle_s),
             "rms_angle_error_rad": float(np.sqrt(np.mean(err**2))),
             "rms_angle_error_rad_per_joint": {n: float(np.sqrt(np.mean(err[:, i] ** 2))) for i, n in enumerate(self.joint_names)},
-            "rms_estimate_error_rad": float(np.sqrt(np.mean((self.q_hat_rad - self.q_rad)[w] ** 2))),
+            "rms_estimate_error_rad": float(np.sqrt(np.mean(estimate_err**2))) if sensed.any() else None,
             "rms_stiffness_error": float(np.sqrt(np.mean((self.stiffness_nm_per_rad - self.trajectory.k_nm_per_rad)[w] ** 2))),
             "final_angle_rad": {n: float(self.q_rad[-1, i]) for i, n in enumerate(self.joint_names)},
             "final_pressures_kpa": {n: [float(final[0, i]) * KPA_PER_PSI, float(final[1, i]) * KPA_PER_PSI]
@@ -147,6 +152,7 @@ def simulate_chain(model: ChainModel, trajectory: ChainTrajectory, config: Chain
     demand = path_demand(plant.model, act, trajectory.q_rad, trajectory.k_nm_per_rad, dt)
     reference = np.stack([trajectory.q_rad, demand.omega_rad_s, trajectory.k_nm_per_rad, demand.tau_nm], axis=1)
     open_loop = config.controller == "open-loop"
+    blind = model.unsensed()  # joints without sensors: each feeds back its own reference (no feedback acts)
     # what the path asks beyond holding the chain's weight; the filter adds the weight where the
     # chain was last estimated to be (with no path to follow, the weight alone)
     gravity = plant.model.createData()
@@ -169,18 +175,21 @@ def simulate_chain(model: ChainModel, trajectory: ChainTrajectory, config: Chain
         sense(hardware.sensors, play_state, q, noise[k], sensed)
         measured_p[:] = pressure
         given[:] = reference[k]
-        np.add(beyond_weight[k], pin.computeGeneralizedGravity(plant.model, gravity, theta_hat), out=load)
+        seen = np.where(blind, given[0], theta_hat) if blind.any() else theta_hat  # an unsensed joint is where it is asked to be
+        np.add(beyond_weight[k], pin.computeGeneralizedGravity(plant.model, gravity, seen), out=load)
         if config.feedback == "true":
             bank.reference[R_Q_FEEDBACK], bank.reference[R_V_FEEDBACK] = q, v
+        if blind.any():
+            bank.reference[R_Q_FEEDBACK, blind], bank.reference[R_V_FEEDBACK, blind] = given[0, blind], given[1, blind]
         bank.compute()
-        out_qh[k], out_u[k], out_pd[k] = theta_hat, volts, bank.pressure_demand_psi
+        out_qh[k], out_u[k], out_pd[k] = np.where(blind, given[0], theta_hat), volts, bank.pressure_demand_psi
         advance_pumps(hardware.ad, hardware.bd, pumps, volts)
         for _ in range(config.plant_substeps):
             q, v = plant.step(q, v, pressure[0], pressure[1], sub_dt)
     tips = tip_positions(chain, out_q)
     stiffness = act.c_k0_nm_per_rad_psi * out_p[:, 0] + act.c_k1_nm_per_rad_psi * out_p[:, 1]
     return ChainRun(trajectory, t, out_q, out_v, out_qh, out_p, out_pd, out_u, tips, stiffness, chain.joint_names, config,
-                    bank.gains_report())
+                    bank.gains_report(), model.sensed)
 
 
 def tip_positions(chain: Chain, q_rad: np.ndarray) -> np.ndarray:

@@ -144,6 +144,13 @@ class ChainModel:
     sensors: tuple[DualSensorParams, ...]
     estimators: tuple[EstimatorParams, ...]
     sources: dict[str, dict[str, str]]
+    sensed: tuple[bool, ...] = ()
+    """per joint, whether it carries angle sensors (``sensor.faces``); () for all: a joint without
+    any is run open loop on its angle (:func:`kinematics.sim.chain.simulate_chain`)"""
+
+    def unsensed(self) -> np.ndarray:
+        """Mask of the joints without angle sensors."""
+        return np.array([not s for s in self.sensed] if self.sensed else [False] * self.chain.nq, dtype=bool)
 
     @property
     def p_max_psi(self) -> np.ndarray:
@@ -239,8 +246,12 @@ def chain_model(laminate: Laminate, chain: Chain) -> ChainModel:
         sources[name]["pump"] = "identified" if _block(ident, "pump") is not None else "default"
         sources[name]["sensors"] = "identified" if _block(ident, "sensors") is not None else "default"
         sources[name]["inertia_kg_m2"] = inertia_sources.get(i, "layers")
+    design = laminate.design
+    sensed = tuple(bool(design.sensor_of(laminate.linkage.joint(name).spec).faces) for name in chain.joint_names)
+    for name, has in zip(chain.joint_names, sensed, strict=True):
+        sources[name]["sensors"] = sources[name]["sensors"] if has else "none (sensor faces: []): open loop on the angle"
     return ChainModel(chain, actuators, tuple(pumps), tuple(sensors_of(i) for i in identified),
-                      tuple(estimator_of(i) for i in identified), sources)
+                      tuple(estimator_of(i) for i in identified), sources, sensed)
 
 
 def single_joint_defaults(laminate: Laminate) -> JointParams:
@@ -302,7 +313,8 @@ def design_joint_plant(design: Design) -> Plant:
         sources.update(dict.fromkeys(("R_f", "C_f", "channel_time_constant"),
                                      f"Table 2: the identified case ({where} block present)"))
     params = joint_params_from_spec(spec, single_joint_defaults(laminate))
-    return Plant(params, pumps, sensors_of(ident), estimator_of(ident), sources)
+    sensed = bool(design.sensor_of(spec).faces)
+    return Plant(params, pumps, sensors_of(ident), estimator_of(ident), sources, sensed)
 
 
 def channel_sources(top: PouchChannel, bottom: PouchChannel) -> dict[str, str]:

@@ -56,7 +56,9 @@ from kinematics.plant.sensors import DEFAULT_SENSORS, DualSensorParams, draw_noi
 
 DEFAULT_CONTROL_RATE_HZ = 1000.0  # thesis gives none; 1 kHz is an ordinary embedded loop rate
 
-Feedback = Literal["true", "deterministic", "filter"]
+Feedback = Literal["true", "deterministic", "filter", "none"]
+"""the angle fed back: ground truth, estimate (15), Algorithm 1, or none (the reference itself: a
+joint without sensors, whose controller acts by feedforward through the pressure loops alone)"""
 
 
 # --- the simulation -------------------------------------------------------------------------
@@ -125,7 +127,7 @@ def initial_state_for_reference(joint: JointParams, theta_des_rad: float, k_des_
  OFF0, EXT0, COMP0, PLAY0, OFF1, EXT1, COMP1, PLAY1, CT1, CT2, S_V0, CB1_V, CB2_V, S_V1, S_W) = range(26)
 (R_THETA, R_OMEGA, R_TAU0, R_TAU1, R_W0, R_W1, R_P0, R_P1, R_PM0, R_PM1, R_VS0, R_VS1, R_DET, R_FILTER,
  R_EQ, R_KEQ, R_V0, R_V1, R_PD0, R_PD1, R_THETA_DES, R_K_DES) = range(22)
-FEEDBACK_CODES = {"true": 0, "deterministic": 1, "filter": 2}
+FEEDBACK_CODES = {"true": 0, "deterministic": 1, "filter": 2, "none": 3}
 
 
 def _parameters(joint: JointParams, sensors: DualSensorParams, est: EstimatorParams, config: SimConfig) -> np.ndarray:
@@ -187,6 +189,8 @@ def _sense(k: int, x: np.ndarray, prm: np.ndarray, noise: np.ndarray,
     row[R_DET], row[R_FILTER], row[R_KEQ] = det, fil, keq
     row[R_EQ] = spring_rest_angle(k0, k1, prm[TH_MIN], prm[TH_MAX], 0.0) if keq > MIN_STIFFNESS_NM_PER_RAD else np.nan
     code = prm[FEEDBACK]
+    if code == 3:  # no sensors: feed back the reference, so no feedback acts
+        return row[R_THETA_DES], pm0, pm1
     return (theta if code == 0 else (det if code == 1 else fil)), pm0, pm1
 
 

@@ -54,7 +54,8 @@ STEP_TARGET_RAD = math.radians(defaults.JOINT_STEP_ANGLE_DEG)  # thesis Fig. 12a
 DEFAULT_STIFFNESS_NM_PER_RAD = defaults.JOINT_STIFFNESS_NM_PER_RAD  # thesis 5.4: constant 1 N m/rad
 # start-up excluded from the sine metrics (s): the sine starts with a non-zero rate at rest
 SINE_SETTLE_S = 2.0
-# default angle fed back by each controller: chapter 4 used the deterministic estimate (15)
+# default angle fed back by each controller ("none" for a joint without sensors: the reference
+# itself, so no feedback acts): chapter 4 used the deterministic estimate (15)
 # (thesis 4.1.2); chapter 5 assumes angle and stiffness are observed directly (thesis 5.2)
 DEFAULT_FEEDBACK: dict[str, Feedback] = {"open-loop": "true", "angle": "deterministic", "hierarchical": "true", "preview": "true"}
 
@@ -70,6 +71,8 @@ class Plant:
     # where the pump, sensor and estimator values came from, by docs/model.md symbol, where not
     # from Table 2 and the default sensors (:func:`kinematics.sim.design_plant.design_joint_plant`)
     sources: Mapping[str, str] = field(default_factory=dict, compare=False, hash=False)
+    sensed: bool = True
+    """whether the joint carries angle sensors; without, its controllers feed back nothing (``none``)"""
 
     def estimator_params(self) -> EstimatorParams:
         return self.estimator if self.estimator is not None else estimator_params_for(self.sensors)
@@ -198,6 +201,10 @@ def run_joint_task(plant: Plant, task: JointTask, model: Plant | None = None) ->
     by default the plant itself. Give a different one to test robustness to model error.
     """
     check_task(plant, task)
+    if not plant.sensed and task.controller != "open-loop" and task.feedback_used != "none":
+        raise TaskError(f"the joint has no angle sensors: its {task.controller} controller has no angle to feed back "
+                        f"(feedback {task.feedback_used!r}); run it with feedback 'none' (feedforward through the pressure "
+                        "loops) or open loop", "feedback", task.feedback_used, "none")
     ref = make_reference(task)
     cfg = make_config(plant, task)
     ctl = make_controller(model if model is not None else plant, task, ref, cfg)
@@ -208,8 +215,8 @@ def run_joint_task(plant: Plant, task: JointTask, model: Plant | None = None) ->
     metrics: dict[str, Any] = {
         "rms_angle_error_rad": m.rms_angle_error_rad if tracks_angle else None,
         "rms_stiffness_error": m.rms_stiffness_error if tracks_k else None,
-        "rms_estimate_error_rad": m.rms_estimate_error_rad,
-        "rms_deterministic_estimate_error_rad": m.rms_deterministic_estimate_error_rad,
+        "rms_estimate_error_rad": m.rms_estimate_error_rad if plant.sensed else None,  # no sensors, no estimate
+        "rms_deterministic_estimate_error_rad": m.rms_deterministic_estimate_error_rad if plant.sensed else None,
         "final_angle_rad": m.final_angle_rad,
         "final_pressures_kpa": [p * KPA_PER_PSI for p in m.final_pressures],
         "final_pressures_psi": list(m.final_pressures),

@@ -109,10 +109,14 @@ def parse_direction(text: str) -> tuple[float, float, float]:
     return (x, y, z)
 
 
-def task_error_text(err: Exception) -> str:
-    """A library :class:`kinematics.sim.errors.TaskError` worded with this command's flags."""
+def task_error_text(err: Exception, alternatives: dict[str, float] | None = None) -> str:
+    """A library :class:`kinematics.sim.errors.TaskError` worded with this command's flags, and
+    what would pass instead (:mod:`kinematics.jobs.feasible`)."""
     flag = FLAGS.get(getattr(err, "parameter", None) or "")
-    return f"{flag}: {err}" if flag else str(err)
+    text = f"{flag}: {err}" if flag else str(err)
+    units = {"radius_mm": "mm", "step_angle_deg": "deg", "amplitude_deg": "deg", "freq_hz": "Hz"}
+    found = [f"{FLAGS[name]} {value:g} {units[name]}" for name, value in (alternatives or {}).items()]
+    return text + (f"; the largest that passes: {' or '.join(found)}" if found else "")
 
 
 @app.command()
@@ -261,6 +265,8 @@ def _print_summary(design_name: str, payload: dict, target: Path) -> None:
                           f"crossover {r['crossover_hz']:.2f} Hz, "
                           f"phase margin {r['phase_margin_deg']:.0f} deg, gain margin {r['gain_margin_db']:.1f} dB",
                           highlight=False)
+    for warning in payload.get("warnings", []):
+        console.print(f"[yellow]warning:[/] {escape(warning['message'])}", highlight=False, soft_wrap=True)
     console.print(f"[green]wrote[/] {escape(str(target))}", highlight=False)
 
 
@@ -270,12 +276,19 @@ def _single_joint(design: Design, joint: JointBase, controller: str, task: TaskC
                   force: bool) -> dict[str, Any]:
     from kinematics.jobs.joint_job import run_joint_job
     from kinematics.sim.design_plant import design_joint_plant
+    from kinematics.sim.errors import TaskError
     from kinematics.sim.joint_tasks import JointTask, check_task
     from laminate.cli.common import design_errors, fail
     from laminate.cli.output import output_folder, write_manifest
 
     with design_errors():
         plant = design_joint_plant(design)
+    fed_back = feedback.value if feedback is not None else None
+    if not plant.sensed and controller != "open-loop":
+        if feedback is not None:
+            raise fail(f"--feedback {feedback.value}: joint {joint.name!r} has no angle sensors (sensor faces: []); its "
+                       "controller feeds back nothing (the reference itself: feedforward through the pressure loops)")
+        fed_back = "none"
     try:
         spec = JointTask(
             controller=controller,  # type: ignore[arg-type]  # one of SINGLE_JOINT_CONTROLLERS: simulate() chose it
@@ -286,10 +299,14 @@ def _single_joint(design: Design, joint: JointBase, controller: str, task: TaskC
             stiffness_nm_per_rad=stiffness if stiffness is not None else defaults.JOINT_STIFFNESS_NM_PER_RAD,
             duration_s=duration,
             voltages_v=volts,
-            feedback=feedback.value if feedback is not None else None,
+            feedback=fed_back,  # type: ignore[arg-type]  # a FeedbackChoice value or "none"
             seed=seed,
         )
         check_task(plant, spec)
+    except TaskError as err:
+        from kinematics.jobs.feasible import joint_alternatives
+
+        raise fail(task_error_text(err, joint_alternatives(plant, spec, err.parameter))) from None
     except ValueError as err:
         raise fail(task_error_text(err)) from None
     with output_folder(target, "simulation", force) as tmp:
@@ -344,7 +361,9 @@ def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice,
             payload, run = run_chain_job(laminate, job, tmp, write_html=not view)
             write_manifest(tmp, "simulation", design, f"laminate simulate <{design.name}.yaml>")
     except TaskError as err:
-        raise fail(f"{design_file}: {task_error_text(err)}") from None
+        from kinematics.jobs.feasible import chain_alternatives
+
+        raise fail(f"{design_file}: {task_error_text(err, chain_alternatives(laminate, job, err.parameter))}") from None
     if view:
         _play_live(laminate, run)
     return payload
