@@ -25,6 +25,7 @@ from kinematics.bench.realtime import leave_realtime
 from kinematics.bench.runner import Limits, Outcome, TaskSource, run_loop
 from kinematics.bench.tasks import LEAD_IN_S, BenchTask, make_source, tracking_metrics
 from kinematics.bench.timing import timing_metrics
+from kinematics.bench.weak import bench_warnings
 from laminate.joint_physics.units import PA_PER_PSI
 
 
@@ -69,6 +70,7 @@ def run_bench(model: BenchModel, link: BoardLink, program: Program | None, task:
         from kinematics.bench.predict import link_delay_periods, predict
 
         payload["simulated"] = predict(model, task, source.duration_s - LEAD_IN_S, link_delay_periods(payload["timing"]))
+    payload["warnings"] = bench_warnings(model, task, log, payload["tracking"])
     payload["outputs"] = ["log.csv", *write_plots(model, log, outcome.record, out_dir), "metrics.json"]
     (out_dir / "metrics.json").write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     return payload, outcome

@@ -20,7 +20,7 @@ import numpy as np
 
 from kinematics.control.design import design_angle_loop, design_pressure_loop
 from kinematics.plant.pouch import stiffness_angle_feedforward
-from kinematics.plant.pump import V_MAX_V, V_MIN_V, sustained_pressure_psi
+from kinematics.plant.pump import V_MAX_V, V_MIN_V, PumpChannelParams, sustained_pressure_psi
 from kinematics.sim.chain import ChainRun, controller_bank
 from kinematics.sim.design_plant import ChainModel
 from kinematics.sim.joint_tasks import JointTask, Plant, TaskResult
@@ -99,7 +99,7 @@ def likely_cause(bandwidth: list[Warning], saturated: float, estimate_error: flo
         slow = ", ".join(f"{w['joint']!r} ({w['bandwidth_hz']:.3g} Hz)" for w in bandwidth)
         return f"the task is faster than the closed loop of {slow}: slow it down"
     if unsensed:
-        return f"{', '.join(map(repr, unsensed))} carry no sensors: nothing corrects their open-loop error"
+        return f"joint(s) {', '.join(map(repr, unsensed))} carry no angle sensors: nothing corrects their open-loop error"
     if saturated > SATURATED_SHARE:
         return (f"the pumps sit at 0 or 12 V {100 * saturated:.0f} % of the time: the task asks more pressure, or asks it "
                 "faster, than they give")
@@ -127,6 +127,15 @@ def sensing_warnings(names: Sequence[str], unsensed: Sequence[str]) -> list[Warn
             for name in names if name in unsensed]
 
 
+def task_warnings(names: Sequence[str], task_hz: np.ndarray, bandwidth_hz: Sequence[float | None], error: float,
+                  size: float, unit: str, saturated: float, estimate_error: float | None, angle_error_rad: float,
+                  unsensed: Sequence[str], slowest_channel_s: float) -> list[Warning]:
+    """The bandwidth warnings of every joint, then the error warning with its likely cause."""
+    bandwidth = bandwidth_warnings(names, task_hz, bandwidth_hz)
+    cause = likely_cause(bandwidth, saturated, estimate_error, angle_error_rad, unsensed, slowest_channel_s)
+    return bandwidth + error_warning(error, size, unit, cause)
+
+
 def chain_warnings(model: ChainModel, run: ChainRun) -> list[Warning]:
     """Every warning of a chain run: its joints without sensors, each joint whose task is faster
     than its angle loop's closed-loop bandwidth (:mod:`kinematics.control.design`; designed for the
@@ -141,8 +150,6 @@ def chain_warnings(model: ChainModel, run: ChainRun) -> list[Warning]:
     window = traj.tracking
     gains = (run.gains if run.config.controller == "model-based"
              else controller_bank(model, traj, replace(run.config, controller="model-based")).gains_report())
-    bandwidth = bandwidth_warnings(names, task_frequency_hz(traj.t_s[window], traj.q_rad[window]),
-                                   [gains["joints"][n]["angle_loop"]["target_bandwidth_hz"] for n in names])
     metrics = run.metrics()
     if traj.tip_m is not None:
         error, unit = metrics["rms_tip_error_mm"], "mm"
@@ -150,10 +157,19 @@ def chain_warnings(model: ChainModel, run: ChainRun) -> list[Warning]:
     else:
         error, unit = metrics["rms_angle_error_rad"], "rad"
         size = amplitude(traj.q_rad[window], run.q_rad[0])
-    slowest = max(p.channel_time_constant_s for pair in model.pumps for p in pair)
-    cause = likely_cause(bandwidth, saturated_share(run.voltage_v[window]), metrics["rms_estimate_error_rad"],
-                         metrics["rms_angle_error_rad"], unsensed, slowest)
-    return out + bandwidth + error_warning(error, size, unit, cause)
+    return out + task_warnings(names, task_frequency_hz(traj.t_s[window], traj.q_rad[window]), angle_bandwidths_hz(gains),
+                               error, size, unit, saturated_share(run.voltage_v[window]), metrics["rms_estimate_error_rad"],
+                               metrics["rms_angle_error_rad"], unsensed, slowest_channel_s(model.pumps))
+
+
+def angle_bandwidths_hz(gains: dict[str, Any]) -> list[float | None]:
+    """Each joint's angle-loop poles from a model-based bank's gains report, Hz (None: no loop)."""
+    return [joint.get("angle_loop", {}).get("target_bandwidth_hz") for joint in gains["joints"].values()]
+
+
+def slowest_channel_s(pumps: Sequence[Sequence[PumpChannelParams]]) -> float:
+    """The longest pump-channel time constant R_f C_f of the joints' pumps, s."""
+    return max(p.channel_time_constant_s for pair in pumps for p in pair)
 
 
 def joint_bandwidth_hz(plant: Plant, stiffness_nm_per_rad: float, dt_s: float) -> float:
@@ -177,12 +193,11 @@ def joint_warnings(plant: Plant, task: JointTask, result: TaskResult) -> list[Wa
         return out
     run = result.run
     window = run.t_s >= task.metric_from_s - 1e-12
-    bandwidth = bandwidth_warnings(["joint"], task_frequency_hz(run.t_s[window], run.theta_des_rad[window, None]),
-                                   [joint_bandwidth_hz(plant, task.stiffness_nm_per_rad, task.dt_s)])
     metrics = result.metrics
     error = metrics["rms_angle_error_rad"]
-    size = amplitude(run.theta_des_rad[window, None], run.theta_rad[:1])
     estimate = metrics["rms_estimate_error_rad"] if task.feedback_used in ("deterministic", "filter") else None
-    cause = likely_cause(bandwidth, metrics["saturated_fraction"], estimate, error, [] if plant.sensed else ["joint"],
-                         max(p.channel_time_constant_s for p in plant.pumps))
-    return out + bandwidth + error_warning(error, size, "rad", cause)
+    return out + task_warnings(["joint"], task_frequency_hz(run.t_s[window], run.theta_des_rad[window, None]),
+                               [joint_bandwidth_hz(plant, task.stiffness_nm_per_rad, task.dt_s)], error,
+                               amplitude(run.theta_des_rad[window, None], run.theta_rad[:1]), "rad",
+                               metrics["saturated_fraction"], estimate, error, [] if plant.sensed else ["joint"],
+                               slowest_channel_s([plant.pumps]))

@@ -133,6 +133,11 @@ def _task(model: BenchModel, task: BenchTaskChoice, controller: BenchControllerC
     else:
         default_rad = math.radians(defaults.CHAIN_SINE_AMPLITUDE_DEG if task.value == "sine" else defaults.CHAIN_STEP_ANGLE_DEG)
         k = [stiffness] * len(model.names) if stiffness is not None else list(default_stiffness(model, p_max_psi(model)))
+    blind = [j.name for j in model.design.joints if j.name in model.names and not model.design.sensor_of(j).faces]
+    if blind:
+        raise fail(f"--task: joint(s) {', '.join(map(repr, blind))} carry no angle sensors (sensor faces: []): a task feeds "
+                   "back each joint's sensed angle, which they cannot give (a reference channel is read for calibration and "
+                   "the safety stop, not fed back); drive them open loop with --program FILE.csv (laminate experiment)")
     angle = math.radians(amplitude) if amplitude is not None else default_rad
     if stiffness is not None and not (math.isfinite(stiffness) and stiffness > 0):
         raise fail(f"--stiffness must be positive, got {stiffness:g}")
@@ -176,4 +181,6 @@ def _report(console: Console, payload: dict, target: Path) -> None:
     if tracking.get("rms_angle_error_rad") is not None:
         parts.append(f"RMS error {math.degrees(tracking['rms_angle_error_rad']):.2f} deg")
     console.print(", ".join(p for p in parts if p), highlight=False)
+    for warning in payload.get("warnings", []):
+        console.print(f"[yellow]warning:[/] {escape(warning['message'])}", highlight=False, soft_wrap=True)
     console.print(f"[green]wrote[/] {escape(str(target))}", highlight=False)
