@@ -93,7 +93,10 @@ def test_chain_tip_circle_writes_metrics_plots_and_animation(tmp_path):
     assert data["task"] == "circle" and data["controller"] == "model-based" and data["estimator"] == "kalman"
     m = data["metrics"]
     assert set(m["rms_angle_error_rad_per_joint"]) == {"j1", "j2", "j3"}
-    assert 0 < m["rms_tip_error_mm"] < 1.0 and m["tracking_from_s"] == 2.0
+    # the shipped design's film channels (laminate.pneumatics, R_f C_f 0.3-0.8 s) leave it 2.7 mm behind, and it
+    # says so; on Table 2's 0.8 ms channel it is within 1 mm (tests/test_chain_simulation.py)
+    assert 0 < m["rms_tip_error_mm"] < 4.0 and m["tracking_from_s"] == 2.0
+    assert data["warnings"] and data["warnings"][-1]["kind"] == "error"
     assert m["min_voltage_v"] >= 0.0 and m["max_voltage_v"] <= 12.0
     assert data["params"]["joints"]["j1"]["sources"]["c_k0_nm_per_rad_psi"] == "geometry"
     for name in data["outputs"]:
