@@ -1,8 +1,8 @@
 """The ``joints`` section of ``laminate check``: angle limits, lumped parameters, blocked torque.
 
 Torques are shown first at the pressure the pumps can hold (``sustained_kpa``: their DC gain at
-12 V, which the caller has from the pump model, 16.5 kPa for Table 2's pumps; what the simulators
-and the feasibility check plan with), the rating (``rated_pressure_kpa``) beside it.
+12 V, :func:`laminate.pumps.sustained_pressures_kpa`, 16.5 kPa for Table 2's pumps; what the
+simulators and the feasibility check plan with), the rating (``rated_pressure_kpa``) beside it.
 
 :func:`joints_report` is JSON-ready (plain dicts, floats, strings; ``null`` for a limit that is
 never reached); :func:`joints_table` renders the same numbers for people.

@@ -109,7 +109,7 @@ def _workspace(ctx: BuildContext, folder: Path) -> None:
 
 def _joint_torques(ctx: BuildContext, folder: Path) -> None:
     from export.joints_plot import write_joints_plot
-    from kinematics.plant.pump import sustained_pressures_kpa
+    from laminate.pumps import sustained_pressures_kpa
 
     write_joints_plot(ctx.laminate, folder, sustained_pressures_kpa(ctx.laminate.design))
 

@@ -109,5 +109,6 @@ def pouch_channels(laminate: Laminate) -> dict[tuple[str, str], PouchChannel]:
 
 def _pouch_layer(laminate: Laminate, face: str) -> Layer:
     """The pouch layer of ``face`` nearest the rigid layer (the one a channel's inner ply is bonded to)."""
-    layers = [layer for layer in laminate.design.layers if layer.role == "pouch" and face_of_layer(laminate.design, layer.name) == face]
+    design = laminate.design
+    layers = [layer for layer in design.layers if layer.role == "pouch" and face_of_layer(design, layer.name) == face]
     return layers[-1] if face == "top" else layers[0]

@@ -457,7 +457,7 @@ def test_joints_png_is_deterministic_with_a_panel_per_joint_design(tmp_path):
 
 
 def test_check_reports_joints_in_json_and_table():
-    from kinematics.plant.pump import sustained_pressures_kpa
+    from laminate.pumps import sustained_pressures_kpa
 
     runner = CliRunner()
     path = DESIGNS / "manipulator_3dof.yaml"

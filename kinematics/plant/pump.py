@@ -19,18 +19,13 @@ onto ``P >= 0``. While the pump torque is non-negative this is exactly the linea
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
 
 from kinematics.plant.compiled import kernel
-from laminate.joint_physics.units import PA_PER_KPA, PA_PER_PSI
-
-if TYPE_CHECKING:
-    from laminate.spec import Design
+from laminate.pumps import sustained_pressure_of_gains_psi
 
 V_MIN_V = 0.0  # pump supply floor, V (thesis 5.2: V_in in [0, 12] V)
 V_MAX_V = 12.0  # 12 V supply (thesis 2.2, 5.2)
@@ -126,26 +121,7 @@ def dc_gain_psi_per_v(p: PumpChannelParams) -> float:
 def sustained_pressure_psi(channels: tuple[PumpChannelParams, ...]) -> float:
     """The most pressure every one of ``channels`` sustains: the weakest DC gain at the 12 V
     supply, psi (a joint's p_max, both its pouches planned within it)."""
-    return sustained_pressure_of_gains_psi([dc_gain_psi_per_v(c) for c in channels])
-
-
-def sustained_pressure_of_gains_psi(gains_psi_per_v: Sequence[float]) -> float:
-    """The weakest of these DC gains (psi/V) at the 12 V supply, psi."""
-    return min(gains_psi_per_v) * V_MAX_V
-
-
-def sustained_pressures_kpa(design: Design) -> dict[str, float]:
-    """Each joint's largest sustained pouch pressure, kPa, as the simulators and the bench plan
-    with it (:meth:`kinematics.sim.design_plant.ChainModel.p_max_psi`): the weaker DC gain of its
-    pumps at 12 V, the identified A_p diagonal (the identified pump's gain) where the joint has one,
-    else Table 2's pump's. Cheap: for ``laminate check``, which builds no plant."""
-    out = {}
-    for joint in design.joints:
-        pump = joint.identified.pump if joint.identified is not None else None
-        gains = ([pump.a_p_psi_per_v[0][0], pump.a_p_psi_per_v[1][1]] if pump is not None
-                 else [dc_gain_psi_per_v(TABLE2_PUMP)])
-        out[joint.name] = sustained_pressure_of_gains_psi(gains) * PA_PER_PSI / PA_PER_KPA
-    return out
+    return sustained_pressure_of_gains_psi([dc_gain_psi_per_v(c) for c in channels])  # laminate.pumps: check's number
 
 
 def steady_state(p: PumpChannelParams, v_in_v: float) -> np.ndarray:

@@ -51,10 +51,10 @@ def _check(design_file: Path, as_json: bool, verbose: bool) -> None:
     import json
 
     from export.settings import setting_rows
-    from kinematics.plant.pump import sustained_pressures_kpa
     from laminate.cli.common import design_errors
     from laminate.geometry import build_laminate
     from laminate.joint_report import joints_report
+    from laminate.pumps import sustained_pressures_kpa
     from laminate.rules import run_rules
     from laminate.spec import load_design
 
