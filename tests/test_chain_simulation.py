@@ -1,7 +1,8 @@
 """Issue 7: the whole chain driven by its pouch motors.
 
 Bounds stated here (and in the README), on Table 2's channel (the layout's: tests/test_pneumatics.py):
-tip tracking of the shipped 3-DOF design on a 0.25 Hz tip circle within 1 mm RMS with gravity off and on (the model-based controller); a run at a 10x
+tip tracking of the shipped 3-DOF design on a 0.25 Hz tip circle within 1 mm RMS with gravity off
+and on (the model-based controller); a run at a 10x
 finer plant step agrees within 0.5 mm at the tip; energy drift of the unforced, undamped chain
 under 1 % of its kinetic-energy swing over 0.2 s at 0.1 ms (0.26 % measured), first order in the step.
 """

@@ -118,10 +118,13 @@ def test_an_infeasible_task_names_a_value_that_passes(arm_table2, tmp_path, args
     job = ChainJob(task=args[1], duration_s=2.0, amplitude_deg=60.0, step_angle_deg=120.0, freq_hz=4.0)
     assert not _passes(laminate, job)
     option = "--amplitude" if args[1] == "sine" else "--step-angle"
-    field = {"--amplitude": "amplitude_deg", "--step-angle": "step_angle_deg"}[option]
     value = _named(message, option)
-    assert _passes(laminate, replace(job, **{field: value}))
-    assert not _passes(laminate, replace(job, **{field: value * 1.05}))  # and it is near the largest
+
+    def sized(x: float) -> ChainJob:
+        return replace(job, amplitude_deg=x) if option == "--amplitude" else replace(job, step_angle_deg=x)
+
+    assert _passes(laminate, sized(value))
+    assert not _passes(laminate, sized(value * 1.05))  # and it is near the largest
     if args[1] == "sine":  # the same amplitude at a lower frequency
         assert _passes(laminate, replace(job, freq_hz=_named(message, "--freq")))
 

@@ -96,8 +96,10 @@ def joint_alternatives(plant: Plant, task: JointTask, parameter: str | None) -> 
         return {}
 
     def passes(deg: float) -> bool:
+        changed = (replace(task, step_angle_rad=math.radians(deg)) if field == "step_angle_rad"
+                   else replace(task, amplitude_rad=math.radians(deg)))
         try:
-            check_task(plant, replace(task, **{field: math.radians(deg)}))
+            check_task(plant, changed)
         except TaskError:
             return False
         return True

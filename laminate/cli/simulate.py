@@ -302,13 +302,14 @@ def _single_joint(design: Design, joint: JointBase, controller: str, task: TaskC
             feedback=fed_back,  # type: ignore[arg-type]  # a FeedbackChoice value or "none"
             seed=seed,
         )
+    except ValueError as err:
+        raise fail(task_error_text(err)) from None
+    try:
         check_task(plant, spec)
     except TaskError as err:
         from kinematics.jobs.feasible import joint_alternatives
 
         raise fail(task_error_text(err, joint_alternatives(plant, spec, err.parameter))) from None
-    except ValueError as err:
-        raise fail(task_error_text(err)) from None
     with output_folder(target, "simulation", force) as tmp:
         payload = run_joint_job(design, joint, plant, spec, tmp)
         write_manifest(tmp, "simulation", design, f"laminate simulate <{design.name}.yaml>")
