@@ -88,9 +88,8 @@ def _joint_row(topology: dict[str, Any], entry: dict[str, Any]) -> list[str]:
     marks = {k: "*" if v == "identified" else "" for k, v in entry["sources"].items()}
     binding = _pair(BINDING_SHORT.get(entry["binding_min"], entry["binding_min"]),
                     BINDING_SHORT.get(entry["binding_max"], entry["binding_max"]))
-    weakest = {key: min(entry[key]["top"], entry[key]["bottom"])
-               for key in ("blocked_torque_nmm", "peak_torque_nmm", "blocked_torque_at_rating_nmm", "peak_torque_at_rating_nmm")}
-    pumps = entry["torque_pressure"] != "rating"
+    weakest = {key: min(entry[key]["top"], entry[key]["bottom"]) for key in ("blocked_torque_nmm", "peak_torque_nmm")}
+    pumps = f"{entry['torque_pressure_kpa']:.3g}/" if entry["torque_pressure"] != "rating" else "-/"
     return [
         entry["name"],
         f"{topology['parent']}→{topology['child']}",
@@ -98,10 +97,8 @@ def _joint_row(topology: dict[str, Any], entry: dict[str, Any]) -> list[str]:
         f"{entry['theta_min_deg']:+.1f}/{entry['theta_max_deg']:+.1f}",
         binding,
         _pair(f"{entry['c0']:.3g}{marks['c0']}", f"{entry['c1']:.3g}{marks['c1']}"),
-        f"{weakest['blocked_torque_nmm']:.3g}/{weakest['peak_torque_nmm']:.3g}@{entry['torque_pressure_kpa']:.3g}"
-        if pumps else "-",
-        f"{weakest['blocked_torque_at_rating_nmm']:.3g}/{weakest['peak_torque_at_rating_nmm']:.3g}"
-        f"@{entry['rated_pressure_kpa']:g}",
+        f"{weakest['blocked_torque_nmm']:.3g}/{weakest['peak_torque_nmm']:.3g}",
+        f"{pumps}{entry['rated_pressure_kpa']:g}",
     ]
 
 
@@ -109,10 +106,10 @@ def joints_compact(topology: Iterable[dict[str, Any]], entries: Sequence[dict[st
                    width: int = 80) -> Table:
     """One line per joint: its links, chord, angle range and what limits it, pressure-to-stiffness
     c0/c1 (``*`` identified), and the weaker pouch's blocked / peak torque at the pressure its pumps
-    sustain, then at its rating."""
+    sustain (at the rating where none is known), that pressure and the rating beside it."""
     by_name = {t["joint"]: t for t in topology}
     headers = ("joint", "links", "chord\nmm", "θ min/max\n°", "limit", "c0/c1 N m\n/(rad psi)",
-               "weaker pouch\nN mm @ kPa\npumps' most", "blocked/peak\n@ kPa\nrating")
+               "torque N mm\nweaker pouch\nblocked/peak", "at kPa\npumps/\nrating")
     rows = [_joint_row(by_name[entry["name"]], entry) for entry in entries]
     return fitted_table(f"{title} (pouch model, docs/model.md §6)", headers, rows,
                         flexible=(1, 0, 4), width=width, right=(2, 3, 5, 6, 7))
