@@ -38,7 +38,7 @@ POLYTROPIC_EXPONENT = 1.0
 # membrane strip of width w clamped at its welds deflects delta = (3 P w^4 / (64 E t))^(1/3) at
 # its middle, 40-70 um for a 0.6 mm passage of 45 um TPU (E 7-30 MPa) at the pumps' 16.5 kPa; the
 # flow through its parabolic section is that of a slit 0.77 delta high, 30-55 um: one ply. The
-# resistance goes as h^-3: the range is a factor 0.6-3.4 on it.
+# resistance goes as h^-3: the range is a factor 0.55-3.4 on it.
 CHANNEL_OPEN_HEIGHT_PLIES = 1.0
 # First-order correction of a rectangular duct's resistance for its aspect ratio (Bruus,
 # Theoretical Microfluidics, eq 4.48: within 0.2 % of the exact series for h < w).
