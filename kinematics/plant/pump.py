@@ -25,6 +25,7 @@ import numpy as np
 import scipy.linalg
 
 from kinematics.plant.compiled import kernel
+from laminate.pumps import sustained_pressure_of_gains_psi
 
 V_MIN_V = 0.0  # pump supply floor, V (thesis 5.2: V_in in [0, 12] V)
 V_MAX_V = 12.0  # 12 V supply (thesis 2.2, 5.2)
@@ -120,7 +121,7 @@ def dc_gain_psi_per_v(p: PumpChannelParams) -> float:
 def sustained_pressure_psi(channels: tuple[PumpChannelParams, ...]) -> float:
     """The most pressure every one of ``channels`` sustains: the weakest DC gain at the 12 V
     supply, psi (a joint's p_max, both its pouches planned within it)."""
-    return min(dc_gain_psi_per_v(c) for c in channels) * V_MAX_V
+    return sustained_pressure_of_gains_psi([dc_gain_psi_per_v(c) for c in channels])  # laminate.pumps: check's number
 
 
 def steady_state(p: PumpChannelParams, v_in_v: float) -> np.ndarray:
