@@ -90,9 +90,13 @@ def _fabrication_sheet(ctx: BuildContext, folder: Path) -> None:
 
 
 def _robot_model(ctx: BuildContext, folder: Path) -> None:
+    from kinematics.robot.mjcf import write_mjcf
     from kinematics.robot.urdf import write_robot
+    from kinematics.sim.robot_dynamics import robot_dynamics
 
-    write_robot(ctx.laminate, folder, ctx.chain, ctx.meshes)
+    dynamics = robot_dynamics(ctx.laminate, ctx.chain)  # the simulator's joints, for both files
+    write_robot(ctx.laminate, folder, ctx.chain, ctx.meshes, dynamics)
+    write_mjcf(ctx.laminate, folder, ctx.chain, ctx.meshes, dynamics)
 
 
 def _viewer(ctx: BuildContext, folder: Path) -> None:

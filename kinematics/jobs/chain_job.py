@@ -66,6 +66,12 @@ class ChainJob:
     """what the controllers see: each joint's estimate (filter) or the true angle (true)"""
     plant_substeps: int = 1
     dt_s: float = 1e-3
+    trajectory_every: int = round(ROW_PERIOD_S / 1e-3)
+    """control periods between ``trajectory.csv`` rows (10: every 10 ms)"""
+
+    @property
+    def row_period_s(self) -> float:
+        return self.trajectory_every * self.dt_s
 
     @property
     def frequency_hz(self) -> float:
@@ -174,7 +180,7 @@ def run_chain_job(laminate: Laminate, job: ChainJob, out_dir: Path, write_html: 
         plot_joints(run, out_dir / "joints.png", title).name,
         plot_pressures(run, out_dir / "pressures.png", title).name,
         plot_tip(run, out_dir / "tip.png", title).name,
-        write_run_csv(run, out_dir / TRAJECTORY_CSV).name,
+        write_run_csv(run, out_dir / TRAJECTORY_CSV, job.row_period_s).name,
     ]
     if write_html:
         page = standalone_html(laminate, chain, motion=animation_frames(run), path_m=trajectory.tip_m,
@@ -195,19 +201,19 @@ def run_chain_job(laminate: Laminate, job: ChainJob, out_dir: Path, write_html: 
         "metrics": run.metrics(),
         "gains": run.gains,
         "params": run_params(model, config),
-        "trajectory_csv": {"file": TRAJECTORY_CSV, "row_period_s": ROW_PERIOD_S},
+        "trajectory_csv": {"file": TRAJECTORY_CSV, "row_period_s": job.row_period_s},
         "outputs": outputs + ["metrics.json"],
     }
     (out_dir / "metrics.json").write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     return payload, run
 
 
-def write_run_csv(run: ChainRun, path: Path) -> Path:
-    """The run's ``trajectory.csv`` (:mod:`kinematics.jobs.trajectory_csv`)."""
+def write_run_csv(run: ChainRun, path: Path, row_period_s: float = ROW_PERIOD_S) -> Path:
+    """The run's ``trajectory.csv`` (:mod:`kinematics.jobs.trajectory_csv`), a row every ``row_period_s``."""
     columns: dict[str, np.ndarray] = {}
     for i, name in enumerate(run.joint_names):
         columns.update(joint_columns(name, run.q_rad[:, i], run.trajectory.q_rad[:, i], run.q_hat_rad[:, i],
                                      run.pressure_psi[:, :, i], run.voltage_v[:, :, i]))
     if run.trajectory.tip_m is not None:
         columns.update(tip_columns(run.tip_m, run.trajectory.tip_m))
-    return write_trajectory_csv(path, run.t_s, columns)
+    return write_trajectory_csv(path, run.t_s, columns, row_period_s)

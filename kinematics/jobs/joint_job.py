@@ -19,9 +19,11 @@ from kinematics.view import joint_plots
 from laminate.spec import Design, JointBase
 
 
-def run_joint_job(design: Design, joint: JointBase, plant: Plant, task: JointTask, out_dir: Path) -> dict[str, Any]:
+def run_joint_job(design: Design, joint: JointBase, plant: Plant, task: JointTask, out_dir: Path,
+                  row_period_s: float = ROW_PERIOD_S) -> dict[str, Any]:
     """Run ``task`` (a :class:`kinematics.sim.joint_tasks.JointTask`) on ``plant`` (a
-    :class:`kinematics.sim.joint_tasks.Plant`), the design's one joint.
+    :class:`kinematics.sim.joint_tasks.Plant`), the design's one joint; ``trajectory.csv`` has a
+    row every ``row_period_s``.
 
     Writes ``tracking.png`` (Fig. 12 style), ``estimate.png`` (Fig. 10 style), ``pump.png`` and
     ``metrics.json`` into ``out_dir``; returns the JSON payload. Raises ValueError for a task the
@@ -37,7 +39,8 @@ def run_joint_job(design: Design, joint: JointBase, plant: Plant, task: JointTas
         joint_plots.plot_estimation(run, out_dir / "estimate.png", title, show_desired=task.controller != "open-loop").name,
         joint_plots.plot_pump(run, out_dir / "pump.png", title).name,
         write_trajectory_csv(out_dir / TRAJECTORY_CSV, run.t_s, joint_columns(
-            joint.name, run.theta_rad, run.theta_des_rad, run.theta_filter_rad, run.pressure_psi, run.voltage_v)).name,
+            joint.name, run.theta_rad, run.theta_des_rad, run.theta_filter_rad, run.pressure_psi, run.voltage_v),
+            row_period_s).name,
     ]
     payload: dict[str, Any] = {
         "design": design.name,
@@ -58,7 +61,7 @@ def run_joint_job(design: Design, joint: JointBase, plant: Plant, task: JointTas
         "controller_gains": result.controller_gains,
         "control_rate_hz": 1.0 / task.dt_s,
         "seed": task.seed,
-        "trajectory_csv": {"file": TRAJECTORY_CSV, "row_period_s": ROW_PERIOD_S,
+        "trajectory_csv": {"file": TRAJECTORY_CSV, "row_period_s": row_period_s,
                            "q_est": "the Bayes filter (Algorithm 1); the angle fed back is the 'feedback' field's"},
         "outputs": outputs + ["metrics.json"],
     }

@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from kinematics.robot.chain import Chain, build_chain
+from kinematics.robot.joint_dynamics import RobotDynamics
 from kinematics.robot.meshes import LinkMesh, link_body_mesh, link_meshes
 from laminate.geometry import Laminate
 from laminate.provenance import stamp_line
@@ -60,7 +61,8 @@ def _origin(placement: pin.SE3) -> str:
     return f'<origin xyz="{_vec(placement.translation)}" rpy="{_vec(_rpy(placement.rotation))}"/>'
 
 
-def _rgba(colour: str, opacity: float = 1.0) -> str:
+def rgba(colour: str, opacity: float = 1.0) -> str:
+    """``#rrggbb`` and an opacity as the four numbers of a URDF or MJCF ``rgba``."""
     r, g, b = (int(colour[i : i + 2], 16) / 255.0 for i in (1, 3, 5))
     return _vec((round(r, 6), round(g, 6), round(b, 6), opacity))
 
@@ -77,9 +79,12 @@ def _inertial(inertia: pin.Inertia) -> list[str]:
     ]
 
 
-def urdf_text(chain: Chain, link_colours: dict[str, str], comment: str = "") -> str:
-    """The URDF document of ``chain``; each link's visual and collision is ``meshes/<link>.stl``."""
+def urdf_text(chain: Chain, link_colours: dict[str, str], comment: str = "", dynamics: RobotDynamics | None = None) -> str:
+    """The URDF document of ``chain``; each link's visual and collision is ``meshes/<link>.stl``.
+    With ``dynamics``, each joint's ``<dynamics>`` is the film hinge's damping (no friction): the
+    one term of the simulator's joint that URDF has a place for (README: what URDF cannot carry)."""
     model = chain.model
+    hinges = {j.name: j for j in dynamics.joints} if dynamics is not None else {}
     lines = ['<?xml version="1.0"?>']
     if comment:
         lines.append(f"<!-- {comment.replace('--', '- -')} -->")
@@ -92,7 +97,7 @@ def urdf_text(chain: Chain, link_colours: dict[str, str], comment: str = "") -> 
             "    <visual>",
             '      <origin xyz="0 0 0" rpy="0 0 0"/>',
             f"      <geometry>{mesh}</geometry>",
-            f'      <material name={quoteattr("laminate_" + link)}><color rgba="{_rgba(link_colours[link])}"/></material>',
+            f'      <material name={quoteattr("laminate_" + link)}><color rgba="{rgba(link_colours[link])}"/></material>',
             "    </visual>",
             "    <collision>",
             '      <origin xyz="0 0 0" rpy="0 0 0"/>',
@@ -110,8 +115,10 @@ def urdf_text(chain: Chain, link_colours: dict[str, str], comment: str = "") -> 
             '    <axis xyz="1 0 0"/>',
             f'    <limit lower="{fmt(joint.lower_rad)}" upper="{fmt(joint.upper_rad)}" '
             f'effort="{fmt(model.effortLimit[model.idx_vs[jid]])}" velocity="{fmt(model.velocityLimit[model.idx_vs[jid]])}"/>',
-            "  </joint>",
         ]
+        if joint.name in hinges:
+            lines.append(f'    <dynamics damping="{fmt(hinges[joint.name].hinge_damping_nms_per_rad)}" friction="0"/>')
+        lines.append("  </joint>")
     ee = model.frames[chain.frame_id(chain.end_effector_frame)]
     lines += [
         f"  <link name={quoteattr(chain.end_effector_frame)}/>",
@@ -126,25 +133,33 @@ def urdf_text(chain: Chain, link_colours: dict[str, str], comment: str = "") -> 
     return "\n".join(lines)
 
 
-def write_urdf(laminate: Laminate, chain: Chain, folder: Path,
-               meshes: dict[str, tuple[LinkMesh, ...]] | None = None) -> Path:
+def link_colours(meshes: dict[str, tuple[LinkMesh, ...]]) -> dict[str, str]:
+    """Each link's display colour (#rrggbb): its rigid piece's, else its first piece's."""
+    colours = {}
+    for link, pieces in meshes.items():
+        rigid = [p for p in pieces if p.role == "rigid"]
+        colours[link] = (rigid or list(pieces))[0].colour
+    return colours
+
+
+def write_urdf(laminate: Laminate, chain: Chain, folder: Path, meshes: dict[str, tuple[LinkMesh, ...]] | None = None,
+               dynamics: RobotDynamics | None = None) -> Path:
     """Write ``folder/robot.urdf`` and ``folder/meshes/<link>.stl``; return the URDF's path.
     ``meshes`` are :func:`kinematics.robot.meshes.link_meshes` of the chain (made here when not given)."""
     folder = Path(folder)
     (folder / MESH_DIR).mkdir(parents=True, exist_ok=True)
-    colours = {}
-    for link, all_pieces in (meshes if meshes is not None else link_meshes(laminate, chain)).items():
-        pieces = tuple(p for p in all_pieces if p.role != "lens")  # the lenses are for the eye only
+    bodies = {link: tuple(p for p in all_pieces if p.role != "lens")  # the lenses are for the eye only
+              for link, all_pieces in (meshes if meshes is not None else link_meshes(laminate, chain)).items()}
+    for link, pieces in bodies.items():
         (folder / MESH_DIR / f"{link}.stl").write_bytes(link_body_mesh(pieces).stl_bytes())
-        rigid = [p for p in pieces if p.role == "rigid"]
-        colours[link] = (rigid or pieces)[0].colour
     path = folder / URDF_NAME
     comment = f"{stamp_line(laminate)}; SI units, world = fabrication frame (z = 0 at the rigid layer's mid-plane)"
-    path.write_text(urdf_text(chain, colours, comment), encoding="utf-8")
+    path.write_text(urdf_text(chain, link_colours(bodies), comment, dynamics), encoding="utf-8")
     return path
 
 
 def write_robot(laminate: Laminate, folder: Path, chain: Chain | None = None,
-                meshes: dict[str, tuple[LinkMesh, ...]] | None = None) -> None:
-    """Build step: ``OUT/robot/robot.urdf`` and its meshes (of ``chain`` and ``meshes`` when given)."""
-    write_urdf(laminate, chain if chain is not None else build_chain(laminate), Path(folder) / ROBOT_DIR, meshes)
+                meshes: dict[str, tuple[LinkMesh, ...]] | None = None, dynamics: RobotDynamics | None = None) -> None:
+    """Build step: ``OUT/robot/robot.urdf`` and its meshes (of ``chain`` and ``meshes`` when given),
+    each joint's ``<dynamics>`` from ``dynamics`` when given."""
+    write_urdf(laminate, chain if chain is not None else build_chain(laminate), Path(folder) / ROBOT_DIR, meshes, dynamics)

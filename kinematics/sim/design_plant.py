@@ -11,7 +11,7 @@ Per joint, each value from the block where it gives one, else the fallback:
 - the estimator's lines and variances: ``sensors`` (:func:`estimator_of`), else matched to the
   default sensors;
 - the inertia about the axis: ``inertia_kg_m2``, else the layers'. The single-joint model takes it
-  as its ``J``; a chain carries it as a rotor on the joint's child link
+  as its ``J``; a chain carries what it adds to the layers as the joint's armature
   (:func:`with_identified_inertia`).
 
 ``sources`` say which: ``identified``, ``geometry``, ``default`` or ``layers``. Pressures psi.
@@ -148,27 +148,22 @@ def with_identified_inertia(chain: Chain, inertia_kg_m2: dict[int, float]) -> tu
     """``chain`` with joint ``i``'s inertia about its axis at the flat configuration (``M_ii`` of
     ``pin.crba``) equal to ``inertia_kg_m2[i]`` where given; and each given joint's source.
 
-    What an identified inertia adds to (or takes from) the layers is carried as a thin rotor on the
-    joint's child link, centred at its centre of mass, its axis the joint's (``dJ diag(1, 1/2,
-    1/2)`` in the joint frame): the links keep their masses, so the chain's weight is the layers'.
-    For one joint this makes the joint-space inertia exactly the identified value; in a tree the
-    rotors are set from the leaves to the base (a rotor changes only its own and its ancestors'
-    ``M_ii``), so every identified diagonal is met at the flat configuration, and the coupling
-    terms and their change with configuration are the layers' and the rotors'. A value below what
-    the layers beyond the joint already give about its axis cannot be met with positive masses: that
-    joint keeps the layers' inertia, and its source says so."""
+    What an identified inertia adds to the layers is the joint's **armature** (``model.armature``,
+    kg m^2): a constant added to ``M_ii`` alone, which ``pin.crba``, ``pin.aba`` and ``pin.rnea``
+    all include and which MuJoCo's joint ``armature`` is (the exported ``robot.xml`` carries it).
+    The links keep their masses, so the chain's weight and every coupling term are the layers';
+    one joint's armature leaves every other ``M_jj`` as it was. A value below what the layers
+    beyond the joint already give about its axis would be a negative armature: that joint keeps
+    the layers' inertia, and its source says so."""
     model = chain.model.copy()
-    data = model.createData()
+    layers = np.diag(pin.crba(model, model.createData(), chain.neutral())).copy()
     sources: dict[int, str] = {}
-    for i in sorted(inertia_kg_m2, reverse=True):  # depth first: descendants have larger indices
-        current = float(pin.crba(model, data, chain.neutral())[i, i])
-        body = model.inertias[i + 1]
-        rotational = body.inertia + (inertia_kg_m2[i] - current) * np.diag([1.0, 0.5, 0.5])
-        if np.linalg.eigvalsh(rotational).min() <= 0.0:
-            sources[i] = (f"layers: the identified {inertia_kg_m2[i]:.3g} kg m^2 is less than the links beyond the joint "
-                          f"give about its axis ({current:.3g} kg m^2)")
+    for i, wanted in sorted(inertia_kg_m2.items()):
+        if wanted < layers[i]:
+            sources[i] = (f"layers: the identified {wanted:.3g} kg m^2 is less than the links beyond the joint "
+                          f"give about its axis ({layers[i]:.3g} kg m^2)")
             continue
-        model.inertias[i + 1] = pin.Inertia(body.mass, body.lever, rotational)
+        model.armature[i] = wanted - layers[i]
         sources[i] = "identified"
     if "identified" not in sources.values():
         return chain, sources

@@ -60,6 +60,10 @@ class FeedbackChoice(str, Enum):
 
 
 MAX_DURATION_S = 600.0  # keeps an accidental --duration 1e6 from running for hours
+# --plant-substeps: 100 steps the links at 10 us, past which the 1 kHz pumps and controllers, not
+# the links' step, set the accuracy (docs/model.md §8, the plant step).
+MAX_PLANT_SUBSTEPS = 100
+DEFAULT_TRAJECTORY_EVERY = 10  # control periods per trajectory.csv row: 10 ms at 1 kHz
 # The command-line flag of each task parameter the library names in its errors
 # (kinematics.sim.errors.TaskError.parameter).
 FLAGS = {"amplitude_deg": "--amplitude", "step_angle_deg": "--step-angle", "radius_mm": "--radius",
@@ -159,6 +163,14 @@ def simulate(
              "(single joint), or the true angle (default: filter for a chain; a single joint: (15) for 'angle', "
              "the true angle otherwise)"),
     seed: int = typer.Option(0, "--seed", help="noise seed"),
+    plant_substeps: int = typer.Option(
+        1, "--plant-substeps", metavar="N",
+        help=f"plant steps per 1 ms control period, 1 to {MAX_PLANT_SUBSTEPS} (10: the links at 0.1 ms; "
+             "changes the motion only where a joint strikes an end stop, docs/model.md §8)"),
+    trajectory_every: int = typer.Option(
+        DEFAULT_TRAJECTORY_EVERY, "--trajectory-every", metavar="N",
+        help=f"a trajectory.csv row every N control periods (default {DEFAULT_TRAJECTORY_EVERY}: 10 ms; "
+             "1: every 1 ms period, the pressures that drive robot/robot.xml in MuJoCo step for step)"),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON on stdout"),
     output: Path | None = typer.Option(None, "-o", "--output", metavar="DIR",
                                           help=output_help("simulation", "out/<design>_simulation")),
@@ -176,6 +188,7 @@ def simulate(
     except ValueError as err:
         raise fail(str(err)) from None
     _check_numbers(duration, freq, stiffness, amplitude, step_angle, radius)
+    _check_steps(plant_substeps, trajectory_every)
     joints = design.joints
     single = (len(joints) == 1 and task in (TaskChoice.step, TaskChoice.sine)
               and (controller is None or controller.value in SINGLE_JOINT_CONTROLLERS))
@@ -199,11 +212,12 @@ def simulate(
             raise fail(f"{', '.join(given)}: only for chain simulations; the single-joint model of thesis ch. 2-5 "
                        "(this design with --task step or sine) has no tip path, live view, gravity or estimator choice")
         payload = _single_joint(design, joints[0], name, task, freq, amplitude, step_angle, stiffness, duration, volts,
-                                feedback, seed, target, force)
+                                feedback, seed, target, force, steps=(plant_substeps, trajectory_every))
     else:
         payload = _chain(design, design_file, name, task, freq, amplitude, step_angle, stiffness, duration, volts,
                          target, force, radius=radius, points=points, via=via, gravity=gravity is not False,
-                         direction=direction, estimator=estimator, view=view, feedback=feedback, seed=seed)
+                         direction=direction, estimator=estimator, view=view, feedback=feedback, seed=seed,
+                         steps=(plant_substeps, trajectory_every))
     if as_json:
         typer.echo(json.dumps(payload, indent=2))
         return
@@ -225,6 +239,15 @@ def _check_numbers(duration: float, freq: float | None, stiffness: float | None,
             raise fail(f"{flag} must be a number of degrees")
     if radius is not None and not (math.isfinite(radius) and radius > 0.0):
         raise fail(f"--radius must be positive, got {radius:g}")
+
+
+def _check_steps(plant_substeps: int, trajectory_every: int) -> None:
+    from laminate.cli.common import fail
+
+    if not 1 <= plant_substeps <= MAX_PLANT_SUBSTEPS:
+        raise fail(f"--plant-substeps must be a whole number from 1 to {MAX_PLANT_SUBSTEPS}, got {plant_substeps}")
+    if trajectory_every < 1:
+        raise fail(f"--trajectory-every must be a whole number of control periods, 1 or more, got {trajectory_every}")
 
 
 def _print_summary(design_name: str, payload: dict, target: Path) -> None:
@@ -267,7 +290,8 @@ def _print_summary(design_name: str, payload: dict, target: Path) -> None:
 def _single_joint(design: Design, joint: JointBase, controller: str, task: TaskChoice, freq: float | None,
                   amplitude: float | None, step_angle: float | None, stiffness: float | None, duration: float,
                   volts: tuple[float, float], feedback: FeedbackChoice | None, seed: int, target: Path,
-                  force: bool) -> dict[str, Any]:
+                  force: bool, steps: tuple[int, int]) -> dict[str, Any]:
+    """``steps``: (plant substeps, control periods per trajectory.csv row)."""
     from kinematics.jobs.joint_job import run_joint_job
     from kinematics.sim.design_plant import design_joint_plant
     from kinematics.sim.joint_tasks import JointTask, check_task
@@ -288,12 +312,13 @@ def _single_joint(design: Design, joint: JointBase, controller: str, task: TaskC
             voltages_v=volts,
             feedback=feedback.value if feedback is not None else None,
             seed=seed,
+            plant_substeps=steps[0],
         )
         check_task(plant, spec)
     except ValueError as err:
         raise fail(task_error_text(err)) from None
     with output_folder(target, "simulation", force) as tmp:
-        payload = run_joint_job(design, joint, plant, spec, tmp)
+        payload = run_joint_job(design, joint, plant, spec, tmp, row_period_s=steps[1] * spec.dt_s)
         write_manifest(tmp, "simulation", design, f"laminate simulate <{design.name}.yaml>")
     return payload
 
@@ -302,7 +327,7 @@ def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice,
            amplitude: float | None, step_angle: float | None, stiffness: float | None, duration: float,
            volts: tuple[float, float], target: Path, force: bool, *, radius: float | None, points: str, via: str,
            gravity: bool, direction: tuple[float, float, float] | None, estimator: EstimatorChoice | None, view: bool,
-           feedback: FeedbackChoice | None, seed: int) -> dict[str, Any]:
+           feedback: FeedbackChoice | None, seed: int, steps: tuple[int, int]) -> dict[str, Any]:
     from kinematics.jobs.chain_job import ChainJob, run_chain_job
     from kinematics.plant.chain_dynamics import DEFAULT_GRAVITY_DIRECTION
     from kinematics.sim.errors import TaskError
@@ -334,6 +359,8 @@ def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice,
             feedback=feedback.value if feedback is not None else "filter",
             voltages_v=volts,
             seed=seed,
+            plant_substeps=steps[0],
+            trajectory_every=steps[1],
         )
     except ValueError as err:
         raise fail(str(err)) from None
