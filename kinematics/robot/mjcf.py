@@ -28,10 +28,9 @@ simulator adds (:class:`kinematics.robot.joint_dynamics.RobotDynamics`) goes whe
   makes both differences 1e-4 of the forces. The one difference left: MuJoCo's limit only
   pushes, where the penalty's damper also pulls as the joint leaves the stop.
 - **Gravity, step.** ``<option gravity>`` the mounting's (``hardware.gravity_direction``);
-  ``timestep`` the simulator's plant step divided until ``h omega <=`` :data:`MAX_STEP_PHASE_RAD`
-  for the stiffest joint (MuJoCo's integrators are explicit in the springs, which the simulator's
-  step is implicit in); ``implicitfast``, implicit in the velocity terms (hinge damping, the
-  pouches' ``c_b P``).
+  ``timestep`` the simulator's plant step divided until every joint is stepped accurately
+  (:func:`timestep_s`); :data:`INTEGRATOR` ``RK4``. MuJoCo's integrators are explicit in the
+  springs, which the simulator's step is implicit in: the step is set by the stiffest joint.
 - The links do not collide with each other (``contype = conaffinity = 0``): the simulator has no
   contact but the end stops. A ``<keyframe>`` ``flat`` holds the as-fabricated configuration.
 
@@ -58,10 +57,17 @@ MJCF_NAME = "robot.xml"
 # MuJoCo's smallest constraint impedance (mjMINIMP): the soft limit is then the penalty stop to
 # 1e-4 (module docstring).
 STOP_IMPEDANCE = 1e-4
-# MuJoCo steps the springs explicitly: semi-implicit Euler on an oscillator of frequency omega is
-# stable for h omega < 2 and its period is off by about (h omega)^2 / 24; 0.2 rad keeps that under
-# 0.2 % at the stiffest joint with both pouches at their most and the joint on its stop.
-MAX_STEP_PHASE_RAD = 0.2
+# MJCF's integrator: RK4, fourth order, explicit. A stiff penalty stop and light damping are what
+# the 1 kHz pouch joint has; semi-implicit Euler's first-order damping error would be 0.27 deg RMS
+# over 2 s on the identified single joint at 1 ms, where RK4 is 1e-5 deg off its exact solution.
+INTEGRATOR = "RK4"
+# RK4 is stable for h |lambda| up to 2.8 on a joint's poles lambda; 0.5 keeps its per-step errors
+# (period (h omega)^4 / 120, amplitude (h omega)^6 / 144) under 1e-3 at the stiffest joint with
+# both pouches at their most and the joint on its stop.
+MAX_STEP_POLE = 0.5
+# A lightly damped joint (damping ratio zeta) rings for about 1 / zeta radians of its motion, over
+# which the period error adds up to (h omega)^4 / (120 zeta): kept within 0.002 rad (0.1 deg).
+MAX_RING_DOWN_PHASE_RAD = 0.002
 
 
 def inverse_weights(chain: Chain, dynamics: RobotDynamics) -> np.ndarray:
@@ -74,14 +80,25 @@ def inverse_weights(chain: Chain, dynamics: RobotDynamics) -> np.ndarray:
     return np.diag(np.linalg.inv(mass)).copy()
 
 
+def _largest_step_s(joint: JointDynamics, weight: float) -> float:
+    """The largest step that keeps ``joint`` (inverse inertia ``weight``) within
+    :data:`MAX_STEP_POLE` on its stop and :data:`MAX_RING_DOWN_PHASE_RAD` off it, s."""
+    top, bottom = joint.top, joint.bottom
+    k = top.c_k_nm_per_rad_psi * top.p_max_psi + bottom.c_k_nm_per_rad_psi * bottom.p_max_psi + joint.hinge_stiffness_nm_per_rad
+    b = top.c_b_nms_per_rad_psi * top.p_max_psi + bottom.c_b_nms_per_rad_psi * bottom.p_max_psi + joint.hinge_damping_nms_per_rad
+    poles = np.roots([1.0, (b + joint.stop_damping_nms_per_rad) * weight, (k + joint.stop_stiffness_nm_per_rad) * weight])
+    on_stop = MAX_STEP_POLE / float(np.abs(poles).max())
+    omega = math.sqrt(k * weight)
+    zeta = b * weight / (2.0 * omega)
+    return on_stop if zeta >= 1.0 else min(on_stop, (120.0 * zeta * MAX_RING_DOWN_PHASE_RAD) ** 0.25 / omega)
+
+
 def timestep_s(chain: Chain, dynamics: RobotDynamics) -> float:
-    """The MJCF's step, s: the plant step divided by the least whole number that keeps
-    ``h omega`` within :data:`MAX_STEP_PHASE_RAD` (omega from each joint's stiffest spring)."""
+    """The MJCF's step, s: the simulator's plant step divided by the least whole number that
+    brings it within every joint's largest step (:func:`_largest_step_s`, at the pumps' most)."""
     weights = inverse_weights(chain, dynamics)
-    stiffest = np.array([j.top.c_k_nm_per_rad_psi * j.top.p_max_psi + j.bottom.c_k_nm_per_rad_psi * j.bottom.p_max_psi
-                         + j.hinge_stiffness_nm_per_rad + j.stop_stiffness_nm_per_rad for j in dynamics.joints])
-    omega = math.sqrt(float(np.max(stiffest * weights))) if dynamics.joints else 0.0
-    return dynamics.plant_step_s / max(1, math.ceil(dynamics.plant_step_s * omega / MAX_STEP_PHASE_RAD))
+    largest = min((_largest_step_s(j, float(w)) for j, w in zip(dynamics.joints, weights, strict=True)), default=math.inf)
+    return dynamics.plant_step_s / max(1, math.ceil(dynamics.plant_step_s / largest))
 
 
 def _vec(values: np.ndarray | tuple[float, ...]) -> str:
@@ -147,7 +164,7 @@ def mjcf_text(chain: Chain, colours: dict[str, str], dynamics: RobotDynamics, co
         f'  <compiler angle="radian" meshdir="{MESH_DIR}" inertiafromgeom="false" autolimits="true"/>',
         f"  <!-- gravity: {dynamics.gravity_from.replace('--', '- -')} -->",
         f'  <option timestep="{fmt(timestep_s(chain, dynamics))}" gravity="{_vec(dynamics.gravity_m_s2)}" '
-        'integrator="implicitfast"/>',
+        f'integrator="{INTEGRATOR}"/>',
         '  <default><geom contype="0" conaffinity="0"/></default>',
         "  <asset>",
     ]
