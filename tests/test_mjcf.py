@@ -18,6 +18,7 @@ from typer.testing import CliRunner
 
 from kinematics.plant.chain_dynamics import PASSIVE_DAMPING_NMS_PER_RAD
 from kinematics.robot.chain import build_chain
+from kinematics.robot.meshes import link_meshes
 from kinematics.robot.mjcf import write_mjcf
 from kinematics.robot.urdf import write_robot
 from kinematics.sim.design_plant import chain_model
@@ -25,7 +26,7 @@ from kinematics.sim.robot_dynamics import robot_dynamics
 from laminate.cli import app
 from laminate.geometry import build_laminate
 from laminate.random_designs import random_design_data
-from laminate.spec import design_from_data, load_design
+from laminate.spec import load_design
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 SHIPPED = ("manipulator_3dof", "single_joint")
@@ -43,16 +44,15 @@ def _design_file(name: str, folder: Path) -> Path:
 
 
 @pytest.fixture(scope="module")
-def robots(tmp_path_factory) -> dict[str, tuple[Path, object]]:
-    """Per design: its YAML file and its laminate, with ``robot/`` written as the build writes it."""
+def robots(tmp_path_factory):
+    """Per design: its YAML file, its laminate and its ``robot/robot.xml``, written with the URDF
+    and the meshes as the build writes them."""
     out = {}
     for name in SHIPPED + tuple(f"gen{s}" for s in GENERATED_SEEDS):
         folder = tmp_path_factory.mktemp(name)
         path = _design_file(name, folder)
         laminate = build_laminate(load_design(path))
         chain = build_chain(laminate)
-        from kinematics.robot.meshes import link_meshes
-
         meshes = link_meshes(laminate, chain)
         dynamics = robot_dynamics(laminate, chain)
         write_robot(laminate, folder, chain, meshes, dynamics)
@@ -180,8 +180,6 @@ def test_build_writes_the_mjcf_and_lists_it(shipped_builds):
         assert "robot/robot.xml" in manifest, name
         laminate = build_laminate(load_design(DESIGNS / f"{name}.yaml"))
         chain = build_chain(laminate)
-        from kinematics.robot.meshes import link_meshes
-
         again = write_mjcf(laminate, folder.parent / f"{name}_again", chain, link_meshes(laminate, chain),
                            robot_dynamics(laminate, chain))
         assert again.read_bytes() == xml.read_bytes()
