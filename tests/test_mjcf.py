@@ -65,8 +65,10 @@ NAMES = SHIPPED + tuple(f"gen{s}" for s in GENERATED_SEEDS)
 
 
 def _full_mass(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """MuJoCo's joint-space inertia at ``data``'s configuration, column by column."""
     mass = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, mass)
+    for i, unit in enumerate(np.eye(model.nv)):
+        mujoco.mj_mulM(model, data, mass[:, i], unit)
     return mass
 
 
@@ -183,6 +185,14 @@ def test_build_writes_the_mjcf_and_lists_it(shipped_builds):
         again = write_mjcf(laminate, folder.parent / f"{name}_again", chain, link_meshes(laminate, chain),
                            robot_dynamics(laminate, chain))
         assert again.read_bytes() == xml.read_bytes()
+
+
+@pytest.mark.parametrize(("flag", "value"), [("--plant-substeps", "0"), ("--plant-substeps", "101"),
+                                             ("--trajectory-every", "0")])
+def test_step_options_refuse_what_they_cannot_do(flag, value):
+    result = runner.invoke(app, ["simulate", str(DESIGNS / "single_joint.yaml"), flag, value])
+    assert result.exit_code == 2
+    assert flag in result.output and "Traceback" not in result.output
 
 
 # --- the simulator's runs replayed in MuJoCo ------------------------------------------------
