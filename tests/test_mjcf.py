@@ -67,8 +67,10 @@ NAMES = SHIPPED + tuple(f"gen{s}" for s in GENERATED_SEEDS)
 def _full_mass(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     """MuJoCo's joint-space inertia at ``data``'s configuration, column by column."""
     mass = np.zeros((model.nv, model.nv))
+    column = np.zeros(model.nv)
     for i, unit in enumerate(np.eye(model.nv)):
-        mujoco.mj_mulM(model, data, mass[:, i], unit)
+        mujoco.mj_mulM(model, data, column, unit)
+        mass[:, i] = column
     return mass
 
 

@@ -57,9 +57,9 @@ MJCF_NAME = "robot.xml"
 # MuJoCo's smallest constraint impedance (mjMINIMP): the soft limit is then the penalty stop to
 # 1e-4 (module docstring).
 STOP_IMPEDANCE = 1e-4
-# MJCF's integrator: RK4, fourth order, explicit. A stiff penalty stop and light damping are what
-# the 1 kHz pouch joint has; semi-implicit Euler's first-order damping error would be 0.27 deg RMS
-# over 2 s on the identified single joint at 1 ms, where RK4 is 1e-5 deg off its exact solution.
+# The MJCF's integrator: RK4, fourth order, explicit. A pouch joint can be barely damped, where
+# semi-implicit Euler's first-order error in the damping shows: on the identified single joint at
+# 1 ms it is 0.27 deg RMS over a 2 s open-loop step, RK4 1e-5 deg (against the exact solution).
 INTEGRATOR = "RK4"
 # RK4 is stable for h |lambda| up to 2.8 on a joint's poles lambda; 0.5 keeps its per-step errors
 # (period (h omega)^4 / 120, amplitude (h omega)^6 / 144) under 1e-3 at the stiffest joint with
