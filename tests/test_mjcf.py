@@ -30,7 +30,8 @@ from laminate.spec import load_design
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 SHIPPED = ("manipulator_3dof", "single_joint")
-GENERATED_SEEDS = (3, 11)
+GENERATED_SEEDS = (3, 11)  # random_design_data chains of 6 and 4 joints
+NAMES = SHIPPED + tuple(f"gen{s}" for s in GENERATED_SEEDS)
 runner = CliRunner()
 
 
@@ -48,7 +49,7 @@ def robots(tmp_path_factory):
     """Per design: its YAML file, its laminate and its ``robot/robot.xml``, written with the URDF
     and the meshes as the build writes them."""
     out = {}
-    for name in SHIPPED + tuple(f"gen{s}" for s in GENERATED_SEEDS):
+    for name in NAMES:
         folder = tmp_path_factory.mktemp(name)
         path = _design_file(name, folder)
         laminate = build_laminate(load_design(path))
@@ -60,8 +61,6 @@ def robots(tmp_path_factory):
         out[name] = (path, laminate, folder / "robot" / "robot.xml")
     return out
 
-
-NAMES = SHIPPED + tuple(f"gen{s}" for s in GENERATED_SEEDS)
 
 
 def _full_mass(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
