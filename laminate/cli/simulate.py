@@ -64,6 +64,10 @@ MAX_DURATION_S = 600.0  # keeps an accidental --duration 1e6 from running for ho
 # the links' step, set the accuracy (docs/model.md §8, the plant step).
 MAX_PLANT_SUBSTEPS = 100
 DEFAULT_TRAJECTORY_EVERY = 10  # control periods per trajectory.csv row: 10 ms at 1 kHz
+PLANT_SUBSTEPS_HELP = (f"plant steps per 1 ms control period, 1 to {MAX_PLANT_SUBSTEPS} (10: the links at 0.1 ms, "
+                       "for end-stop impacts and slow, barely damped links; docs/model.md §8)")
+TRAJECTORY_EVERY_HELP = (f"a trajectory.csv row every N control periods (default {DEFAULT_TRAJECTORY_EVERY}: 10 ms; "
+                         "1: every 1 ms period, the pressures that drive robot/robot.xml in MuJoCo step for step)")
 # The command-line flag of each task parameter the library names in its errors
 # (kinematics.sim.errors.TaskError.parameter).
 FLAGS = {"amplitude_deg": "--amplitude", "step_angle_deg": "--step-angle", "radius_mm": "--radius",
@@ -163,14 +167,9 @@ def simulate(
              "(single joint), or the true angle (default: filter for a chain; a single joint: (15) for 'angle', "
              "the true angle otherwise)"),
     seed: int = typer.Option(0, "--seed", help="noise seed"),
-    plant_substeps: int = typer.Option(
-        1, "--plant-substeps", metavar="N",
-        help=f"plant steps per 1 ms control period, 1 to {MAX_PLANT_SUBSTEPS} (10: the links at 0.1 ms; "
-             "changes the motion only where a joint strikes an end stop, docs/model.md §8)"),
-    trajectory_every: int = typer.Option(
-        DEFAULT_TRAJECTORY_EVERY, "--trajectory-every", metavar="N",
-        help=f"a trajectory.csv row every N control periods (default {DEFAULT_TRAJECTORY_EVERY}: 10 ms; "
-             "1: every 1 ms period, the pressures that drive robot/robot.xml in MuJoCo step for step)"),
+    plant_substeps: int = typer.Option(1, "--plant-substeps", metavar="N", help=PLANT_SUBSTEPS_HELP),
+    trajectory_every: int = typer.Option(DEFAULT_TRAJECTORY_EVERY, "--trajectory-every", metavar="N",
+                                         help=TRAJECTORY_EVERY_HELP),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON on stdout"),
     output: Path | None = typer.Option(None, "-o", "--output", metavar="DIR",
                                           help=output_help("simulation", "out/<design>_simulation")),
