@@ -17,6 +17,7 @@ import yaml
 from typer.testing import CliRunner
 
 from kinematics.plant.chain_dynamics import PASSIVE_DAMPING_NMS_PER_RAD
+from kinematics.plant.pouch import JointParams, equivalent_damping, spring_torque
 from kinematics.robot.chain import build_chain
 from kinematics.robot.meshes import link_meshes
 from kinematics.robot.mjcf import write_mjcf
@@ -117,8 +118,8 @@ def test_identified_inertia_is_the_joints_armature(robots):
 @pytest.mark.parametrize("name", NAMES)
 def test_each_pouch_actuator_is_the_pouch_law(robots, name):
     """Every actuator alone, at several angles, rates and pressures, gives the torque of the
-    simulator's pouch law (kinematics.plant.chain_dynamics) to 1e-9; the hinge's passive torque
-    is the simulator's too."""
+    chain simulator's pouch law (kinematics.plant.chain_dynamics) and of eqs (1)-(4)
+    (kinematics.plant.pouch) to 1e-9; the hinge's passive torque is the simulator's too."""
     _, laminate, xml = robots[name]
     model = mujoco.MjModel.from_xml_path(str(xml))
     data = mujoco.MjData(model)
@@ -139,6 +140,11 @@ def test_each_pouch_actuator_is_the_pouch_law(robots, name):
             mujoco.mj_forward(model, data)
             want = (act.torque(q, v, p[0], p[1]) - passive)[a // 2]
             assert data.actuator_force[a] == pytest.approx(want, rel=1e-9, abs=1e-15)
+            j = a // 2  # and the single joint's eqs (1)-(4), kinematics.plant.pouch
+            joint = JointParams(act.c_k0_nm_per_rad_psi[j], act.c_k1_nm_per_rad_psi[j], act.c_b0_nms_per_rad_psi[j],
+                                act.c_b1_nms_per_rad_psi[j], act.theta_min_rad[j], act.theta_max_rad[j])
+            law = spring_torque(joint, q[j], p[0, j], p[1, j]) - equivalent_damping(joint, p[0, j], p[1, j]) * v[j]
+            assert data.actuator_force[a] == pytest.approx(law, rel=1e-9, abs=1e-15)
         assert data.qfrc_passive == pytest.approx(passive, rel=1e-9, abs=1e-18)
 
 
