@@ -38,8 +38,9 @@ UNITS = {
     ("run", "--duration"): ", s", ("run", "--reset-wait"): ", s", ("experiment", "--duration"): ", s",
     ("emulate", "--silent-after"): "seconds",
 }
-DIMENSIONLESS = {("simulate", "--seed"), ("simulate", "--gravity-dir"), ("emulate", "--seed")}
-"""a noise seed; a direction (any length)"""
+DIMENSIONLESS = {("simulate", "--seed"), ("simulate", "--gravity-dir"), ("emulate", "--seed"),
+                 ("simulate", "--plant-substeps"), ("simulate", "--trajectory-every")}
+"""a noise seed; a direction (any length); counts of steps per control period, of periods per row"""
 
 
 def options(command: str) -> dict[str, typer.core.TyperOption]:

@@ -28,17 +28,15 @@ import numpy as np
 import pinocchio as pin
 
 from kinematics.plant.compiled import kernel
+from kinematics.plant.constants import DEFAULT_GRAVITY_DIRECTION as DEFAULT_GRAVITY_DIRECTION
+from kinematics.plant.constants import PASSIVE_DAMPING_NMS_PER_RAD as PASSIVE_DAMPING_NMS_PER_RAD
+from kinematics.plant.constants import PASSIVE_STIFFNESS_NM_PER_RAD as PASSIVE_STIFFNESS_NM_PER_RAD
+from kinematics.plant.constants import STANDARD_GRAVITY_M_S2 as STANDARD_GRAVITY_M_S2
+from kinematics.plant.constants import gravity_vector as gravity_vector
 from kinematics.plant.pouch import STOP_DAMPING_NMS_PER_RAD, STOP_STIFFNESS_NM_PER_RAD
 from kinematics.robot.chain import Chain
 
-STANDARD_GRAVITY_M_S2 = 9.80665
-# The fabrication frame has z out of the top face; by default the laminate lies flat, top up.
-DEFAULT_GRAVITY_DIRECTION = (0.0, 0.0, -1.0)
-# The TPU film hinge on its own: E ~ 20 MPa, two 90 um films 1 mm long over a ~30 mm chord give
-# E t^3 w / (12 L) ~ 4e-5 N m/rad each; 1e-4 N m/rad is that order. Its damping is a guess that
-# lets a chain at zero pressure come to rest in a few seconds instead of swinging forever.
-PASSIVE_STIFFNESS_NM_PER_RAD = 1e-4
-PASSIVE_DAMPING_NMS_PER_RAD = 2e-6
+# The film hinge's passive spring and damper, gravity: kinematics.plant.constants.
 # The links collide at the joint's angle limits: a stiff spring-damper stop, the same one the
 # single-joint simulator uses (the implicit step keeps it stable however stiff).
 
@@ -102,15 +100,6 @@ def joint_spring_parts(table: np.ndarray, p0_psi: np.ndarray, p1_psi: np.ndarray
             k[i] += stop_k
             b[i] += stop_b
             tau0[i] += stop_k * theta_min[i]
-
-
-def gravity_vector(enabled: bool, direction: tuple[float, float, float] = DEFAULT_GRAVITY_DIRECTION) -> np.ndarray:
-    """Gravity in the fabrication frame, m/s^2 (zero when disabled)."""
-    d = np.asarray(direction, dtype=float)
-    norm = float(np.linalg.norm(d))
-    if norm == 0.0:
-        raise ValueError("gravity direction must be non-zero")
-    return (STANDARD_GRAVITY_M_S2 / norm) * d if enabled else np.zeros(3)
 
 
 class ChainPlant:

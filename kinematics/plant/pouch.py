@@ -21,22 +21,17 @@ from typing import Any, TypeVar
 import numpy as np
 
 from kinematics.plant.compiled import kernel
+from kinematics.plant.constants import STOP_DAMPING_NMS_PER_RAD, STOP_STIFFNESS_NM_PER_RAD
+from kinematics.plant.constants import THESIS_A_P_PSI_PER_V as THESIS_A_P_PSI_PER_V
 
 # A quantity of the static model given as one value or as an array of them, computed element-wise.
 Q = TypeVar("Q", float, np.ndarray)
-
-# Eq (7): least-squares voltage-to-pressure map fitted on the thesis hardware, psi per volt.
-THESIS_A_P_PSI_PER_V: tuple[tuple[float, float], tuple[float, float]] = ((0.2, 0.04), (0.04, 0.4))
 
 # Smallest equivalent stiffness (N m/rad) for which theta_eq (1) is defined; below it both
 # pouches are empty, the springs vanish and the equilibrium angle is 0/0.
 MIN_STIFFNESS_NM_PER_RAD = 1e-9
 
-# End stops. The links collide at the joint's angle limits; both simulators model that as a stiff
-# spring-damper acting only beyond a limit and resting on it. These are the values of the chain
-# simulator's gram-scale links (kinematics.plant.chain_dynamics).
-STOP_STIFFNESS_NM_PER_RAD = 0.5
-STOP_DAMPING_NMS_PER_RAD = 1e-4
+# End stops: STOP_STIFFNESS_NM_PER_RAD, STOP_DAMPING_NMS_PER_RAD (kinematics.plant.constants).
 # A stop must be much stiffer than the pouch springs it stops, and the Table 2 joint reaches
 # k_eq ~ 2.4 N m/rad at 12 V, five times the stop above. **Assumption**: the stop is at least this
 # many times the current k_eq (then an overshoot at speed v penetrates ~ v sqrt(J / k_stop), about

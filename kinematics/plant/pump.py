@@ -25,9 +25,9 @@ import numpy as np
 import scipy.linalg
 
 from kinematics.plant.compiled import kernel
+from kinematics.plant.constants import V_MAX_V as V_MAX_V  # 12 V supply (thesis 2.2, 5.2)
 
 V_MIN_V = 0.0  # pump supply floor, V (thesis 5.2: V_in in [0, 12] V)
-V_MAX_V = 12.0  # 12 V supply (thesis 2.2, 5.2)
 
 
 @dataclass(frozen=True)

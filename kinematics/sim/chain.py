@@ -37,7 +37,7 @@ from kinematics.plant.chain_dynamics import DEFAULT_GRAVITY_DIRECTION, ChainPlan
 from kinematics.robot.chain import Chain
 from kinematics.sim.actuation import advance_pumps, chain_hardware, sense
 from kinematics.sim.chain_tasks import ChainTrajectory
-from kinematics.sim.defaults import OPEN_LOOP_VOLTAGES_V
+from kinematics.sim.defaults import CONTROL_PERIOD_S, OPEN_LOOP_VOLTAGES_V
 from kinematics.sim.design_plant import ChainModel
 from kinematics.sim.feasibility import path_demand
 from laminate.joint_physics.units import KPA_PER_PSI
@@ -49,7 +49,7 @@ CHAIN_ESTIMATORS: tuple[str, ...] = ("kalman", "bayes")
 
 @dataclass(frozen=True)
 class ChainSimConfig:
-    dt_s: float = 1e-3
+    dt_s: float = CONTROL_PERIOD_S
     """control period, s (1 kHz)"""
     plant_substeps: int = 1
     gravity: bool = True

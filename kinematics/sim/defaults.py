@@ -6,6 +6,8 @@ Units in the names; degrees where the command line takes degrees.
 
 from __future__ import annotations
 
+# The control period, s (1 kHz), which is also the chain's plant step unless --plant-substeps.
+CONTROL_PERIOD_S = 1e-3
 # Simulated time of a task, s (a tip task adds its lead-in). 8 s holds two periods of the default
 # 0.25 Hz circle and eight of a 1 Hz sine.
 DURATION_S = 8.0

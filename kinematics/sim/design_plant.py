@@ -27,7 +27,9 @@ import numpy as np
 import pinocchio as pin
 
 from kinematics.control.estimation import EstimatorParams, estimator_params_for
-from kinematics.plant.chain_dynamics import PASSIVE_DAMPING_NMS_PER_RAD, PASSIVE_STIFFNESS_NM_PER_RAD, ChainActuators
+from kinematics.plant.chain_dynamics import ChainActuators
+from kinematics.plant.constants import PASSIVE_DAMPING_NMS_PER_RAD, PASSIVE_STIFFNESS_NM_PER_RAD
+from kinematics.plant.constants import with_identified_inertia as with_identified_inertia
 from kinematics.plant.pouch import JointParams, joint_params_from_spec
 from kinematics.plant.pump import TABLE2_PUMP, PumpChannelParams, sustained_pressure_psi
 from kinematics.plant.sensors import DEFAULT_SENSORS, DualSensorParams, SensorParams
@@ -142,32 +144,6 @@ class ChainModel:
         model = self.chain.model.copy()
         model.gravity.linear = np.asarray(gravity_m_s2, dtype=float)
         return ChainStrength(model, self.actuators, self.p_max_psi)
-
-
-def with_identified_inertia(chain: Chain, inertia_kg_m2: dict[int, float]) -> tuple[Chain, dict[int, str]]:
-    """``chain`` with joint ``i``'s inertia about its axis at the flat configuration (``M_ii`` of
-    ``pin.crba``) equal to ``inertia_kg_m2[i]`` where given; and each given joint's source.
-
-    What an identified inertia adds to the layers is the joint's **armature** (``model.armature``,
-    kg m^2): a constant added to ``M_ii`` alone, which ``pin.crba``, ``pin.aba`` and ``pin.rnea``
-    all include and which MuJoCo's joint ``armature`` is (the exported ``robot.xml`` carries it).
-    The links keep their masses, so the chain's weight and every coupling term are the layers';
-    one joint's armature leaves every other ``M_jj`` as it was. A value below what the layers
-    beyond the joint already give about its axis would be a negative armature: that joint keeps
-    the layers' inertia, and its source says so."""
-    model = chain.model.copy()
-    layers = np.diag(pin.crba(model, model.createData(), chain.neutral())).copy()
-    sources: dict[int, str] = {}
-    for i, wanted in sorted(inertia_kg_m2.items()):
-        if wanted < layers[i]:
-            sources[i] = (f"layers: the identified {wanted:.3g} kg m^2 is less than the links beyond the joint "
-                          f"give about its axis ({layers[i]:.3g} kg m^2)")
-            continue
-        model.armature[i] = wanted - layers[i]
-        sources[i] = "identified"
-    if "identified" not in sources.values():
-        return chain, sources
-    return replace(chain, model=model, _scratch={}), sources
 
 
 def _actuators(laminate: Laminate, chain: Chain) -> tuple[ChainActuators, dict[str, dict[str, str]]]:
