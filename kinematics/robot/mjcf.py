@@ -15,7 +15,7 @@ simulator adds (:class:`kinematics.robot.joint_dynamics.RobotDynamics`) goes whe
 - **Hinge.** The film hinge's spring (``stiffness``, resting at the flat ``springref`` 0) and
   damping (``damping``), the joint's passive terms in MuJoCo as in the simulator.
 - **Identified inertia.** ``armature``: what an identified ``inertia_kg_m2`` adds to ``M_ii``, as
-  the simulator carries it (:func:`kinematics.sim.design_plant.with_identified_inertia`).
+  the simulator carries it (:func:`kinematics.plant.constants.with_identified_inertia`).
 - **End stops.** The simulator's stop beyond a limit is a penalty spring-damper, torque
   ``-K r - B r'`` on the penetration ``r``. MuJoCo's limit is a soft constraint whose force is
   ``f = d (a_ref - a0) / (d A + (1 - d) Ahat)`` with ``a_ref = -b r' - k d r``, ``a0`` the
