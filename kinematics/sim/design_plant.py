@@ -13,7 +13,7 @@ Per joint, each value from the block where it gives one, else the fallback:
 - the estimator's lines and variances: ``sensors`` (:func:`estimator_of`), else matched to the
   default sensors;
 - the inertia about the axis: ``inertia_kg_m2``, else the layers'. The single-joint model takes it
-  as its ``J``; a chain carries it as a rotor on the joint's child link
+  as its ``J``; a chain carries what it adds to the layers as the joint's armature
   (:func:`with_identified_inertia`).
 
 ``sources`` say which: ``identified``, ``geometry``, ``default`` or ``layers``. Pressures psi.
@@ -29,7 +29,9 @@ import numpy as np
 import pinocchio as pin
 
 from kinematics.control.estimation import EstimatorParams, estimator_params_for
-from kinematics.plant.chain_dynamics import PASSIVE_DAMPING_NMS_PER_RAD, PASSIVE_STIFFNESS_NM_PER_RAD, ChainActuators
+from kinematics.plant.chain_dynamics import ChainActuators
+from kinematics.plant.constants import PASSIVE_DAMPING_NMS_PER_RAD, PASSIVE_STIFFNESS_NM_PER_RAD
+from kinematics.plant.constants import with_identified_inertia as with_identified_inertia
 from kinematics.plant.pouch import JointParams, joint_params_from_spec
 from kinematics.plant.pump import TABLE2_PUMP, PumpChannelParams, sustained_pressure_psi
 from kinematics.plant.sensors import DEFAULT_SENSORS, DualSensorParams, SensorParams
@@ -177,37 +179,6 @@ def thesis_channels(model: ChainModel) -> ChainModel:
     table2 = lambda p: replace(p, R_f_ns_per_m5=TABLE2_PUMP.R_f_ns_per_m5, C_f_m5_per_n=TABLE2_PUMP.C_f_m5_per_n)  # noqa: E731
     sources = {name: {**s, "R_f": "Table 2", "C_f": "Table 2"} for name, s in model.sources.items()}
     return replace(model, pumps=tuple((table2(top), table2(bottom)) for top, bottom in model.pumps), sources=sources)
-
-
-def with_identified_inertia(chain: Chain, inertia_kg_m2: dict[int, float]) -> tuple[Chain, dict[int, str]]:
-    """``chain`` with joint ``i``'s inertia about its axis at the flat configuration (``M_ii`` of
-    ``pin.crba``) equal to ``inertia_kg_m2[i]`` where given; and each given joint's source.
-
-    What an identified inertia adds to (or takes from) the layers is carried as a thin rotor on the
-    joint's child link, centred at its centre of mass, its axis the joint's (``dJ diag(1, 1/2,
-    1/2)`` in the joint frame): the links keep their masses, so the chain's weight is the layers'.
-    For one joint this makes the joint-space inertia exactly the identified value; in a tree the
-    rotors are set from the leaves to the base (a rotor changes only its own and its ancestors'
-    ``M_ii``), so every identified diagonal is met at the flat configuration, and the coupling
-    terms and their change with configuration are the layers' and the rotors'. A value below what
-    the layers beyond the joint already give about its axis cannot be met with positive masses: that
-    joint keeps the layers' inertia, and its source says so."""
-    model = chain.model.copy()
-    data = model.createData()
-    sources: dict[int, str] = {}
-    for i in sorted(inertia_kg_m2, reverse=True):  # depth first: descendants have larger indices
-        current = float(pin.crba(model, data, chain.neutral())[i, i])
-        body = model.inertias[i + 1]
-        rotational = body.inertia + (inertia_kg_m2[i] - current) * np.diag([1.0, 0.5, 0.5])
-        if np.linalg.eigvalsh(rotational).min() <= 0.0:
-            sources[i] = (f"layers: the identified {inertia_kg_m2[i]:.3g} kg m^2 is less than the links beyond the joint "
-                          f"give about its axis ({current:.3g} kg m^2)")
-            continue
-        model.inertias[i + 1] = pin.Inertia(body.mass, body.lever, rotational)
-        sources[i] = "identified"
-    if "identified" not in sources.values():
-        return chain, sources
-    return replace(chain, model=model, _scratch={}), sources
 
 
 def _actuators(laminate: Laminate, chain: Chain) -> tuple[ChainActuators, dict[str, dict[str, str]]]:
