@@ -206,7 +206,7 @@ def build_layers(routes: Routes) -> Laminate:
                 paths += [Path(name, "cut_bond", r, "window", joint) for r in rings(shrink_removed(window, kerf))]
             mine = tuple(c for c in channels if c.face == face)
             for channel in mine:
-                region = shapely.union_all([layouts[channel.joint].pouch_interior, channel.polygon, channel.port])
+                region = shapely.union_all([layouts[channel.joint].pouch_bonds[face], channel.polygon, channel.port])
                 paths += [Path(name, "bond", r, "pouch", channel.joint) for r in rings(region)]
             paths += [Path(name, "bond", line, "seal", joint) for joint, line in second_seal_lines(layouts, mine)]
             if "mark" in layer_material.laser:  # a material that cannot be marked gets no labels

@@ -12,7 +12,7 @@ along a bond and half a channel below the pouch interior into its wall-side end.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
@@ -32,7 +32,8 @@ class JointLayout:
 
     joint: FlatJoint
     pouch_interior: Polygon
-    """the inflating region: ``pouch.length_mm`` across the gap x ``pouch.width_mm`` along it"""
+    """the sealed, inflating region: ``pouch.length_mm`` across the gap x ``pouch.width_mm``
+    along it, inside the seal weld (what the joint physics and the adhesive cut-out use)"""
     pouch_footprint: Polygon
     """the interior grown by the seal margin"""
     sensor_pads: dict[str, Polygon]
@@ -47,17 +48,36 @@ class JointLayout:
     """the part of ``s_range`` left for the pouch group by the lanes and edge bonds, mm"""
     frame: RouteFrame | None = None
     """the routing frame the ``s`` values are measured in"""
+    pouch_bonds: dict[str, Polygon] = field(default_factory=dict)
+    """face -> the region inside the seal weld's centre line, the bond path drawn: the interior
+    grown by half that face's weld (:func:`bond_region`), so the weld lies outside the interior"""
 
     @property
     def name(self) -> str:
         return self.joint.name
 
 
+def bond_weld_mm(design: Design, face: str | None = None) -> float:
+    """The widest weld the ``bond`` process makes in the pouch layers on ``face`` (top: above
+    the rigid layer, bottom: below; None: every pouch layer), mm."""
+    layers = design.layers
+    rigid = [layer.role for layer in layers].index("rigid")
+    side = layers if face is None else layers[:rigid] if face == "top" else layers[rigid + 1:]
+    return max(design.material_of(layer).weld_width_mm("bond") for layer in side if layer.role == "pouch")
+
+
+def bond_region(interior: Polygon, weld_mm: float) -> Polygon:
+    """The region a seal path of weld width ``weld_mm`` is drawn round so that it seals exactly
+    ``interior``: the weld is centred on its path, so the path runs half a weld outside, mm."""
+    return interior.buffer(weld_mm / 2.0, join_style="mitre")
+
+
 def entry_t(design: Design, spec: JointBase) -> float:
     """Routing ``t`` of the own channel's run into its pouch: a bond and half a channel width
-    below the interior, so the run is bonded from the interior it does not enter, mm."""
+    below the pouch's seal path (half a weld outside the interior), so the run is bonded from
+    the interior it does not enter, mm."""
     ch = design.channels
-    return -(spec.pouch.length_mm / 2.0 + ch.min_bond_mm + ch.width_mm / 2.0)
+    return -(spec.pouch.length_mm / 2.0 + bond_weld_mm(design) / 2.0 + ch.min_bond_mm + ch.width_mm / 2.0)
 
 
 def group_mm(design: Design, spec: JointBase) -> float:
@@ -127,9 +147,10 @@ def make_layout(design: Design, region: JointRegion, span: tuple[float, float]) 
         q0 = p1 + seal + sensor.spacing_mm
         pad = frame.rect(q0, q0 + sensor.width_mm, -sensor.length_mm / 2.0, sensor.length_mm / 2.0)
         pads = dict.fromkeys(sensor.faces, pad)
+    bonds = {face: bond_region(interior, bond_weld_mm(design, face)) for face in ("top", "bottom")}
     return JointLayout(
         frame.joint, interior, footprint, pads, region.region, region.half_length_mm,
-        region.s_range, span, frame,
+        region.s_range, span, frame, bonds,
     )
 
 

@@ -47,8 +47,10 @@ PIN_HOLE_DIAMETER_MM = PIN_DIAMETER_MM
 # passage stays at least MIN_CHANNEL_WIDTH_MM across the whole measured range of weld widths.
 CHANNEL_WIDTH_MM = round(MIN_CHANNEL_WIDTH_MM + MEASURED_WELD_WIDTH_MM[1], 6)
 # Second seal line of a double-sealed pouch, centre to centre from the first: one 0.5 mm weld
-# plus 0.5 mm of clear film, inside the default 1.5 mm seal margin.
-SEAL_LINE_SPACING_MM = 1.0
+# plus 0.4 mm of clear film (the land's 0.3 mm and a third more). The first path runs half a weld
+# outside the interior, so the second weld's outer edge is 1.4 mm out, inside the default 1.5 mm
+# seal margin.
+SEAL_LINE_SPACING_MM = 0.9
 # FR4 cut past each side of a bridge by the release: the ends of a vector cut start and stop
 # while the head accelerates, and the stack sits on the pins to within their 0.075 mm clearance.
 BRIDGE_CUT_OVERLAP_MM = 0.5

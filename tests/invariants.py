@@ -37,10 +37,11 @@ def lines_of(paths: Iterable[Path]) -> list[LineString]:
 
 
 def systems(laminate: Laminate) -> dict[tuple[str, str], Polygon]:
-    """(joint, face) -> its pouch interior united with its channel and port (mouth or pad)."""
+    """(joint, face) -> the region its bond path encloses: the pouch inside its seal path united
+    with its channel and port (mouth or pad)."""
     out: dict[tuple[str, str], Polygon] = {}
     for c in laminate.channels:
-        system = shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
+        system = shapely.union_all([laminate.layouts[c.joint].pouch_bonds[c.face], c.polygon, c.port])
         assert isinstance(system, Polygon), f"joint {c.joint!r}, {c.face} face: pouch, channel and port are not one region"
         out[(c.joint, c.face)] = system
     return out
@@ -78,7 +79,9 @@ def check_routing(laminate: Laminate) -> None:
             if i < j:
                 assert same_face[i].distance(same_face[j]) >= bond - TOL_MM, (face, i, j)
     windows = [pad.buffer(WINDOW_CLEARANCE_MM, join_style="mitre") for pad in laminate.sensor_pads.values()]
-    interiors = {name: layout.pouch_interior for name, layout in laminate.layouts.items()}
+    # each pouch's seal path (the weld lies outside the interior; the faces' paths lie alike
+    # within their welds' difference, the outer one measured)
+    interiors = {name: shapely.union_all(list(layout.pouch_bonds.values())) for name, layout in laminate.layouts.items()}
     for c in laminate.channels:
         channel = shapely.union_all([c.polygon, c.port])
         if design.ports.style == "edge":

@@ -189,7 +189,8 @@ def test_measured_values_are_the_designs_own_dimensions():
     assert by_rule["min_channel_width"].value == pytest.approx(design.channels.width_mm - weld, abs=1e-3)
     assert by_rule["release_clearance"].value == pytest.approx(design.channels.min_bond_mm - weld, abs=1e-6)
     assert design.linkage.chain is not None
-    assert by_rule["seal_lines"].value == pytest.approx(design.linkage.chain.links[0].joint.pouch.seal_margin_mm - weld / 2)
+    # the seal weld lies outside the interior (its path half a weld out): a whole weld of the margin is taken
+    assert by_rule["seal_lines"].value == pytest.approx(design.linkage.chain.links[0].joint.pouch.seal_margin_mm - weld)
     # the hole sits at half the frame margin from the sheet edge
     radius = design.fixtures.alignment_hole_diameter_mm / 2
     assert by_rule["hole_edge_clearance"].value == pytest.approx(design.fixtures.frame_margin_mm / 2 - radius)
@@ -227,11 +228,13 @@ def test_a_double_seal_is_two_lines_with_a_closed_pocket_and_passes():
         for joint, layout in lam.layouts.items():
             lines = shapely.union_all(lines_of(p for p in seals if p.owner == joint))
             spacing = layout.joint.spec.pouch.seal_line_spacing_mm
-            assert lines.distance(layout.pouch_interior) == pytest.approx(spacing, abs=1e-6)
+            face = face_of_layer(lam.design, layer)
+            # centre to centre from the first seal path, which runs half a weld outside the interior
+            assert lines.distance(layout.pouch_bonds[face].exterior) == pytest.approx(spacing, abs=1e-6)
             assert layout.pouch_footprint.covers(lines)
             # the second line ends on its own channel's welds: the band between the lines is closed
-            channel = next(c for c in lam.channels_on(face_of_layer(lam.design, layer)) if c.joint == joint)
-            system = shapely.union_all([layout.pouch_interior, channel.polygon, channel.port])
+            channel = next(c for c in lam.channels_on(face) if c.joint == joint)
+            system = shapely.union_all([layout.pouch_bonds[face], channel.polygon, channel.port])
             assert isinstance(system, shapely.Polygon)
             for line in getattr(lines, "geoms", [lines]):
                 for end in (line.coords[0], line.coords[-1]):

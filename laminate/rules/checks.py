@@ -156,10 +156,11 @@ class _Context:
         self.rigid = next(layer for layer in self.design.layers if layer.role == "rigid")
         self.pouch_layers = [layer for layer in self.design.layers if layer.role == "pouch"]
         self.systems = {
-            (c.joint, c.face): shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
+            (c.joint, c.face): shapely.union_all([laminate.layouts[c.joint].pouch_bonds[c.face], c.polygon, c.port])
             for c in laminate.channels
         }
-        """(joint, face) -> the pouch interior with its channel and port on that face"""
+        """(joint, face) -> the region its bond path encloses: the pouch (inside its seal path), its channel and
+        port on that face"""
         self._links = shapely.STRtree([link.polygon for link in self.linkage.links])
         self.memo: dict[str, Any] = {}
         """results several rules share, measured once (see laminate.rules.welds)"""

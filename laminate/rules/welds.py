@@ -109,7 +109,7 @@ def _open_pieces(ctx: _Context) -> _Pieces:
     seals = _seals(ctx)
     for c in ctx.lam.channels:
         own = owner_of(f"joint {c.joint!r}")
-        add(ctx.systems[(c.joint, c.face)], own, "", c.face, ctx.lam.layouts[c.joint].pouch_interior)
+        add(ctx.systems[(c.joint, c.face)], own, "", c.face, ctx.lam.layouts[c.joint].pouch_bonds[c.face])
         for line in seals[(c.joint, c.face)]:
             add(line, own, "pouch", c.face)
     for (joint, pad_face), pad in sorted(ctx.lam.sensor_pads.items()):
@@ -287,13 +287,14 @@ def seal_lines(ctx: _Context) -> RuleResult:
             # the seal margin as the spec draws it round the interior
             footprint = layout.pouch_interior.buffer(layout.joint.spec.pouch.seal_margin_mm, join_style="mitre")
             mine = seals[(c.joint, c.face)]
-            outer = shapely.union_all(mine) if mine else layout.pouch_interior.exterior
+            first = layout.pouch_bonds[c.face].exterior  # the seal path round the interior
+            outer = shapely.union_all(mine) if mine else first
             spot = outer.representative_point()
             inside = footprint.buffer(_ON_TOL_MM).covers(outer)
             room = (float(outer.distance(footprint.exterior)) if inside else 0.0) - weld / 2.0
             name = f"layer {layer.name}: pouch of joint {c.joint!r}"
             rule.add(room, 0.0, f"{name}: outer seal weld {room:.3f} mm inside the seal margin", (spot.x, spot.y))
             if mine:
-                between = float(outer.distance(layout.pouch_interior.exterior)) - weld
+                between = float(outer.distance(first)) - weld
                 rule.add(between, land, f"{name}: {between:.3f} mm of clear film between its two seal welds", (spot.x, spot.y))
     return rule.result("no pouches")
