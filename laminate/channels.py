@@ -11,8 +11,10 @@ height (a joint close behind a concave corner) it goes straight in from the side
 
 Channel widths and bonds are the design's (``channels.width_mm``, ``channels.min_bond_mm``, the
 latter also the bond to the part edge); nothing is shrunk to fit: a channel that leaves its edge
-bond is a DesignError naming the joint, the link, the place and the shortfall. The films' own
-limits (``Material.rules``) are checked afterwards by :mod:`laminate.rules`.
+bond is a DesignError naming the joint, the link, the place and the shortfall. The router lays
+its welds exactly that width and bond apart, so a width or bond under what the films' own rules
+(``Material.rules``, measured by :mod:`laminate.rules.welds`) need at that spacing is refused
+before anything is routed (:func:`check_channel_sizes`), naming the field and the least value.
 """
 
 from __future__ import annotations
@@ -28,7 +30,9 @@ from laminate.lanes import LanePlan, bottom_t
 from laminate.linkage import Vec
 from laminate.port_shapes import barb_hole, fan_path, label, label_text, port_centre, port_edge, port_shape, turn_line
 from laminate.ports import FACES
+from laminate.release import release_weld_width_mm
 from laminate.shortfall import round_up
+from laminate.spec import Design
 from laminate.walls import first_crossing
 
 # Slack when checking that channels and ports keep their edge bond, mm: the outline's vertices
@@ -78,6 +82,43 @@ class Routes:
 
     plan: LanePlan
     channels: tuple[Channel, ...]
+
+
+def check_channel_sizes(design: Design) -> None:
+    """Raise, naming the field, its value and the least the films' rules need, when the router
+    would lay welds against them at ``channels``' sizes, per pouch layer: the passage (width
+    less one weld) against ``min_channel_width_mm``; between neighbouring channels' (and a
+    window's) weld centre lines, ``min_bond_mm`` less half of each weld against
+    ``min_bond_land_mm``; to the part edge, ``min_bond_mm`` less half a weld and half the
+    release cut's melt against ``release_clearance_mm``. The most demanding need is named."""
+    ch = design.channels
+    melt = release_weld_width_mm(design)
+    needs: dict[str, list[tuple[float, str, str, str, float, str]]] = {"width_mm": [], "min_bond_mm": []}
+    for layer in (layer for layer in design.layers if layer.role == "pouch"):
+        material = design.material_of(layer)
+        rules, weld = material.rules, material.weld_width_mm("bond")
+        beside = (weld + max(weld, material.weld_width_mm("cut_bond"))) / 2.0
+        where = f"layer {layer.name!r} needs: less "
+        rule = f"materials.{layer.material}.rules."
+        # (what is taken off the value, what that is, what is left, the rule's key, its limit, the layer)
+        needs["width_mm"].append((weld, f"one {weld:g} mm weld", "passage", rule + "min_channel_width_mm",
+                                  rules.min_channel_width_mm, where))
+        needs["min_bond_mm"] += [
+            (beside, f"half of each neighbouring weld ({beside:g} mm)", "clear film between neighbouring channels' welds",
+             rule + "min_bond_land_mm", rules.min_bond_land_mm, where),
+            ((weld + melt) / 2.0, f"half its {weld:g} mm weld and half the release cut's {melt:g} mm melt",
+             "clear film between a channel's weld and the release melt at the part edge", rule + "release_clearance_mm",
+             rules.release_clearance_mm, where),
+        ]
+    for key, value in (("width_mm", ch.width_mm), ("min_bond_mm", ch.min_bond_mm)):
+        taken, what, left, rule, limit, where = max(needs[key], key=lambda need: need[0] + need[4])
+        least = round_up(taken + limit)
+        if value < taken + limit - 1e-9:
+            raise design.error(
+                f"{value:g} mm is less than the {least:.2f} mm {where}{what}, it leaves {value - taken:.2f} mm of {left}, "
+                f"where {rule} is {limit:g} mm; set channels.{key} to at least {least:.2f} mm",
+                ("channels", key),
+            )
 
 
 def _axis_line(plan: LanePlan, joint: str) -> LineString:

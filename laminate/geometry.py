@@ -40,7 +40,7 @@ from shapely.geometry import LinearRing, LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.bridges import moat_outer, place_bridges
-from laminate.channels import Channel, Routes, route_channels
+from laminate.channels import Channel, Routes, check_channel_sizes, route_channels
 from laminate.joint_layout import JointLayout
 from laminate.joint_regions import WINDOW_CLEARANCE_MM, build_regions
 from laminate.kerf import grow_kept, hole_radius, shrink_removed
@@ -159,7 +159,8 @@ def build_laminate(design: Design) -> Laminate:
 
     The stages run once each, in order, each from the last one's frozen result: the flat
     linkage, the joint regions, the lane plan (ports, corridors, pouch places), the routes
-    (channels), then the layers here."""
+    (channels), then the layers here. Channel sizes the films' rules refuse are refused first."""
+    check_channel_sizes(design)
     linkage = build_linkage(design)
     regions = build_regions(design, linkage)
     plan = plan_lanes(regions)

@@ -20,7 +20,11 @@ from typer.testing import CliRunner
 
 from invariants import lines_of
 from laminate.cli import app
-from laminate.geometry import Circle, Laminate, build_laminate, face_of_layer
+from laminate.channels import route_channels
+from laminate.geometry import Circle, Laminate, build_laminate, build_layers, face_of_layer
+from laminate.joint_regions import build_regions
+from laminate.lanes import plan_lanes
+from laminate.linkage import build_linkage
 from laminate.rules import RULES, narrowest_widths, run_rules
 from laminate.spec import design_from_data
 
@@ -65,7 +69,8 @@ def _edit_three(change: Callable[[dict[str, Any]], Any]) -> dict[str, Any]:
     return data
 
 
-# Designs the spec can express: each breaks one rule by a clear margin. The weld-aware rules
+# Designs the spec can express: each breaks one rule by a clear margin (channel sizes the router
+# would lay against the films' rules are refused up front: REFUSED_SIZES below). The weld-aware rules
 # (min_bond, min_channel_width, channel_clearance, release_clearance, seal_lines) count every
 # drawn bond line as the centre of a 0.5 mm weld (the TPU settings' bond_width_mm).
 BAD_DESIGNS: dict[str, dict[str, Any]] = {
@@ -73,15 +78,6 @@ BAD_DESIGNS: dict[str, dict[str, Any]] = {
     "min_web": _notched(),  # 0.3 mm of material left where 0.5 is needed
     # pouch seal line 0.7 mm from its window's cut-and-bond: 0.2 mm of clear film, 0.3 needed
     "min_bond": _edit(lambda d: (_joint(d)["pouch"].update(seal_margin_mm=0.5), d.update(sensor={"spacing_mm": 0.7}))),
-    # 0.9 mm drawn (above the 0.5 mm limit) less a 0.5 mm weld: a 0.4 mm passage
-    "min_channel_width": _edit(lambda d: d.update(channels={"width_mm": 0.9})),
-    # neighbouring channel walls 0.7 mm apart: 0.2 mm of clear film; the edge limit relaxed so
-    # the same 0.7 mm to the part edge does not trip release_clearance as well
-    "channel_clearance": _edit_three(lambda d: d.update(
-        channels={"min_bond_mm": 0.7}, materials={"tpu": {"rules": {"release_clearance_mm": 0.1}}},
-    )),
-    # the channel 0.85 mm from the part edge: 0.35 mm of film between its weld and the release melt
-    "release_clearance": _edit(lambda d: d.update(channels={"min_bond_mm": 0.85})),
     # a second seal line 0.6 mm from the first: 0.1 mm of film between the two welds
     "seal_lines": _edit(lambda d: _joint(d)["pouch"].update(seal_lines=2, seal_line_spacing_mm=0.6)),
     "hole_edge_clearance": _edit(lambda d: d.update(fixtures={"frame_margin_mm": 3.4})),
@@ -133,7 +129,29 @@ def _pouch_without_channel() -> Laminate:
     return dataclasses.replace(lam, channels=lam.channels[1:])
 
 
+def _routed_without_size_check(data: dict[str, Any]) -> Laminate:
+    """The layers the router lays for channel sizes that build_laminate refuses up front
+    (laminate.channels.check_channel_sizes): the stages run one by one without that check."""
+    design = design_from_data(data)
+    return build_layers(route_channels(plan_lanes(build_regions(design, build_linkage(design)))))
+
+
+# Channel sizes refused before routing: what the router would lay with them.
+REFUSED_SIZES: dict[str, dict[str, Any]] = {
+    # 0.9 mm drawn (above the 0.5 mm limit) less a 0.5 mm weld: a 0.4 mm passage
+    "min_channel_width": _edit(lambda d: d.update(channels={"width_mm": 0.9})),
+    # neighbouring channel walls 0.7 mm apart: 0.2 mm of clear film; the edge limit relaxed so
+    # the same 0.7 mm to the part edge does not trip release_clearance as well
+    "channel_clearance": _edit_three(lambda d: d.update(
+        channels={"min_bond_mm": 0.7}, materials={"tpu": {"rules": {"release_clearance_mm": 0.1}}},
+    )),
+    # the channel 0.85 mm from the part edge: 0.35 mm of film between its weld and the release melt
+    "release_clearance": _edit(lambda d: d.update(channels={"min_bond_mm": 0.85})),
+}
+
+
 BAD_LAMINATES: dict[str, Callable[[], Laminate]] = {
+    **{rule: (lambda data=data: _routed_without_size_check(copy.deepcopy(data))) for rule, data in REFUSED_SIZES.items()},
     "pouch_within_link": _pouch_off_its_links,
     "adhesive_clear_of_pouches": _glued_pouch,
     "alignment_asymmetry": _symmetric_holes,
@@ -303,23 +321,23 @@ def test_check_prints_every_rule_and_exits_2_on_a_failure(tmp_path):
 
 
 def test_build_refuses_a_failing_design_and_writes_nothing(tmp_path):
-    bad_file = _write(tmp_path, BAD_DESIGNS["channel_clearance"], "tight")
+    bad_file = _write(tmp_path, BAD_DESIGNS["min_bond"], "tight")
     out = tmp_path / "out"
     result = CliRunner().invoke(app, ["build", str(bad_file), "-o", str(out)])
     assert result.exit_code == 2
-    assert "channel_clearance" in result.output and "nothing written" in result.output
+    assert "min_bond" in result.output and "nothing written" in result.output
     assert not out.exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
 
 
 def test_build_with_allow_drc_errors_marks_violations_on_a_drc_layer(tmp_path):
-    bad_file = _write(tmp_path, BAD_DESIGNS["channel_clearance"], "tight")
+    bad_file = _write(tmp_path, BAD_DESIGNS["min_bond"], "tight")
     out = tmp_path / "out"
     result = CliRunner().invoke(app, ["build", str(bad_file), "-o", str(out), "--allow-drc-errors"])
     assert result.exit_code == 0, result.output
     assert (out / "cut" / "01_pouch_top.dxf").is_file()
     svg = (out / "preview.svg").read_text()
-    assert 'id="DRC"' in svg and 'id="DRC_channel_clearance"' in svg and ">channel_clearance<" in svg
+    assert 'id="DRC"' in svg and 'id="DRC_min_bond"' in svg and ">min_bond<" in svg
     good = tmp_path / "good"
     assert CliRunner().invoke(app, ["build", str(DESIGNS / "single_joint.yaml"), "-o", str(good)]).exit_code == 0
     assert 'id="DRC"' not in (good / "preview.svg").read_text()
@@ -334,8 +352,9 @@ def test_build_with_allow_drc_errors_marks_violations_on_a_drc_layer(tmp_path):
 
 
 def test_a_design_can_relax_a_materials_limit():
-    """The limits are the stack's per-material values: a design that measured its film overrides one."""
-    data = copy.deepcopy(BAD_DESIGNS["channel_clearance"])
+    """The limits are the stack's per-material values: a design that measured its film overrides one
+    (and the channel sizes refused under the default limits are then laid)."""
+    data = copy.deepcopy(REFUSED_SIZES["channel_clearance"])
     data["materials"]["tpu"]["rules"]["min_bond_land_mm"] = 0.15
     design = design_from_data(data)
     tpu = design.material_library["tpu"]

@@ -21,7 +21,7 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.bridges import links_held, moat_outer
 from laminate.geometry import Laminate, polygons
-from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot
+from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot, width_resolution
 from laminate.stack import Layer, MaterialRules
 
 Status = Literal["pass", "warn", "fail"]
@@ -67,6 +67,8 @@ class _Measure:
     where_text: str | Callable[[], str]
     """text, or a function making it (only called for the reported measurement)"""
     at: tuple[float, float] | None = None
+    tol: float = 0.0
+    """how far the measurement may be off (a width by bisection): a value this close passes"""
 
     @property
     def where(self) -> str:
@@ -83,8 +85,9 @@ class _Rule:
     """whether values just past the limit warn (not for counts)"""
     measures: list[_Measure] = field(default_factory=list)
 
-    def add(self, value: float, limit: float, where: str | Callable[[], str], at: tuple[float, float] | None = None) -> None:
-        self.measures.append(_Measure(float(value), float(limit), where, at))
+    def add(self, value: float, limit: float, where: str | Callable[[], str], at: tuple[float, float] | None = None,
+            tol: float = 0.0) -> None:
+        self.measures.append(_Measure(float(value), float(limit), where, at, tol))
 
     def result(self, empty: str) -> RuleResult:
         if not self.measures:
@@ -110,7 +113,7 @@ class _Rule:
 
 
 def _fails(m: _Measure, at_most: bool) -> bool:
-    eps = 1e-9 * max(1.0, abs(m.limit))
+    eps = max(1e-9 * max(1.0, abs(m.limit)), m.tol)
     return m.value > m.limit + eps if at_most else m.value < m.limit - eps
 
 
@@ -204,7 +207,7 @@ def _width_rule(ctx: _Context, rule: _Rule, per_layer: Callable[[Layer], tuple[l
             else:
                 at = None
             where = f"layer {layer.name}: {what}" + (f", {ctx.near(at)}" if at else "")
-            rule.add(width, limit, where, at)
+            rule.add(width, limit, where, at, width_resolution(cap))
 
 
 # --- the rules ------------------------------------------------------------------------------

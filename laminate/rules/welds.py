@@ -32,7 +32,7 @@ from laminate.channels import Channel
 from laminate.joint_layout import WINDOW_CLEARANCE_MM
 from laminate.release import release_weld_width_mm
 from laminate.rules.checks import RULES, RuleResult, _Context, _Rule
-from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot
+from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot, width_resolution
 from laminate.seals import second_seal_lines
 from laminate.stack import Layer
 
@@ -227,9 +227,10 @@ def min_channel_width(ctx: _Context) -> RuleResult:
         drawn = measured[(face, cap)]
         for c, width in zip(channels, drawn, strict=True):
             passage = width - weld
-            at = thin_spot(c.polygon, limit + weld) if passage < limit else None
+            tol = width_resolution(cap)
+            at = thin_spot(c.polygon, limit + weld) if passage < limit - tol else None
             where = f"layer {layer.name}: channel of joint {c.joint!r}, {width:.3f} mm drawn less a {weld:g} mm weld"
-            rule.add(passage, limit, where, at)
+            rule.add(passage, limit, where, at, tol)
     return rule.result("no channels")
 
 

@@ -63,6 +63,12 @@ def narrowest_widths(shapes: Sequence[BaseGeometry], cap: float) -> np.ndarray:
         return _bisect(len(geoms), cap, whole)
 
 
+def width_resolution(cap: float) -> float:
+    """How far a width :func:`narrowest_widths` reports may lie from the true one, mm: half the
+    last bracket (a shape exactly as wide as a limit reads up to this much either side of it)."""
+    return cap / 2.0 ** (WIDTH_ITERATIONS + 1)
+
+
 def _bisect(n: int, cap: float, whole: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> np.ndarray:
     out = np.full(n, cap)
     todo = np.nonzero(~whole(np.arange(n), out))[0]
