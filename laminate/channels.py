@@ -28,7 +28,17 @@ from shapely.ops import substring
 
 from laminate.lanes import LanePlan, bottom_t
 from laminate.linkage import Vec
-from laminate.port_shapes import barb_hole, fan_path, label, label_text, port_centre, port_edge, port_shape, turn_line
+from laminate.port_shapes import (
+    barb_hole,
+    fan_path,
+    label,
+    label_text,
+    port_centre,
+    port_edge,
+    port_shape,
+    tube_zone,
+    turn_line,
+)
 from laminate.ports import FACES
 from laminate.release import release_weld_width_mm
 from laminate.shortfall import round_up
@@ -71,6 +81,9 @@ class Channel:
     """the straight edge of the outline the ports stand along (edge: the one the mouths cross)"""
     port_along_mm: float = 0.0
     """how far along ``port_edge`` from its first point the port's centre stands, mm"""
+    tube_zone: Polygon | None = None
+    """where the tube or barb lies between the port's plies, with its welds: no adhesive there
+    (:func:`laminate.port_shapes.tube_zone`)"""
 
     def label_text(self) -> str:
         return label_text(self.number, self.face)
@@ -233,6 +246,7 @@ def route_channels(plan: LanePlan) -> Routes:
             channels.append(Channel(
                 name, face, line, channel_polygon(line, w), centre, port, number, offset_mm,
                 strokes, barb_hole(fan, name, face), edge_line, edge_line.project(Point(centre)),
+                tube_zone(design, fan, name, face),
             ))
     _check_inside(plan, channels)
     return Routes(plan, tuple(channels))

@@ -14,7 +14,9 @@ Per layer role (see docs/model.md §1):
   by a moat cut all round the part, interrupted by bridges, and from each other by the gaps;
   sensor placement is marked.
 - adhesive: everything the rigid layer keeps, less every pouch's inflating region, so the pouch
-  ends and the sensor pads are bonded to the links and no pouch is glued shut.
+  ends and the sensor pads are bonded to the links and no pouch is glued shut, and less every
+  port's tube zone (a mouth's insertion depth by its width and welds, a barb pad and its weld:
+  :func:`laminate.port_shapes.tube_zone`), so both plies are free round each tube.
 - pouch (two TPU plies): the sheet outline, alignment holes and a window over each sensor pad are
   cut and bonded; each pouch's interior with its channel and port pad is bounded by a bond line.
 - release: the part outline through the films of the bonded stack once it is assembled, and the
@@ -183,6 +185,8 @@ def build_layers(routes: Routes) -> Laminate:
     gaps = shapely.union_all([joint.gap for joint in linkage.joints]).intersection(moat)
     links = shapely.union_all([link.polygon for link in linkage.links])
     interiors = shapely.union_all([layout.pouch_interior for layout in layouts.values()])
+    # every face's tube zones in every adhesive layer; past the outline only as far as the moat
+    zones = shapely.union_all([c.tube_zone for c in channels if c.tube_zone is not None]).intersection(moat)
 
     rigid_removed = shapely.union_all([moat.difference(outline).difference(shapely.union_all(bridges)), gaps])
     paths: list[Path] = []
@@ -225,8 +229,8 @@ def build_layers(routes: Routes) -> Laminate:
             material[name] = outline.difference(removed[name])
         elif layer.role == "adhesive":
             if not adhesive:  # every adhesive layer cuts the same region: made once
-                adhesive["cut"] = shapely.union_all([rigid_removed, interiors])
-                adhesive["material"] = links.difference(interiors)
+                adhesive["cut"] = shapely.union_all([rigid_removed, interiors, zones])
+                adhesive["material"] = links.difference(shapely.union_all([interiors, zones]))
             cut_out = adhesive["cut"]
             paths += [Path(name, "cut", r, "adhesive") for r in rings(shrink_removed(cut_out, kerf))]
             removed[name] = cut_out

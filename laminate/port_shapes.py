@@ -1,6 +1,6 @@
 """The shapes of the ports laid out by :mod:`laminate.ports`: each channel's path from its port
 to its lane, the port itself (a flared mouth past the outline, or a round pad and the hole in
-its outer ply), and its label.
+its outer ply), the tube zone under it that no adhesive layer holds, and its label.
 
 Labels are seven-segment strokes marked on the pouch layer of their face, reading left to right
 (or upward) as that face is seen: from above for the top face; from below for the bottom face,
@@ -14,6 +14,7 @@ from shapely import affinity
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from laminate.joint_layout import bond_weld_mm
 from laminate.linkage import Vec
 from laminate.ports import (
     FACE_LETTERS,
@@ -97,6 +98,27 @@ def port_shape(design: Design, fan: Fan, channel: str, face: str, outline: Polyg
         (inner_u - sizes.flare, pv - w / 2.0), (inner_u, pv - half), (outer_u, pv - half),
         (outer_u, pv + half), (inner_u, pv + half), (inner_u - sizes.flare, pv + w / 2.0),
     ]
+    return Polygon([fan.point(a, c) for a, c in corners])
+
+
+def tube_zone(design: Design, fan: Fan, channel: str, face: str) -> Polygon:
+    """Where the tube (or the barb's flange) lies between the port's two plies, out to its welds'
+    outer edges: an edge mouth's full width (drawn width and a weld) from ``mouth_depth_mm``
+    inside the edge, the tube's insertion depth, to ``mouth_past_mm`` past it; a barb pad and
+    its weld. Every adhesive layer is cut away under it, so neither ply is glued to the core
+    there: each drapes half the tube's circumference (what ``mouth_width`` assumes), mm."""
+    weld = bond_weld_mm(design, face)
+    sizes = fan.sizes
+    if fan.mode == "pads":
+        return Point(port_centre(fan, channel, face)).buffer(sizes.pad_radius + weld / 2.0, quad_segs=CIRCLE_SEGMENTS)
+    half = sizes.mouth_drawn / 2.0 + weld / 2.0
+    if fan.mode == "side":
+        pu, past, depth = fan.port_u[face][channel], design.ports.mouth_past_mm, design.ports.mouth_depth_mm
+        corners = [(pu - half, depth), (pu - half, -past), (pu + half, -past), (pu + half, depth)]
+    else:
+        pv = fan.port_v[face][channel]
+        inner_u, outer_u = mouth_span(design, fan, channel, face)
+        corners = [(inner_u, pv - half), (outer_u, pv - half), (outer_u, pv + half), (inner_u, pv + half)]
     return Polygon([fan.point(a, c) for a, c in corners])
 
 

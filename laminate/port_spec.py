@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 from pydantic import Field
@@ -11,10 +12,17 @@ from laminate.fields import NAME_PATTERN, Name, Point
 from laminate.stack import Strict
 
 PortStyle = Literal["edge", "barb"]
-# A tube laid flat between the two plies is pi OD / 2 wide; the mouth's open width takes it with
-# this much to spare, so it slides in over the wall's own thickness (assumption: silicone tube
-# walls are 0.3-0.5 mm; the spare lets the flattened wall in without stretching the film).
+# A tube between two free plies (no adhesive holds either round it: the plies_free_at_ports rule)
+# has each ply draped over half its circumference, so the mouth laid flat must be pi OD / 2 wide;
+# its open width takes the tube with this much to spare, so it slides in over the wall's own
+# thickness (assumption: silicone tube walls are 0.3-0.5 mm; the spare lets the flattened wall in
+# without stretching the film).
 MOUTH_MARGIN_MM = 0.5
+# The tool's own default sizes (a mouth's open width, the top-to-bottom port spacing the default
+# pitch gives) stand this fraction beyond the limit of the rule that checks them (mouth_width,
+# port_separation), clear of the rules' 10 % warning band, so a design that sets neither never
+# warns (assumption: half again the band).
+DEFAULT_SIZE_MARGIN = 0.15
 # How far the tube goes into its mouth: enough to glue it over a length of ~2.5 OD (assumption).
 MOUTH_DEPTH_MM = 4.0
 # The mouth runs on this far past the part outline, so the release cut opens it even placed a
@@ -50,11 +58,12 @@ class Ports(Strict):
     tube: str = Field(default="1/16 in OD silicone tube", description="tube the ports are sized for")
     tube_od_mm: float = Field(default=1.6, gt=0, le=20, description="tube outer diameter, mm")
     mouth_margin_mm: float = Field(default=MOUTH_MARGIN_MM, ge=0, le=20,
-                                   description="edge style: open mouth width beyond pi OD / 2, mm")
+                                   description="edge style: least open mouth width beyond pi OD / 2 (the flat width of a tube "
+                                   "between two free plies, each draping half its circumference), mm")
     mouth_width_mm: float | None = Field(
         default=None, gt=0, le=50,
-        description="edge style: each mouth's open width at the edge (inside its welds), mm; default pi OD / 2 + mouth_margin_mm "
-        "(the mouth_width rule holds it to that)",
+        description="edge style: each mouth's open width at the edge (inside its welds), mm; the mouth_width rule holds it to "
+        "at least pi OD / 2 + mouth_margin_mm; default 15 % more than that",
     )
     pitch_mm: float | None = Field(
         default=None, gt=0, le=100,
@@ -74,3 +83,23 @@ class Ports(Strict):
                                   description="barb style: flange diameter, held between the plies in the pad, mm")
     barb_land_mm: float = Field(default=BARB_LAND_MM, ge=0, le=20,
                                 description="barb style: least film between the hole and the pad's weld, mm")
+
+    @property
+    def mouth_need_mm(self) -> float:
+        """The least open width of an edge mouth (the ``mouth_width`` rule's limit), mm: a tube
+        between two free plies, each draped over half its circumference, lies pi OD / 2 wide,
+        and ``mouth_margin_mm`` to spare."""
+        return math.pi * self.tube_od_mm / 2.0 + self.mouth_margin_mm
+
+    @property
+    def mouth_open_mm(self) -> float:
+        """Each edge mouth's open width at the edge, mm: ``mouth_width_mm``, else
+        :attr:`mouth_need_mm` and :data:`DEFAULT_SIZE_MARGIN` more."""
+        return self.mouth_width_mm or self.mouth_need_mm * (1.0 + DEFAULT_SIZE_MARGIN)
+
+    @property
+    def default_face_spacing_mm(self) -> float:
+        """Edge style: how far apart the default pitch puts a top and a bottom mouth, mm: the
+        ``port_separation`` rule's tube OD + ``face_clearance_mm`` and :data:`DEFAULT_SIZE_MARGIN`
+        more."""
+        return (self.tube_od_mm + self.face_clearance_mm) * (1.0 + DEFAULT_SIZE_MARGIN)

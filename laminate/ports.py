@@ -116,11 +116,11 @@ def port_sizes(design: Design, n_labels: int) -> PortSizes:
     label = max(label_length_mm(f"{n_labels}{letter}") for letter in FACE_LETTERS.values())
     between_labels = w + 2 * b + LABEL_HEIGHT_MM  # a label between two runs, a bond from each
     if ports.style == "edge":
-        mouth_open = ports.mouth_width_mm or math.pi * ports.tube_od_mm / 2.0 + ports.mouth_margin_mm
+        mouth_open = ports.mouth_open_mm
         mouth = mouth_open + weld
         # mouths alternate top, bottom: half a pitch apart, at least a tube and its clearance
         least = max(mouth + b, between_labels, w + b)
-        pitch = _pitch(design, least, max(2.0 * (ports.tube_od_mm + ports.face_clearance_mm), least))
+        pitch = _pitch(design, least, max(2.0 * ports.default_face_spacing_mm, least))
         flare = max(mouth - w, 0.0) / 2.0 / math.tan(math.radians(FLARE_HALF_ANGLE_DEG))
         return PortSizes("edge", pitch, pitch / 2.0, 0.0, mouth_open, mouth, flare, 0.0, 0.0, label)
     pad = ports.barb_flange_mm / 2.0 + ports.pad_margin_mm

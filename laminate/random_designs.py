@@ -45,6 +45,7 @@ import random
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from laminate.port_spec import DEFAULT_SIZE_MARGIN
 from laminate.spec import Design, design_from_data
 
 if TYPE_CHECKING:
@@ -96,8 +97,9 @@ class _Common:
 
     @property
     def mouth_mm(self) -> float:
-        """An edge mouth's drawn width: the tube laid flat, the 0.5 mm margin and a weld."""
-        return math.pi * self.tube_od_mm / 2 + 0.5 + WELD_MM
+        """An edge mouth's drawn width: the tube laid flat and the 0.5 mm margin, the default's
+        spare on that, and a weld."""
+        return (math.pi * self.tube_od_mm / 2 + 0.5) * (1 + DEFAULT_SIZE_MARGIN) + WELD_MM
 
     @property
     def pad_mm(self) -> float:
@@ -109,7 +111,8 @@ class _Common:
         """Centre to centre of neighbouring ports of one face (see laminate.ports.port_sizes)."""
         if self.style == "edge":
             labels = self.channel_mm + 2 * self.bond_mm + LABEL_HEIGHT_MM
-            return max(2 * (self.tube_od_mm + self.face_clearance_mm), self.mouth_mm + self.bond_mm, labels, self.pitch)
+            faces = 2 * (self.tube_od_mm + self.face_clearance_mm) * (1 + DEFAULT_SIZE_MARGIN)
+            return max(faces, self.mouth_mm + self.bond_mm, labels, self.pitch)
         return max(2 * self.pad_mm + self.bond_mm, self.pitch, LABEL_HEIGHT_MM + 0.5)
 
     def sensor_width(self) -> float:

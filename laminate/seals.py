@@ -1,8 +1,9 @@
 """Double pouch seals: a second weld line round each pouch whose ``seal_lines`` is 2.
 
 The second line runs ``seal_line_spacing_mm`` outside the first (the pouch's seal path, half a
-weld outside its interior), within its seal margin, and stops where it meets the pouch's own channel (or port), on the channel's welds: the
-band between the two lines is a closed pocket, so a leak through the first weld stays in it.
+weld outside its interior), within its seal margin, and stops where it meets the pouch's own
+channel (or port), on the channel's welds: the band between the two lines is a closed pocket, so
+a leak through the first weld stays in it.
 """
 
 from __future__ import annotations

@@ -19,8 +19,8 @@ from shapely import affinity
 from typer.testing import CliRunner
 
 from invariants import lines_of
-from laminate.cli import app
 from laminate.channels import route_channels
+from laminate.cli import app
 from laminate.geometry import Circle, Laminate, build_laminate, build_layers, face_of_layer
 from laminate.joint_regions import build_regions
 from laminate.lanes import plan_lanes

@@ -42,6 +42,7 @@ _CHECKS: tuple[Callable[[_Context], RuleResult], ...] = (
     ports.mouth_width,
     ports.port_separation,
     ports.barb_land,
+    ports.plies_free,
 )
 assert len(_CHECKS) == len(RULES)
 

@@ -138,9 +138,12 @@ RULES: dict[str, str] = {
     "adhesive_clear_of_pouches": "adhesive inside any pouch's inflating region",
     "alignment_asymmetry": "how far the alignment holes move under the sheet's flips and turns",
     "channels_connected": "pouches not joined to exactly their own port on each face, on the port link, and nothing else",
-    "mouth_width": "open width of each edge mouth where the release cut opens it, for the tube laid flat",
+    "mouth_width": "open width of each edge mouth where the release cut opens it, for the tube laid flat between two "
+                   "free plies, each draping half its circumference (pi OD / 2 + mouth_margin_mm)",
     "port_separation": "each top-face port from the nearest bottom-face port, centre to centre",
     "barb_land": "film between each barb hole's edge and its pad's weld",
+    "plies_free_at_ports": "adhesive under any port's tube zone (a mouth's insertion depth by its width and welds, "
+                           "a barb pad and its weld), where both plies must be free round the tube",
 }
 
 

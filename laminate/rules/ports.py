@@ -3,23 +3,28 @@
 - ``mouth_width``: edge style. Each pouch's sealed region (pouch, channel, mouth) crosses the
   part outline, where the release cut opens it, in one mouth whose open width there (the drawn
   width less one weld) takes the tube laid flat: at least pi OD / 2 + ``ports.mouth_margin_mm``.
-  A region that never reaches the outline measures 0.
+  The criterion assumes both plies free round the tube (``plies_free_at_ports``): each drapes
+  half the tube's circumference, pi OD / 2, over the flat width. A region that never reaches the
+  outline measures 0.
 - ``port_separation``: each top-face port from the nearest bottom-face port, centre to centre:
   at least the tube's OD + ``ports.face_clearance_mm`` (edge), the barb's flange +
   ``ports.face_clearance_mm`` (barb), so two tubes or two barbs never share a spot.
 - ``barb_land``: barb style. The barb's hole lies inside its pad, and the film between the hole's
   edge and the pad's weld is at least ``ports.barb_land_mm``; a hole reaching the weld measures 0
   or less.
+- ``plies_free_at_ports``: no adhesive layer holds either ply under any port's tube zone (an edge
+  mouth's insertion depth by its width and welds, a barb pad and its weld:
+  :func:`laminate.port_shapes.tube_zone`), mm^2 of adhesive there, at most 0. Both plies free is
+  what ``mouth_width`` assumes: each ply then drapes half the tube's circumference, so a mouth
+  laid flat pi OD / 2 wide (and its margin) takes the tube without stretching either.
 """
 
 from __future__ import annotations
 
-import math
-
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 
-from laminate.rules.checks import RULES, RuleResult, _Context, _Rule
+from laminate.rules.checks import AREA_TOL_MM2, RULES, RuleResult, _Context, _Rule
 from laminate.rules.welds import _face_of, _weld
 
 
@@ -28,7 +33,7 @@ def mouth_width(ctx: _Context) -> RuleResult:
     ports = ctx.design.ports
     if ports.style != "edge":
         return rule.result("no edge mouths (barb ports)")
-    need = math.pi * ports.tube_od_mm / 2.0 + ports.mouth_margin_mm
+    need = ports.mouth_need_mm
     edge = ctx.outline.exterior
     for layer in ctx.pouch_layers:
         weld = _weld(ctx, layer, "channel")
@@ -41,7 +46,9 @@ def mouth_width(ctx: _Context) -> RuleResult:
             n_pieces = len(pieces)
             where = lambda layer=layer, c=c, w=open_width, n=n_pieces: (  # noqa: E731
                 f"layer {layer.name}: mouth of port {c.label_text()} (joint {c.joint!r}) {w:.3f} mm open at the part edge "
-                f"for a {ports.tube_od_mm:g} mm tube laid flat" + (f", in {n} pieces" if n > 1 else "")
+                f"for a {ports.tube_od_mm:g} mm tube laid flat between two free plies (pi OD / 2 + "
+                f"{ports.mouth_margin_mm:g} mm margin: each ply drapes half its circumference)"
+                + (f", in {n} pieces" if n > 1 else "")
             )
             rule.add(open_width if len(pieces) <= 1 else min(open_width, 0.0), need, where, (at.x, at.y))
     return rule.result("no channels")
@@ -88,3 +95,17 @@ def barb_land(ctx: _Context) -> RuleResult:
             )
             rule.add(land, ports.barb_land_mm, where, c.port_centre)
     return rule.result("no channels")
+
+
+def plies_free(ctx: _Context) -> RuleResult:
+    rule = _Rule("plies_free_at_ports", RULES["plies_free_at_ports"], " mm^2", at_most=True)
+    zones = [(c, c.tube_zone.intersection(ctx.outline)) for c in ctx.lam.channels if c.tube_zone is not None]
+    for layer in (layer for layer in ctx.design.layers if layer.role == "adhesive"):
+        material = ctx.lam.material[layer.name]
+        for c, zone in zones:
+            glued = material.intersection(zone)
+            area = float(glued.area) if glued.area > AREA_TOL_MM2 else 0.0
+            spot = glued.representative_point() if area else None
+            where = f"layer {layer.name}: under the tube zone of port {c.label_text()} (joint {c.joint!r})"
+            rule.add(area, 0.0, where, (spot.x, spot.y) if spot is not None else None)
+    return rule.result("no adhesive layer or no ports")
