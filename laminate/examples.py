@@ -31,7 +31,7 @@ def chain_data(n_joints: int, oblique: bool = True, **overrides: Any) -> dict[st
     ports = Ports()
     # the base's back edge holds a mouth per pouch and face, the two faces' mouths alternating a
     # tube and its clearance apart (barb pads need less)
-    pad = max(2.0 * (ports.tube_od_mm + ports.face_clearance_mm),
+    pad = max(2.0 * ports.default_face_spacing_mm,
               ports.tube_od_mm + 2 * ports.pad_margin_mm + Channels().min_bond_mm)
     # an oblique axis is longer across the same strip; 1/sin(70 deg) < 1.07
     width = JOINT_BASE_WIDTH_MM + n_joints * pitch * 1.1

@@ -60,6 +60,10 @@ BARB_HOLES = "_barb_holes"
 # Fraction of the top edge at which the fourth alignment hole sits: anything but 0, 0.5 and 1
 # breaks every symmetry of the sheet, so a flipped or turned layer cannot be pinned.
 ASYMMETRIC_HOLE_FRACTION = 0.35
+# Adhesive left between two tube zones narrower than this many of the adhesive's least webs is
+# cut away with them: a web that thin (a barb row's pads stand a bond apart) tears when the liner
+# is peeled, and it would hold the plies beside the tube anyway.
+ZONE_MERGE_WEBS = 2.0
 
 
 @dataclass(frozen=True)
@@ -185,8 +189,7 @@ def build_layers(routes: Routes) -> Laminate:
     gaps = shapely.union_all([joint.gap for joint in linkage.joints]).intersection(moat)
     links = shapely.union_all([link.polygon for link in linkage.links])
     interiors = shapely.union_all([layout.pouch_interior for layout in layouts.values()])
-    # every face's tube zones in every adhesive layer; past the outline only as far as the moat
-    zones = shapely.union_all([c.tube_zone for c in channels if c.tube_zone is not None]).intersection(moat)
+    zones = _tube_zones(design, channels, moat)
 
     rigid_removed = shapely.union_all([moat.difference(outline).difference(shapely.union_all(bridges)), gaps])
     paths: list[Path] = []
@@ -259,6 +262,21 @@ def build_layers(routes: Routes) -> Laminate:
         removed=removed,
         kerf_mm=kerfs,
     )
+
+
+def _tube_zones(design: Design, channels: tuple[Channel, ...], moat: Polygon) -> BaseGeometry:
+    """What every adhesive layer loses round the ports: every face's tube zones, with the webs
+    between them narrower than :data:`ZONE_MERGE_WEBS` least webs (a closing), past the outline
+    only as far as the moat."""
+    zones = [c.tube_zone for c in channels if c.tube_zone is not None]
+    webs = [design.material_of(layer).rules.min_web_mm for layer in design.layers if layer.role == "adhesive"]
+    if not zones or not webs:
+        return Polygon()
+    reach = ZONE_MERGE_WEBS * max(webs) / 2.0
+    united = shapely.union_all(zones)
+    closed = united.buffer(reach, join_style="mitre").buffer(-reach, join_style="mitre")
+    # GEOS simplifies a buffer's input by a hundredth of the distance: keep every zone whole
+    return shapely.union_all([closed, united]).intersection(moat)
 
 
 def mouth_room(design: Design, outline: Polygon, channels: tuple[Channel, ...]) -> BaseGeometry:

@@ -281,7 +281,9 @@ def test_a_base_too_narrow_for_the_ports_reports_both_amounts():
     """A narrow base behind an oblique first axis: widening it slides the axis's end along the
     edge, so the length to add grows with the width to add; both are reported."""
     data = chain_data(8)
-    data["ports"] = {"tube_od_mm": 3.0}  # pads 5 mm across: the row, not the joints, sets the width
+    # pads 5 mm across: the row, not the joints, sets the width (at an 8 mm pitch: at the default
+    # 9.2 mm the staircase's growth with the width outruns the length the message predicts)
+    data["ports"] = {"tube_od_mm": 3.0, "pitch_mm": 8.0}
     base = data["linkage"]["chain"]["base"]
     base["width_mm"] = 44.0
     for link in data["linkage"]["chain"]["links"]:

@@ -172,8 +172,9 @@ def test_arm_narrower_than_the_hub_with_its_first_joint_close_to_the_hub():
 def test_stem_as_base_with_a_hub_of_three_arms():
     """Arms 30 mm wide beyond a hub on a stem: the old code kept every channel's offset from the
     stem all the way out and refused the arms ("1.80 mm missing"); lanes now start again from
-    the wall in each arm."""
-    lam = _build(_tree((110, 110), [(2, 44, [18], 70, "stem"), (0, 30, [13, 42], 65, "r"),
+    the wall in each arm. (The stem is 48 mm wide for its 7 ports per face at the default
+    pitch, which stands top and bottom mouths 15 % beyond port_separation's limit.)"""
+    lam = _build(_tree((110, 110), [(2, 48, [18], 70, "stem"), (0, 30, [13, 42], 65, "r"),
                                     (1, 30, [13, 42], 65, "u"), (3, 30, [13, 42], 65, "d")], base="stem1"))
     # the channel passing each arm's first joint runs in the arm's first lane from its wall
     w, b = lam.design.channels.width_mm, lam.design.channels.min_bond_mm

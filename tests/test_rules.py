@@ -85,8 +85,9 @@ BAD_DESIGNS: dict[str, dict[str, Any]] = {
     "bridges": _edit(lambda d: d.update(fixtures={"bridge_width_mm": 0.3})),
     # mouths drawn 2 mm open for a 1.6 mm tube, which laid flat needs pi 1.6 / 2 + 0.5 = 3.01 mm
     "mouth_width": _edit(lambda d: d.update(ports={"mouth_width_mm": 2.0})),
-    # 3 mm tubes at a 7 mm pitch: top and bottom mouths 3.5 mm apart, 3 + 1 mm needed
-    "port_separation": _edit(lambda d: d.update(ports={"tube_od_mm": 3.0, "pitch_mm": 7.0})),
+    # 3 mm tubes at a 7 mm pitch: top and bottom mouths 3.5 mm apart, 3 + 1 mm needed (the mouths
+    # drawn at the least width the mouth_width rule takes, 5.25 mm, so that they fit the pitch)
+    "port_separation": _edit(lambda d: d.update(ports={"tube_od_mm": 3.0, "pitch_mm": 7.0, "mouth_width_mm": 5.25})),
     # a 3 mm barb hole in a pad 0.3 mm beyond the 3 mm flange: 0.05 mm of film to the weld, 0.6 needed
     "barb_land": _edit(lambda d: d.update(ports={"style": "barb", "barb_od_mm": 3.0, "barb_flange_mm": 3.0,
                                                  "pad_margin_mm": 0.3})),
@@ -112,6 +113,14 @@ def _glued_pouch() -> Laminate:
     adhesive = next(layer.name for layer in lam.layers if layer.role == "adhesive")
     glued = shapely.union_all([lam.material[adhesive], *(layout.pouch_interior for layout in lam.layouts.values())])
     return dataclasses.replace(lam, material={**lam.material, adhesive: glued})
+
+
+def _glued_round_the_tubes() -> Laminate:
+    """Adhesive left under every tube zone, as the layers were before the zones were cut."""
+    lam = _shipped()
+    zones = shapely.union_all([c.tube_zone for c in lam.channels]).intersection(lam.linkage.outline)
+    glued = {layer.name: shapely.union_all([lam.material[layer.name], zones]) for layer in lam.layers if layer.role == "adhesive"}
+    return dataclasses.replace(lam, material={**lam.material, **glued})
 
 
 def _symmetric_holes() -> Laminate:
@@ -141,9 +150,11 @@ REFUSED_SIZES: dict[str, dict[str, Any]] = {
     # 0.9 mm drawn (above the 0.5 mm limit) less a 0.5 mm weld: a 0.4 mm passage
     "min_channel_width": _edit(lambda d: d.update(channels={"width_mm": 0.9})),
     # neighbouring channel walls 0.7 mm apart: 0.2 mm of clear film; the edge limit relaxed so
-    # the same 0.7 mm to the part edge does not trip release_clearance as well
+    # the same 0.7 mm to the part edge does not trip release_clearance as well, and the adhesive's
+    # web, which the last mouth's tube zone leaves 0.7 mm less half a weld from the part edge
     "channel_clearance": _edit_three(lambda d: d.update(
-        channels={"min_bond_mm": 0.7}, materials={"tpu": {"rules": {"release_clearance_mm": 0.1}}},
+        channels={"min_bond_mm": 0.7},
+        materials={"tpu": {"rules": {"release_clearance_mm": 0.1}}, "silicone_adhesive": {"rules": {"min_web_mm": 0.4}}},
     )),
     # the channel 0.85 mm from the part edge: 0.35 mm of film between its weld and the release melt
     "release_clearance": _edit(lambda d: d.update(channels={"min_bond_mm": 0.85})),
@@ -154,6 +165,7 @@ BAD_LAMINATES: dict[str, Callable[[], Laminate]] = {
     **{rule: (lambda data=data: _routed_without_size_check(copy.deepcopy(data))) for rule, data in REFUSED_SIZES.items()},
     "pouch_within_link": _pouch_off_its_links,
     "adhesive_clear_of_pouches": _glued_pouch,
+    "plies_free_at_ports": _glued_round_the_tubes,
     "alignment_asymmetry": _symmetric_holes,
     "channels_connected": _pouch_without_channel,
 }
