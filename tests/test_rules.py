@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -141,7 +142,7 @@ def _pouch_without_channel() -> Laminate:
 def _routed_without_size_check(data: dict[str, Any]) -> Laminate:
     """The layers the router lays for channel sizes that build_laminate refuses up front
     (laminate.channels.check_channel_sizes): the stages run one by one without that check."""
-    design = design_from_data(data)
+    design = design_from_data(copy.deepcopy(data))
     return build_layers(route_channels(plan_lanes(build_regions(design, build_linkage(design)))))
 
 
@@ -162,7 +163,7 @@ REFUSED_SIZES: dict[str, dict[str, Any]] = {
 
 
 BAD_LAMINATES: dict[str, Callable[[], Laminate]] = {
-    **{rule: (lambda data=data: _routed_without_size_check(copy.deepcopy(data))) for rule, data in REFUSED_SIZES.items()},
+    **{rule: functools.partial(_routed_without_size_check, data) for rule, data in REFUSED_SIZES.items()},
     "pouch_within_link": _pouch_off_its_links,
     "adhesive_clear_of_pouches": _glued_pouch,
     "plies_free_at_ports": _glued_round_the_tubes,

@@ -9,9 +9,11 @@ from __future__ import annotations
 import csv
 import random
 from pathlib import Path
+from typing import cast
 
 import ezdxf
 import pytest
+from ezdxf.entities import LWPolyline
 from shapely.geometry import Polygon
 
 from conftest import SHIPPED, laminate_for
@@ -38,7 +40,7 @@ def sealed_regions(path: Path, weld_mm: float) -> list[Polygon]:
     """Every closed bond ring of a pouch layer's file, shrunk by half the weld and opened so that
     only the pieces wider than a channel's passage are left (pouches; mouths and pads)."""
     out = []
-    for entity in ezdxf.readfile(path).modelspace().query("LWPOLYLINE"):
+    for entity in (cast(LWPolyline, e) for e in ezdxf.readfile(path).modelspace().query("LWPOLYLINE")):
         if entity.dxf.layer != "bond" or not entity.closed:
             continue
         inside = Polygon(list(entity.get_points("xy"))).buffer(-weld_mm / 2.0, join_style="mitre")

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import csv
 import random
-from functools import reduce
 from pathlib import Path
+from typing import cast
 
 import ezdxf
 import pytest
 import shapely
 import yaml
+from ezdxf.entities import LWPolyline
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
@@ -37,23 +38,25 @@ def _settings(cut: Path) -> list[dict[str, str]]:
 
 
 def _closed(path: Path, layer: str) -> list[Polygon]:
-    return [Polygon(list(e.get_points("xy"))) for e in ezdxf.readfile(path).modelspace().query("LWPOLYLINE")
-            if e.dxf.layer == layer and e.closed]
+    lines = [cast(LWPolyline, e) for e in ezdxf.readfile(path).modelspace().query("LWPOLYLINE")]
+    return [Polygon(list(e.get_points("xy"))) for e in lines if e.dxf.layer == layer and e.closed]
 
 
 def _cut_region(path: Path, kerf_mm: float) -> BaseGeometry:
     """What the laser removes from an adhesive sheet, bar the sheet's edge: the cut rings read
     even-odd (a ring inside another is a hole in it), grown back by half the kerf."""
     rings = sorted(_closed(path, "cut"), key=lambda p: -p.area)[1:]  # the largest is the sheet outline
-    region = reduce(lambda a, b: a.symmetric_difference(b), rings, Polygon())
+    region: BaseGeometry = Polygon()
+    for ring in rings:
+        region = region.symmetric_difference(ring)
     return region.buffer(kerf_mm / 2.0, join_style="mitre")
 
 
-def tube_zones(cut: Path, design: Design, outline: Polygon, files: dict[str, str]) -> list[Polygon]:
+def tube_zones(cut: Path, design: Design, outline: Polygon, files: dict[str, str]) -> list[BaseGeometry]:
     """Every port's tube zone found from the pouch layers' (and barb-hole) files."""
     weld = {r["file"]: float(r["bond_width_mm"]) for r in _settings(cut) if r["process"] == "bond"}
     ports = design.ports
-    zones = []
+    zones: list[BaseGeometry] = []
     for pouch, holes in files.items():
         rings = _closed(cut / pouch, "bond")
         if ports.style == "barb":
