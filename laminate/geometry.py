@@ -274,7 +274,8 @@ def _tube_zones(design: Design, channels: tuple[Channel, ...], moat: Polygon) ->
         return Polygon()
     reach = ZONE_MERGE_WEBS * max(webs) / 2.0
     united = shapely.union_all(zones)
-    closed = united.buffer(reach, join_style="mitre").buffer(-reach, join_style="mitre")
+    # round joins: a mitred erosion spikes out of every inside corner the dilation made
+    closed = united.buffer(reach).buffer(-reach)
     # GEOS simplifies a buffer's input by a hundredth of the distance: keep every zone whole
     return shapely.union_all([closed, united]).intersection(moat)
 
