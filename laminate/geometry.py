@@ -61,8 +61,8 @@ BARB_HOLES = "_barb_holes"
 # breaks every symmetry of the sheet, so a flipped or turned layer cannot be pinned.
 ASYMMETRIC_HOLE_FRACTION = 0.35
 # Adhesive left between two tube zones narrower than this many of the adhesive's least webs is
-# cut away with them: a web that thin (a barb row's pads stand a bond apart) tears when the liner
-# is peeled, and it would hold the plies beside the tube anyway.
+# cut away with them: a web that thin (a barb column's pads stand a bond apart) tears when the
+# liner is peeled, and it would hold the plies beside the tube anyway.
 ZONE_MERGE_WEBS = 2.0
 
 
@@ -265,19 +265,17 @@ def build_layers(routes: Routes) -> Laminate:
 
 
 def _tube_zones(design: Design, channels: tuple[Channel, ...], moat: Polygon) -> BaseGeometry:
-    """What every adhesive layer loses round the ports: every face's tube zones, with the webs
-    between them narrower than :data:`ZONE_MERGE_WEBS` least webs (a closing), past the outline
-    only as far as the moat."""
+    """What every adhesive layer loses round the ports: every face's tube zones, two zones less
+    than :data:`ZONE_MERGE_WEBS` least webs apart cut as one with the hull of the pair (the web
+    between them goes, and no narrow neck of cut is left), past the outline only as far as the
+    moat."""
     zones = [c.tube_zone for c in channels if c.tube_zone is not None]
     webs = [design.material_of(layer).rules.min_web_mm for layer in design.layers if layer.role == "adhesive"]
     if not zones or not webs:
         return Polygon()
-    reach = ZONE_MERGE_WEBS * max(webs) / 2.0
-    united = shapely.union_all(zones)
-    # round joins: a mitred erosion spikes out of every inside corner the dilation made
-    closed = united.buffer(reach).buffer(-reach)
-    # GEOS simplifies a buffer's input by a hundredth of the distance: keep every zone whole
-    return shapely.union_all([closed, united]).intersection(moat)
+    left, right = shapely.STRtree(zones).query(zones, predicate="dwithin", distance=ZONE_MERGE_WEBS * max(webs))
+    hulls = [shapely.union(zones[i], zones[j]).convex_hull for i, j in zip(left, right, strict=True) if i < j]
+    return shapely.union_all(zones + hulls).intersection(moat)
 
 
 def mouth_room(design: Design, outline: Polygon, channels: tuple[Channel, ...]) -> BaseGeometry:
