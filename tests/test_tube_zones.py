@@ -18,6 +18,7 @@ import pytest
 import shapely
 import yaml
 from ezdxf.entities import LWPolyline
+from shapely import affinity
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
@@ -71,8 +72,9 @@ def tube_zones(cut: Path, design: Design, outline: Polygon, files: dict[str, str
             pieces = [g for g in getattr(crossing, "geoms", [crossing]) if isinstance(g, LineString) and g.length > 0]
             if not pieces:
                 continue
-            (mouth,) = pieces
-            band = mouth.buffer(SKEWED_DEPTH * ports.mouth_depth_mm, cap_style="flat")
+            (mouth,) = pieces  # the drawn width along the edge: a weld's half more each side
+            grown = affinity.scale(mouth, (mouth.length + weld[pouch]) / mouth.length, (mouth.length + weld[pouch]) / mouth.length)
+            band = grown.buffer(SKEWED_DEPTH * ports.mouth_depth_mm, cap_style="flat")
             zone = ring.buffer(weld[pouch] / 2.0 - TOL_MM, join_style="mitre").intersection(outline).intersection(band)
             zones.append(zone)
     return zones
