@@ -73,7 +73,8 @@ def tube_zones(cut: Path, design: Design, outline: Polygon, files: dict[str, str
             if not pieces:
                 continue
             (mouth,) = pieces  # the drawn width along the edge: a weld's half more each side
-            grown = affinity.scale(mouth, (mouth.length + weld[pouch]) / mouth.length, (mouth.length + weld[pouch]) / mouth.length)
+            stretch = (mouth.length + weld[pouch]) / mouth.length
+            grown = affinity.scale(mouth, stretch, stretch)
             band = grown.buffer(SKEWED_DEPTH * ports.mouth_depth_mm, cap_style="flat")
             zone = ring.buffer(weld[pouch] / 2.0 - TOL_MM, join_style="mitre").intersection(outline).intersection(band)
             zones.append(zone)
