@@ -120,12 +120,12 @@ def test_a_tree_keeps_its_joint_order_through_the_urdf(tmp_path):
         return {"name": name, "gap_mm": 1.0, "pouch": pouch, "axis": {"from_mm": [x0, -30], "to_mm": [x1, 30]}}
 
     # the base in the middle, a branch of two links on each side; siblings listed out of
-    # alphabetical order
+    # alphabetical order (the base 60 mm long for its 4 ports per face at the default pitch)
     design = design_from_data({"name": "tree", "linkage": {"outline": {
         "points_mm": [[0, -20], [240, -20], [240, 20], [0, 20]],
         "links": [{"name": n, "at_mm": [x, 0]} for n, x in (("a", 10), ("b", 70), ("mid", 120), ("c", 170), ("d", 230))],
         "base": "mid",
-        "joints": [joint("zz", 150, 150), joint("jb", 95, 95), joint("aa", 200, 200), joint("ja", 40, 45)],
+        "joints": [joint("zz", 155, 155), joint("jb", 95, 95), joint("aa", 200, 200), joint("ja", 40, 45)],
     }}})
     laminate = build_laminate(design)
     chain = build_chain(laminate)
