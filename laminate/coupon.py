@@ -62,7 +62,10 @@ TEST_JOINT_PREFIX = "joint_"
 """the coupon layers of the test joint's pieces are this plus the part's layer name"""
 # Room round the test joint's pouches and ports, mm: the base's edge holds a mouth per pouch and
 # face (two pitches a pouch) and the labels; a link holds a pouch half of each joint it meets.
-TEST_EDGE_SPARE_MM = 2.0
+# Room left beside the test joint's port row and pouches, mm: tried in turn, the least that lays
+# out is used (the port fan's depth across the base grows with the tube and the mouths' margins,
+# which no closed formula here follows).
+TEST_EDGE_SPARES_MM = (2.0, 4.0, 8.0, 16.0)
 TEST_LINK_SPARE_MM = 3.0
 
 
@@ -224,7 +227,7 @@ def film_cut_stop_mm(design: Design, material: str) -> float:
     return film.weld_width_mm("bond") / 2.0 + film.rules.release_clearance_mm + film.weld_width_mm("cut_bond") / 2.0
 
 
-def coupon_joint_design(design: Design) -> Design:
+def coupon_joint_design(design: Design, spare_mm: float = TEST_EDGE_SPARES_MM[0]) -> Design:
     """The coupon's test joint: a chain of :data:`TEST_JOINTS` joints of the design's first pouch
     and gap, in the design's stack, materials, fixtures, ports and channels, without sensors.
     Raises :class:`DesignError` if the test joint cannot be laid out."""
@@ -232,8 +235,8 @@ def coupon_joint_design(design: Design) -> Design:
     pouch, ch = first.pouch, design.channels
     sizes = port_sizes(design, TEST_JOINTS)
     run = ch.width_mm + 2.0 * ch.min_bond_mm  # a channel passing a pouch, with a bond each side
-    base_mm = 2.0 * TEST_JOINTS * sizes.pitch + sizes.face_shift_u + sizes.label + TEST_EDGE_SPARE_MM
-    width_mm = pouch.width_mm + 2.0 * pouch.seal_margin_mm + TEST_JOINTS * run + TEST_EDGE_SPARE_MM
+    base_mm = 2.0 * TEST_JOINTS * sizes.pitch + sizes.face_shift_u + sizes.label + spare_mm
+    width_mm = pouch.width_mm + 2.0 * pouch.seal_margin_mm + TEST_JOINTS * run + spare_mm
     link_mm = pouch.length_mm + 2.0 * pouch.seal_margin_mm + TEST_LINK_SPARE_MM
     joint: dict[str, Any] = {"gap_mm": first.gap_mm, "pouch": pouch.model_dump()}
     data = {
@@ -257,9 +260,11 @@ def coupon_joint_design(design: Design) -> Design:
 def coupon_joint_laminate(design: Design) -> Laminate:
     """The test joint's laminate (:func:`coupon_joint_design`), or a DesignError on ``design``
     saying the coupon's test joint cannot be laid out, and why."""
-    try:
-        return build_laminate(coupon_joint_design(design))
-    except DesignError as err:
-        reason = "; ".join(p.message for p in err.problems)
-        raise design.error(f"the test coupon's joint ({TEST_JOINTS} joints of the first joint's pouch) cannot be laid "
-                           f"out: {reason}", design.joint_field(design.joints[0].name)) from None
+    reason = ""
+    for spare_mm in TEST_EDGE_SPARES_MM:
+        try:
+            return build_laminate(coupon_joint_design(design, spare_mm))
+        except DesignError as err:
+            reason = "; ".join(p.message for p in err.problems)
+    raise design.error(f"the test coupon's joint ({TEST_JOINTS} joints of the first joint's pouch) cannot be laid "
+                       f"out: {reason}", design.joint_field(design.joints[0].name)) from None

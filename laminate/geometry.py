@@ -15,7 +15,9 @@ Per layer role (see docs/model.md §1):
   sensor placement is marked, with a triangle at the pad's parent-side edge where the leads leave
   it (:func:`lead_mark`).
 - adhesive: everything the rigid layer keeps, less every pouch's inflating region, so the pouch
-  ends and the sensor pads are bonded to the links and no pouch is glued shut; the bottom
+  ends and the sensor pads are bonded to the links and no pouch is glued shut, and less every
+  port's tube zone (a mouth's insertion depth by its width and welds, a barb pad and its weld:
+  :func:`laminate.port_shapes.tube_zone`), so both plies are free round each tube; the bottom
   adhesive also less the bottom sensor windows (:func:`bottom_windows`), so no bare adhesive
   faces the plate.
 - pouch (two TPU plies): the sheet outline, alignment holes and a window over each sensor pad are
@@ -43,7 +45,7 @@ from shapely.geometry import LinearRing, LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.bridges import moat_outer, place_bridges
-from laminate.channels import Channel, Routes, route_channels
+from laminate.channels import Channel, Routes, check_channel_sizes, route_channels
 from laminate.joint_layout import JointLayout
 from laminate.joint_regions import WINDOW_CLEARANCE_MM, build_regions
 from laminate.kerf import grow_kept, hole_radius, shrink_removed
@@ -66,6 +68,10 @@ ASYMMETRIC_HOLE_FRACTION = 0.35
 LEAD_MARK_INSET_MM = 0.5
 LEAD_MARK_DEPTH_MM = 1.0
 LEAD_MARK_HALF_WIDTH_MM = 0.6
+# Adhesive left between two tube zones narrower than this many of the adhesive's least webs is
+# cut away with them: a web that thin (a barb column's pads stand a bond apart) tears when the
+# liner is peeled, and it would hold the plies beside the tube anyway.
+ZONE_MERGE_WEBS = 2.0
 
 
 @dataclass(frozen=True)
@@ -169,7 +175,8 @@ def build_laminate(design: Design) -> Laminate:
 
     The stages run once each, in order, each from the last one's frozen result: the flat
     linkage, the joint regions, the lane plan (ports, corridors, pouch places), the routes
-    (channels), then the layers here."""
+    (channels), then the layers here. Channel sizes the films' rules refuse are refused first."""
+    check_channel_sizes(design)
     linkage = build_linkage(design)
     regions = build_regions(design, linkage)
     plan = plan_lanes(regions)
@@ -192,6 +199,7 @@ def build_layers(routes: Routes) -> Laminate:
     gaps = shapely.union_all([joint.gap for joint in linkage.joints]).intersection(moat)
     links = shapely.union_all([link.polygon for link in linkage.links])
     interiors = shapely.union_all([layout.pouch_interior for layout in layouts.values()])
+    zones = _tube_zones(design, channels, moat)
 
     rigid_removed = shapely.union_all([moat.difference(outline).difference(shapely.union_all(bridges)), gaps])
     paths: list[Path] = []
@@ -216,7 +224,7 @@ def build_layers(routes: Routes) -> Laminate:
                 paths += [Path(name, "cut_bond", r, "window", joint) for r in rings(shrink_removed(window, kerf))]
             mine = tuple(c for c in channels if c.face == face)
             for channel in mine:
-                region = shapely.union_all([layouts[channel.joint].pouch_interior, channel.polygon, channel.port])
+                region = shapely.union_all([layouts[channel.joint].pouch_bonds[face], channel.polygon, channel.port])
                 paths += [Path(name, "bond", r, "pouch", channel.joint) for r in rings(region)]
             paths += [Path(name, "bond", line, "seal", joint) for joint, line in second_seal_lines(layouts, mine)]
             if "mark" in layer_material.laser:  # a material that cannot be marked gets no labels
@@ -234,8 +242,8 @@ def build_layers(routes: Routes) -> Laminate:
             material[name] = outline.difference(removed[name])
         elif layer.role == "adhesive":
             if not adhesive:  # every adhesive layer cuts the same region: made once
-                adhesive["cut"] = shapely.union_all([rigid_removed, interiors])
-                adhesive["material"] = links.difference(interiors)
+                adhesive["cut"] = shapely.union_all([rigid_removed, interiors, zones])
+                adhesive["material"] = links.difference(shapely.union_all([interiors, zones]))
             cut_out, kept = adhesive["cut"], adhesive["material"]
             windows = bottom_windows(layouts) if _face(design, layer) == "bottom" else Polygon()
             if not windows.is_empty:  # nothing sticky faces the plate while the stack is built and released
@@ -300,6 +308,20 @@ def bottom_windows(layouts: dict[str, JointLayout]) -> BaseGeometry:
 def edge_mouths(outline: Polygon, channels: tuple[Channel, ...]) -> tuple[Polygon, ...]:
     """The ports that run out past the outline: the edge mouths (none for barb pads)."""
     return tuple(c.port for c in channels if not outline.covers(c.port))
+
+
+def _tube_zones(design: Design, channels: tuple[Channel, ...], moat: Polygon) -> BaseGeometry:
+    """What every adhesive layer loses round the ports: every face's tube zones, two zones less
+    than :data:`ZONE_MERGE_WEBS` least webs apart cut as one with the hull of the pair (the web
+    between them goes, and no narrow neck of cut is left), past the outline only as far as the
+    moat."""
+    zones = [c.tube_zone for c in channels if c.tube_zone is not None]
+    webs = [design.material_of(layer).rules.min_web_mm for layer in design.layers if layer.role == "adhesive"]
+    if not zones or not webs:
+        return Polygon()
+    left, right = shapely.STRtree(zones).query(zones, predicate="dwithin", distance=ZONE_MERGE_WEBS * max(webs))
+    hulls = [shapely.union(zones[i], zones[j]).convex_hull for i, j in zip(left, right, strict=True) if i < j]
+    return shapely.union_all(zones + hulls).intersection(moat)
 
 
 def mouth_room(design: Design, outline: Polygon, channels: tuple[Channel, ...]) -> BaseGeometry:

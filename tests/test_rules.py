@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -19,8 +20,12 @@ from shapely import affinity
 from typer.testing import CliRunner
 
 from invariants import lines_of
+from laminate.channels import route_channels
 from laminate.cli import app
-from laminate.geometry import Circle, Laminate, build_laminate, face_of_layer
+from laminate.geometry import Circle, Laminate, build_laminate, build_layers, face_of_layer
+from laminate.joint_regions import build_regions
+from laminate.lanes import plan_lanes
+from laminate.linkage import build_linkage
 from laminate.rules import RULES, narrowest_widths, run_rules
 from laminate.spec import design_from_data
 
@@ -65,7 +70,8 @@ def _edit_three(change: Callable[[dict[str, Any]], Any]) -> dict[str, Any]:
     return data
 
 
-# Designs the spec can express: each breaks one rule by a clear margin. The weld-aware rules
+# Designs the spec can express: each breaks one rule by a clear margin (channel sizes the router
+# would lay against the films' rules are refused up front: REFUSED_SIZES below). The weld-aware rules
 # (min_bond, min_channel_width, channel_clearance, release_clearance, seal_lines) count every
 # drawn bond line as the centre of a 0.5 mm weld (the TPU settings' bond_width_mm).
 BAD_DESIGNS: dict[str, dict[str, Any]] = {
@@ -73,15 +79,6 @@ BAD_DESIGNS: dict[str, dict[str, Any]] = {
     "min_web": _notched(),  # 0.3 mm of material left where 0.5 is needed
     # pouch seal line 0.7 mm from its window's cut-and-bond: 0.2 mm of clear film, 0.3 needed
     "min_bond": _edit(lambda d: (_joint(d)["pouch"].update(seal_margin_mm=0.5), d.update(sensor={"spacing_mm": 0.7}))),
-    # 0.9 mm drawn (above the 0.5 mm limit) less a 0.5 mm weld: a 0.4 mm passage
-    "min_channel_width": _edit(lambda d: d.update(channels={"width_mm": 0.9})),
-    # neighbouring channel walls 0.7 mm apart: 0.2 mm of clear film; the edge limit relaxed so
-    # the same 0.7 mm to the part edge does not trip release_clearance as well
-    "channel_clearance": _edit_three(lambda d: d.update(
-        channels={"min_bond_mm": 0.7}, materials={"tpu": {"rules": {"release_clearance_mm": 0.1}}},
-    )),
-    # the channel 0.85 mm from the part edge: 0.35 mm of film between its weld and the release melt
-    "release_clearance": _edit(lambda d: d.update(channels={"min_bond_mm": 0.85})),
     # a second seal line 0.6 mm from the first: 0.1 mm of film between the two welds
     "seal_lines": _edit(lambda d: _joint(d)["pouch"].update(seal_lines=2, seal_line_spacing_mm=0.6)),
     "hole_edge_clearance": _edit(lambda d: d.update(fixtures={"frame_margin_mm": 3.4})),
@@ -89,8 +86,9 @@ BAD_DESIGNS: dict[str, dict[str, Any]] = {
     "bridges": _edit(lambda d: d.update(fixtures={"bridge_width_mm": 0.3})),
     # mouths drawn 2 mm open for a 1.6 mm tube, which laid flat needs pi 1.6 / 2 + 0.5 = 3.01 mm
     "mouth_width": _edit(lambda d: d.update(ports={"mouth_width_mm": 2.0})),
-    # 3 mm tubes at a 7 mm pitch: top and bottom mouths 3.5 mm apart, 3 + 1 mm needed
-    "port_separation": _edit(lambda d: d.update(ports={"tube_od_mm": 3.0, "pitch_mm": 7.0})),
+    # 3 mm tubes at a 7 mm pitch: top and bottom mouths 3.5 mm apart, 3 + 1 mm needed (the mouths
+    # drawn at the least width the mouth_width rule takes, 5.25 mm, so that they fit the pitch)
+    "port_separation": _edit(lambda d: d.update(ports={"tube_od_mm": 3.0, "pitch_mm": 7.0, "mouth_width_mm": 5.25})),
     # a 3 mm barb hole in a pad 0.3 mm beyond the 3 mm flange: 0.05 mm of film to the weld, 0.6 needed
     "barb_land": _edit(lambda d: d.update(ports={"style": "barb", "barb_od_mm": 3.0, "barb_flange_mm": 3.0,
                                                  "pad_margin_mm": 0.3})),
@@ -118,6 +116,14 @@ def _glued_pouch() -> Laminate:
     return dataclasses.replace(lam, material={**lam.material, adhesive: glued})
 
 
+def _glued_round_the_tubes() -> Laminate:
+    """Adhesive left under every tube zone, as the layers were before the zones were cut."""
+    lam = _shipped()
+    zones = shapely.union_all([c.tube_zone for c in lam.channels]).intersection(lam.linkage.outline)
+    glued = {layer.name: shapely.union_all([lam.material[layer.name], zones]) for layer in lam.layers if layer.role == "adhesive"}
+    return dataclasses.replace(lam, material={**lam.material, **glued})
+
+
 def _symmetric_holes() -> Laminate:
     lam = _shipped()
     minx, miny, maxx, maxy = lam.sheet.bounds
@@ -133,9 +139,34 @@ def _pouch_without_channel() -> Laminate:
     return dataclasses.replace(lam, channels=lam.channels[1:])
 
 
+def _routed_without_size_check(data: dict[str, Any]) -> Laminate:
+    """The layers the router lays for channel sizes that build_laminate refuses up front
+    (laminate.channels.check_channel_sizes): the stages run one by one without that check."""
+    design = design_from_data(copy.deepcopy(data))
+    return build_layers(route_channels(plan_lanes(build_regions(design, build_linkage(design)))))
+
+
+# Channel sizes refused before routing: what the router would lay with them.
+REFUSED_SIZES: dict[str, dict[str, Any]] = {
+    # 0.9 mm drawn (above the 0.5 mm limit) less a 0.5 mm weld: a 0.4 mm passage
+    "min_channel_width": _edit(lambda d: d.update(channels={"width_mm": 0.9})),
+    # neighbouring channel walls 0.7 mm apart: 0.2 mm of clear film; the edge limit relaxed so
+    # the same 0.7 mm to the part edge does not trip release_clearance as well, and the adhesive's
+    # web, which the last mouth's tube zone leaves 0.7 mm less half a weld from the part edge
+    "channel_clearance": _edit_three(lambda d: d.update(
+        channels={"min_bond_mm": 0.7},
+        materials={"tpu": {"rules": {"release_clearance_mm": 0.1}}, "silicone_adhesive": {"rules": {"min_web_mm": 0.4}}},
+    )),
+    # the channel 0.85 mm from the part edge: 0.35 mm of film between its weld and the release melt
+    "release_clearance": _edit(lambda d: d.update(channels={"min_bond_mm": 0.85})),
+}
+
+
 BAD_LAMINATES: dict[str, Callable[[], Laminate]] = {
+    **{rule: functools.partial(_routed_without_size_check, data) for rule, data in REFUSED_SIZES.items()},
     "pouch_within_link": _pouch_off_its_links,
     "adhesive_clear_of_pouches": _glued_pouch,
+    "plies_free_at_ports": _glued_round_the_tubes,
     "alignment_asymmetry": _symmetric_holes,
     "channels_connected": _pouch_without_channel,
 }
@@ -189,7 +220,8 @@ def test_measured_values_are_the_designs_own_dimensions():
     assert by_rule["min_channel_width"].value == pytest.approx(design.channels.width_mm - weld, abs=1e-3)
     assert by_rule["release_clearance"].value == pytest.approx(design.channels.min_bond_mm - weld, abs=1e-6)
     assert design.linkage.chain is not None
-    assert by_rule["seal_lines"].value == pytest.approx(design.linkage.chain.links[0].joint.pouch.seal_margin_mm - weld / 2)
+    # the seal weld lies outside the interior (its path half a weld out): a whole weld of the margin is taken
+    assert by_rule["seal_lines"].value == pytest.approx(design.linkage.chain.links[0].joint.pouch.seal_margin_mm - weld)
     # the hole sits at half the frame margin from the sheet edge
     radius = design.fixtures.alignment_hole_diameter_mm / 2
     assert by_rule["hole_edge_clearance"].value == pytest.approx(design.fixtures.frame_margin_mm / 2 - radius)
@@ -227,11 +259,13 @@ def test_a_double_seal_is_two_lines_with_a_closed_pocket_and_passes():
         for joint, layout in lam.layouts.items():
             lines = shapely.union_all(lines_of(p for p in seals if p.owner == joint))
             spacing = layout.joint.spec.pouch.seal_line_spacing_mm
-            assert lines.distance(layout.pouch_interior) == pytest.approx(spacing, abs=1e-6)
+            face = face_of_layer(lam.design, layer)
+            # centre to centre from the first seal path, which runs half a weld outside the interior
+            assert lines.distance(layout.pouch_bonds[face].exterior) == pytest.approx(spacing, abs=1e-6)
             assert layout.pouch_footprint.covers(lines)
             # the second line ends on its own channel's welds: the band between the lines is closed
-            channel = next(c for c in lam.channels_on(face_of_layer(lam.design, layer)) if c.joint == joint)
-            system = shapely.union_all([layout.pouch_interior, channel.polygon, channel.port])
+            channel = next(c for c in lam.channels_on(face) if c.joint == joint)
+            system = shapely.union_all([layout.pouch_bonds[face], channel.polygon, channel.port])
             assert isinstance(system, shapely.Polygon)
             for line in getattr(lines, "geoms", [lines]):
                 for end in (line.coords[0], line.coords[-1]):
@@ -300,23 +334,23 @@ def test_check_prints_every_rule_and_exits_2_on_a_failure(tmp_path):
 
 
 def test_build_refuses_a_failing_design_and_writes_nothing(tmp_path):
-    bad_file = _write(tmp_path, BAD_DESIGNS["channel_clearance"], "tight")
+    bad_file = _write(tmp_path, BAD_DESIGNS["min_bond"], "tight")
     out = tmp_path / "out"
     result = CliRunner().invoke(app, ["build", str(bad_file), "-o", str(out)])
     assert result.exit_code == 2
-    assert "channel_clearance" in result.output and "nothing written" in result.output
+    assert "min_bond" in result.output and "nothing written" in result.output
     assert not out.exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
 
 
 def test_build_with_allow_drc_errors_marks_violations_on_a_drc_layer(tmp_path):
-    bad_file = _write(tmp_path, BAD_DESIGNS["channel_clearance"], "tight")
+    bad_file = _write(tmp_path, BAD_DESIGNS["min_bond"], "tight")
     out = tmp_path / "out"
     result = CliRunner().invoke(app, ["build", str(bad_file), "-o", str(out), "--allow-drc-errors"])
     assert result.exit_code == 0, result.output
     assert (out / "cut" / "01_pouch_top.dxf").is_file()
     svg = (out / "preview.svg").read_text()
-    assert 'id="DRC"' in svg and 'id="DRC_channel_clearance"' in svg and ">channel_clearance<" in svg
+    assert 'id="DRC"' in svg and 'id="DRC_min_bond"' in svg and ">min_bond<" in svg
     good = tmp_path / "good"
     assert CliRunner().invoke(app, ["build", str(DESIGNS / "single_joint.yaml"), "-o", str(good)]).exit_code == 0
     assert 'id="DRC"' not in (good / "preview.svg").read_text()
@@ -331,8 +365,9 @@ def test_build_with_allow_drc_errors_marks_violations_on_a_drc_layer(tmp_path):
 
 
 def test_a_design_can_relax_a_materials_limit():
-    """The limits are the stack's per-material values: a design that measured its film overrides one."""
-    data = copy.deepcopy(BAD_DESIGNS["channel_clearance"])
+    """The limits are the stack's per-material values: a design that measured its film overrides one
+    (and the channel sizes refused under the default limits are then laid)."""
+    data = copy.deepcopy(REFUSED_SIZES["channel_clearance"])
     data["materials"]["tpu"]["rules"]["min_bond_land_mm"] = 0.15
     design = design_from_data(data)
     tpu = design.material_library["tpu"]

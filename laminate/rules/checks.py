@@ -21,7 +21,7 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.bridges import links_held, moat_outer
 from laminate.geometry import Laminate, polygons
-from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot
+from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot, width_resolution
 from laminate.stack import Layer, MaterialRules
 
 Status = Literal["pass", "warn", "fail"]
@@ -67,6 +67,8 @@ class _Measure:
     where_text: str | Callable[[], str]
     """text, or a function making it (only called for the reported measurement)"""
     at: tuple[float, float] | None = None
+    tol: float = 0.0
+    """how far the measurement may be off (a width by bisection): a value this close passes"""
 
     @property
     def where(self) -> str:
@@ -83,8 +85,9 @@ class _Rule:
     """whether values just past the limit warn (not for counts)"""
     measures: list[_Measure] = field(default_factory=list)
 
-    def add(self, value: float, limit: float, where: str | Callable[[], str], at: tuple[float, float] | None = None) -> None:
-        self.measures.append(_Measure(float(value), float(limit), where, at))
+    def add(self, value: float, limit: float, where: str | Callable[[], str], at: tuple[float, float] | None = None,
+            tol: float = 0.0) -> None:
+        self.measures.append(_Measure(float(value), float(limit), where, at, tol))
 
     def result(self, empty: str) -> RuleResult:
         if not self.measures:
@@ -110,7 +113,7 @@ class _Rule:
 
 
 def _fails(m: _Measure, at_most: bool) -> bool:
-    eps = 1e-9 * max(1.0, abs(m.limit))
+    eps = max(1e-9 * max(1.0, abs(m.limit)), m.tol)
     return m.value > m.limit + eps if at_most else m.value < m.limit - eps
 
 
@@ -135,9 +138,12 @@ RULES: dict[str, str] = {
     "adhesive_clear_of_pouches": "adhesive inside any pouch's inflating region",
     "alignment_asymmetry": "how far the alignment holes move under the sheet's flips and turns",
     "channels_connected": "pouches not joined to exactly their own port on each face, on the port link, and nothing else",
-    "mouth_width": "open width of each edge mouth where it is cut open on the part edge, for the tube laid flat",
+    "mouth_width": "open width of each edge mouth where it is cut open on the part edge, for the tube laid flat between "
+                   "two free plies, each draping half its circumference (pi OD / 2 + mouth_margin_mm)",
     "port_separation": "each top-face port from the nearest bottom-face port, centre to centre",
     "barb_land": "film between each barb hole's edge and its pad's weld",
+    "plies_free_at_ports": "adhesive under any port's tube zone (a mouth's insertion depth by its width and welds, "
+                           "a barb pad and its weld), where both plies must be free round the tube",
 }
 
 
@@ -156,10 +162,11 @@ class _Context:
         self.rigid = next(layer for layer in self.design.layers if layer.role == "rigid")
         self.pouch_layers = [layer for layer in self.design.layers if layer.role == "pouch"]
         self.systems = {
-            (c.joint, c.face): shapely.union_all([laminate.layouts[c.joint].pouch_interior, c.polygon, c.port])
+            (c.joint, c.face): shapely.union_all([laminate.layouts[c.joint].pouch_bonds[c.face], c.polygon, c.port])
             for c in laminate.channels
         }
-        """(joint, face) -> the pouch interior with its channel and port on that face"""
+        """(joint, face) -> the region its bond path encloses: the pouch (inside its seal path), its channel and
+        port on that face"""
         self._links = shapely.STRtree([link.polygon for link in self.linkage.links])
         self.memo: dict[str, Any] = {}
         """results several rules share, measured once (see laminate.rules.welds)"""
@@ -203,7 +210,7 @@ def _width_rule(ctx: _Context, rule: _Rule, per_layer: Callable[[Layer], tuple[l
             else:
                 at = None
             where = f"layer {layer.name}: {what}" + (f", {ctx.near(at)}" if at else "")
-            rule.add(width, limit, where, at)
+            rule.add(width, limit, where, at, width_resolution(cap))
 
 
 # --- the rules ------------------------------------------------------------------------------

@@ -32,7 +32,7 @@ from laminate.channels import Channel
 from laminate.joint_layout import WINDOW_CLEARANCE_MM
 from laminate.release import release_weld_width_mm
 from laminate.rules.checks import RULES, RuleResult, _Context, _Rule
-from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot
+from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot, width_resolution
 from laminate.seals import second_seal_lines
 from laminate.stack import Layer
 
@@ -109,7 +109,7 @@ def _open_pieces(ctx: _Context) -> _Pieces:
     seals = _seals(ctx)
     for c in ctx.lam.channels:
         own = owner_of(f"joint {c.joint!r}")
-        add(ctx.systems[(c.joint, c.face)], own, "", c.face, ctx.lam.layouts[c.joint].pouch_interior)
+        add(ctx.systems[(c.joint, c.face)], own, "", c.face, ctx.lam.layouts[c.joint].pouch_bonds[c.face])
         for line in seals[(c.joint, c.face)]:
             add(line, own, "pouch", c.face)
     for (joint, pad_face), pad in sorted(ctx.lam.sensor_pads.items()):
@@ -227,9 +227,10 @@ def min_channel_width(ctx: _Context) -> RuleResult:
         drawn = measured[(face, cap)]
         for c, width in zip(channels, drawn, strict=True):
             passage = width - weld
-            at = thin_spot(c.polygon, limit + weld) if passage < limit else None
+            tol = width_resolution(cap)
+            at = thin_spot(c.polygon, limit + weld) if passage < limit - tol else None
             where = f"layer {layer.name}: channel of joint {c.joint!r}, {width:.3f} mm drawn less a {weld:g} mm weld"
-            rule.add(passage, limit, where, at)
+            rule.add(passage, limit, where, at, tol)
     return rule.result("no channels")
 
 
@@ -287,13 +288,14 @@ def seal_lines(ctx: _Context) -> RuleResult:
             # the seal margin as the spec draws it round the interior
             footprint = layout.pouch_interior.buffer(layout.joint.spec.pouch.seal_margin_mm, join_style="mitre")
             mine = seals[(c.joint, c.face)]
-            outer = shapely.union_all(mine) if mine else layout.pouch_interior.exterior
+            first = layout.pouch_bonds[c.face].exterior  # the seal path round the interior
+            outer = shapely.union_all(mine) if mine else first
             spot = outer.representative_point()
             inside = footprint.buffer(_ON_TOL_MM).covers(outer)
             room = (float(outer.distance(footprint.exterior)) if inside else 0.0) - weld / 2.0
             name = f"layer {layer.name}: pouch of joint {c.joint!r}"
             rule.add(room, 0.0, f"{name}: outer seal weld {room:.3f} mm inside the seal margin", (spot.x, spot.y))
             if mine:
-                between = float(outer.distance(layout.pouch_interior.exterior)) - weld
+                between = float(outer.distance(first)) - weld
                 rule.add(between, land, f"{name}: {between:.3f} mm of clear film between its two seal welds", (spot.x, spot.y))
     return rule.result("no pouches")
