@@ -106,7 +106,8 @@ def _adhesive(laminate: Laminate) -> str:
     return (
         f"**Adhesive sheets.** {'; '.join(texts)}. Each is a through-cut: Table 1's adhesive setting cuts the adhesive and its "
         "liner(s), so every alignment hole goes through (a kiss cut would leave the carrier liner without pin holes). Weed: "
-        f"push out every cut-out with its liner(s): the moat, the gaps and every pouch's inflating region.{keep}"
+        f"push out every cut-out with its liner(s): the moat, the gaps, every pouch's inflating region and the tube zone at "
+        f"each port (so both plies are free round each tube).{keep}"
     )
 
 
