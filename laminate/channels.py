@@ -142,7 +142,7 @@ def channel_line(plan: LanePlan, name: str, face: str) -> tuple[LineString, floa
     design = plan.design
     w, b = design.channels.width_mm, design.channels.min_bond_mm
     legs = plan.legs[name]
-    fan = plan.fan
+    fan = plan.fan_of(name)
     points: list[Vec] = fan_path(design, fan, name, face)
     start: LineString | None = turn_line(fan, name, w)
     for index, leg in enumerate(legs):
@@ -178,12 +178,12 @@ def route_channels(plan: LanePlan) -> Routes:
     """One channel per pouch and face, in joint order, top before bottom."""
     design = plan.design
     w = design.channels.width_mm
-    fan = plan.fan
     outline = plan.linkage.outline
     channels = []
-    edge_line = port_edge(fan)
     for number, joint in enumerate(plan.linkage.joints, start=1):
         name = joint.name
+        fan = plan.fan_of(name)
+        edge_line = port_edge(fan)
         for face in FACES:
             line, offset_mm = channel_line(plan, name, face)
             port = port_shape(design, fan, name, face, outline)
@@ -205,9 +205,9 @@ def _check_inside(plan: LanePlan, channels: list[Channel]) -> None:
     linkage = plan.linkage
     edge = design.channels.min_bond_mm
     boundary = linkage.outline.exterior
-    mouth_edge = plan.fan.mouth_edge
     against: BaseGeometry
     for channel in channels:
+        mouth_edge = plan.fan_of(channel.joint).mouth_edge
         shape, against = shapely.union_all([channel.polygon, channel.port]), boundary
         if mouth_edge is not None:  # the mouth crosses the edge; everything else keeps the bond from it
             shape, against = shape.intersection(linkage.outline), boundary.difference(channel.port.buffer(edge))

@@ -23,6 +23,7 @@ The pouch at each joint then takes what the lanes leave (see :mod:`laminate.join
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +35,8 @@ from laminate.errors import DesignError
 from laminate.joint_layout import JointLayout, entry_t, lanes_band, place_pouch
 from laminate.joint_regions import JointRegion, JointRegions, RouteFrame
 from laminate.linkage import FlatLinkage
-from laminate.ports import Fan, place_fan
+from laminate.port_groups import FanSearch, Run, other_fixes, side_at_distance
+from laminate.ports import Fan, Refusal, no_room
 from laminate.shortfall import too_narrow
 from laminate.spec import Design, JointBase
 from laminate.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to
@@ -84,13 +86,17 @@ class LanePlan:
     corridors: tuple[Corridor, ...]
     legs: dict[str, tuple[int, ...]]
     """channel -> the corridors it runs in, from the port outward"""
-    fan: Fan
-    """the ports, all on one edge of the port link"""
+    fans: tuple[Fan, ...]
+    """the rows of ports, each on one edge of the port link, for the channels it names"""
     layouts: dict[str, JointLayout]
 
     @property
     def design(self) -> Design:
         return self.regions.design
+
+    def fan_of(self, channel: str) -> Fan:
+        """The row holding the ports of ``channel``."""
+        return next(fan for fan in self.fans if channel in fan.channels)
 
     @property
     def linkage(self) -> FlatLinkage:
@@ -164,42 +170,81 @@ def bottom_t(design: Design, spec: JointBase, half_length: float) -> float:
 
 
 def plan_lanes(regions: JointRegions) -> LanePlan:
-    """Ports, corridors and pouch placements of every channel and joint. Raises DesignError."""
-    design = regions.design
+    """Ports, corridors and pouch placements of every channel and joint: the ports in the
+    fewest rows that fit, with the shortest channels (see :mod:`laminate.port_groups`).
+    Raises DesignError."""
     order = far_joints(regions)
     ring = cw_ring(regions.linkage.outline)
     roots = order[regions.port_link]
-    extra = 0.0
+    lanes = lane_orders(regions, order)
+    search = FanSearch(regions, ring, fan_keep_out(regions, roots), lanes, side_at_distance(regions, roots, ring.length))
+    ranked, refusals = search.ranked(roots)
+    first: DesignError | None = None
+    for runs in ranked:
+        planned = _plan_runs(search, order, runs)
+        if isinstance(planned, LanePlan):
+            return planned
+        first = first or planned
+    if first is not None:
+        raise first
+    raise no_room(regions, refusals, other_fixes(regions, roots, fan_keep_out))
+
+
+def fan_keep_out(regions: JointRegions, roots: tuple[str, ...]) -> BaseGeometry:
+    """What the ports stay clear of: every root's region, and below it what later bundles pass."""
+    return shapely.union_all([regions.regions[r].region for r in roots] + [near_cut(regions, r) for r in roots])
+
+
+def _plan_runs(search: FanSearch, order: dict[str, tuple[str, ...]], runs: tuple[Run, ...]) -> LanePlan | DesignError:
+    """The plan with a row of ports per run, each moved back from its joints until every
+    channel runs straight along its edge where it turns off; or why it cannot be."""
+    regions, ring, lanes = search.regions, search.ring, search.lanes
+    design = regions.design
+    order = {**order, regions.port_link: tuple(r for run in runs for r in run.roots)}
+    extra, short = 0.0, 0.0
     for _ in range(FAN_ATTEMPTS):
-        fan = _place_fan(regions, roots, ring, extra)
-        # the port link's bundles leave it clockwise from its ports
-        at = ring.project(Point(fan.start))
-        length = ring.length
-        order[regions.port_link] = tuple(sorted(
-            roots, key=lambda r: ((ring.project(Point(_left_end(regions.frame(r)))) - at) % length, r)))
-        lanes = lane_orders(regions, order)
-        channels = tuple(c for r in order[regions.port_link] for c in lanes[r] + (r,))
-        fan = fan.rekeyed(channels)
-        corridors, legs = _corridors(regions, order, lanes, ring, fan)
-        short = _staircase_short(design, fan, corridors, legs)
+        placed = [search.best(run, extra) for run in runs]
+        fans = tuple(p[0] for p in placed if not isinstance(p, Refusal))
+        if len(fans) < len(runs):
+            return no_room(regions, [p for p in placed if isinstance(p, Refusal)], [])
+        corridors, legs = _corridors(regions, order, lanes, ring, runs, fans)
+        short = max(_staircase_short(design, fan, corridors, legs) for fan in fans)
         if short <= 1e-6:
-            break
+            clash = _clash(design, fans, corridors, legs)
+            if clash is not None:
+                return clash
+            layouts = _place_pouches(regions, lanes, corridors)
+            return LanePlan(regions, order, lanes, tuple(corridors), legs, fans, layouts)
         extra += short
-    else:
-        x, y = fan.origin  # type: ignore[possibly-undefined]  # FAN_ATTEMPTS >= 1: the loop has run
-        raise design.error(
-            f"link {regions.port_link!r}: its ports on the edge from ({x:.1f}, {y:.1f}) mm cannot be laid out "
-            f"where the channels run straight along its wall (still {short:.2f} mm short after "  # type: ignore[possibly-undefined]
-            f"{FAN_ATTEMPTS} tries); lengthen the link",
-            ("linkage",),
-        )
-    layouts = _place_pouches(regions, lanes, corridors)
-    return LanePlan(regions, order, lanes, tuple(corridors), legs, fan, layouts)
+    x, y = fans[0].origin
+    return design.error(
+        f"link {regions.port_link!r}: its ports on the edge from ({x:.1f}, {y:.1f}) mm cannot be laid out "
+        f"where the channels run straight along its wall (still {short:.2f} mm short after "
+        f"{FAN_ATTEMPTS} tries); lengthen the link",
+        ("linkage",),
+    )
+
+
+def _clash(design: Design, fans: tuple[Fan, ...], corridors: list[Corridor], legs: dict[str, tuple[int, ...]]) -> DesignError | None:
+    """Rows of ports on several edges must keep a channel and a bond clear of each other's
+    channels and rows (the channels of one row keep clear of it by its own layout)."""
+    clear = design.channels.width_mm / 2.0 + design.channels.min_bond_mm
+    for fan, other in itertools.permutations(fans, 2):
+        keep = fan.footprint.buffer(clear)
+        hits = [c for c in other.channels if corridors[legs[c][0]].curve(c).intersects(keep)]
+        if hits or keep.intersects(other.footprint):
+            x, y = other.origin
+            return design.error(
+                f"link {fans[0].link!r}: the ports on the edge from ({x:.1f}, {y:.1f}) mm come within a channel and a bond "
+                f"of the ports of joint {fan.root!r}; lengthen or widen the link",
+                ("linkage",),
+            )
+    return None
 
 
 def _corridors(regions: JointRegions, order: dict[str, tuple[str, ...]], lanes: dict[str, tuple[str, ...]], ring: LineString,
-               fan: Fan) -> tuple[list[Corridor], dict[str, tuple[int, ...]]]:
-    """Every corridor, from the ports outward, and each channel's corridors in order."""
+               runs: tuple[Run, ...], fans: tuple[Fan, ...]) -> tuple[list[Corridor], dict[str, tuple[int, ...]]]:
+    """Every corridor, from each run's row of ports outward, and each channel's corridors in order."""
     design = regions.design
     linkage = regions.linkage
     pitch = design.channels.width_mm + design.channels.min_bond_mm
@@ -225,13 +270,14 @@ def _corridors(regions: JointRegions, order: dict[str, tuple[str, ...]], lanes: 
             depth = sum((len(lanes[kid]) + 1) * pitch for kid in order[split])
             split_at(split, _split_start(regions.regions[path[-1]], ring, depth))
 
-    def split_at(link: str, start0: tuple[float, float]) -> None:
-        """The corridors of each bundle leaving ``link`` from ``start0`` on its wall: the first
-        along the outline, each later one along the earlier ones' band and below their joints."""
+    def split_at(link: str, start0: tuple[float, float], kids: tuple[str, ...] | None = None) -> None:
+        """The corridors of each bundle leaving ``link`` from ``start0`` on its wall (through
+        ``kids``, default all its far joints): the first along the outline, each later one
+        along the earlier ones' band and below their joints."""
         into = inward(ring, start0)
         taken: list[BaseGeometry] = []
         depth = 0.0
-        for kid in order[link]:
+        for kid in order[link] if kids is None else kids:
             start = (start0[0] + into[0] * depth, start0[1] + into[1] * depth)
             walls = None
             if taken:
@@ -247,7 +293,8 @@ def _corridors(regions: JointRegions, order: dict[str, tuple[str, ...]], lanes: 
             taken += [band(to_kid, width), near_cut(regions, kid)]
             depth += width
 
-    split_at(regions.port_link, fan.start)
+    for run, fan in zip(runs, fans, strict=True):
+        split_at(regions.port_link, fan.start, run.roots)
     return corridors, {k: tuple(v) for k, v in legs.items()}
 
 
@@ -302,22 +349,6 @@ def _staircase_short(design: Design, fan: Fan, corridors: list[Corridor], legs: 
             inside = (shapely.get_coordinates(after.intersection(keep)) - origin) @ frame
             short = max(short, float(inside[:, 0].max()) - (low_u - w / 2.0 - b))
     return short
-
-
-def _place_fan(regions: JointRegions, roots: tuple[str, ...], ring: LineString, extra: float) -> Fan:
-    """The port link's row of ports, on its first straight edge behind its first root (walking
-    back round the outline) that holds them clear of every root's region; else behind the next
-    root, and so on. When none holds them, the first root's refusal is raised."""
-    keep_out = shapely.union_all([regions.regions[r].region for r in roots] + [near_cut(regions, r) for r in roots])
-    everyone = tuple(regions.regions)
-    first: DesignError | None = None
-    for root in roots:
-        try:
-            return place_fan(regions, root, everyone, keep_out, ring.length, extra)
-        except DesignError as err:
-            first = first or err
-    assert first is not None
-    raise first
 
 
 def _place_pouches(regions: JointRegions, lanes: dict[str, tuple[str, ...]], corridors: list[Corridor]) -> dict[str, JointLayout]:

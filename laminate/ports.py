@@ -33,11 +33,11 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.errors import DesignError
-from laminate.joint_regions import JointRegions, RouteFrame, full_height_intervals
+from laminate.joint_regions import JointRegions, full_height_intervals
 from laminate.linkage import Vec
+from laminate.port_edges import Edge, edges_behind
 from laminate.spec import Design
 from laminate.stack import DERIVED, LaserSetting, Material
-from laminate.walls import cw_ring
 
 FACES = ("top", "bottom")
 FACE_LETTERS = {"top": "t", "bottom": "b"}
@@ -54,9 +54,6 @@ LABEL_CLEARANCE_MM = 0.5
 # A mouth widens from the channel at this half-angle, degrees: gentle enough that the weld
 # does not crease where the tube's end presses on it.
 FLARE_HALF_ANGLE_DEG = 30.0
-# Edges within this angle are one straight edge, radians (the outline's vertices sit on a
-# 1e-9 mm grid, so a straight edge split at a vertex turns by far less).
-STRAIGHT_RAD = 1e-7
 # A mouth edge may meet the edge its channels run along at this angle from square at most,
 # degrees, so the mouths cross it without one wall of a mouth far longer than the other.
 MOUTH_EDGE_SKEW_DEG = 45.0
@@ -194,66 +191,12 @@ class Fan:
         )
 
 
-@dataclass(frozen=True)
-class _Edge:
-    near: np.ndarray
-    far: np.ndarray
-    convex: float
-    """the wall's convex turn at the near end, radians (0 for a concave one)"""
-
-    @property
-    def length(self) -> float:
-        return float(np.linalg.norm(self.far - self.near))
-
-    @property
-    def u(self) -> np.ndarray:
-        return (self.far - self.near) / self.length
-
-
-def _straight_edges_back(ring: LineString, start: Vec, stop: float) -> list[_Edge]:
-    """The straight edges met walking back (counter-clockwise) along the clockwise ``ring`` from
-    ``start``, for at most ``stop`` mm, collinear edges merged."""
-    coords = shapely.get_coordinates(ring)[:-1]
-    n = len(coords)
-    at = ring.project(Point(start))
-    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(np.vstack([coords, coords[:1]]), axis=0), axis=1))])
-    index = int(np.searchsorted(cum, at, side="right")) - 1  # edge index..index+1 holds start
-    ahead = coords[(index + 1) % n]
-    if np.linalg.norm(ahead - np.asarray(start)) < 1e-9:
-        ahead = coords[(index + 2) % n]
-    points = [ahead, np.asarray(start, dtype=float)]
-    walked, k = 0.0, index
-    while walked < stop and len(points) <= n + 2:
-        vertex = coords[k % n]
-        if np.linalg.norm(vertex - points[-1]) > 1e-9:
-            walked += float(np.linalg.norm(vertex - points[-1]))
-            points.append(vertex)
-        k -= 1
-    edges: list[list] = []
-    for a, b in itertools.pairwise(points[1:]):
-        if edges:
-            pa, pb = edges[-1]
-            d0, d1 = (pb - pa) / np.linalg.norm(pb - pa), (b - a) / np.linalg.norm(b - a)
-            if abs(d0[0] * d1[1] - d0[1] * d1[0]) < STRAIGHT_RAD and d0 @ d1 > 0:
-                edges[-1][1] = b
-                continue
-        edges.append([a, b])
-    out = []
-    for i, (a, b) in enumerate(edges):
-        after = points[0] if i == 0 else edges[i - 1][0]
-        d_in, d_out = (a - b) / np.linalg.norm(a - b), (after - a) / np.linalg.norm(after - a)
-        cross = d_in[0] * d_out[1] - d_in[1] * d_out[0]
-        angle = float(np.arctan2(abs(cross), float(d_in @ d_out)))
-        out.append(_Edge(a, b, angle if cross < 0 else 0.0))  # a right turn of a clockwise wall is convex
-    return out
-
-
 def _rect(near: np.ndarray, u: np.ndarray, v: np.ndarray, u0: float, u1: float, v0: float, v1: float) -> Polygon:
     return Polygon([tuple(near + u * a + v * c) for a, c in ((u0, v0), (u1, v0), (u1, v1), (u0, v1))])
 
 
 @dataclass(frozen=True)
-class _EdgeFrame:
+class EdgeFrame:
     """An edge's (u, v) frame with the interface of a RouteFrame (``s`` = v across, ``t`` = u)."""
 
     near: np.ndarray
@@ -272,7 +215,7 @@ class _EdgeFrame:
         return np.stack([d @ self.v, d @ self.u], axis=1)
 
 
-_FanFrame: TypeAlias = tuple[_Edge, np.ndarray, np.ndarray, float, float]
+_FanFrame: TypeAlias = tuple[Edge, np.ndarray, np.ndarray, float, float]
 """a candidate fan's edge, its u and v, the lowest u its staircase reaches and how far in its rows reach, mm"""
 _Placed: TypeAlias = tuple[_PortLines | None, Polygon | None, float, float, LineString | None]
 """port_u (None when the edge does not take them), footprint, length needed and given along the edge, mouth line"""
@@ -282,87 +225,63 @@ _Placed: TypeAlias = tuple[_PortLines | None, Polygon | None, float, float, Line
 class _Try:
     """What one edge offered when the ports did not fit on it."""
 
-    edge: _Edge
+    edge: Edge
     need_u: float
     need_v: float
     have_u: float
     have_v: float
 
 
-def place_fan(
+@dataclass(frozen=True)
+class Refusal:
+    """What the edges behind one joint offered when its bundle's ports fitted on none."""
+
+    root: str
+    channels: tuple[str, ...]
+    edges: tuple[Edge, ...]
+    """every edge tried"""
+    nearest: _Try | None
+    """the first try that says what it missed"""
+
+
+def fans_behind(
     regions: JointRegions, root: str, channels: tuple[str, ...], keep_out: BaseGeometry, stop_mm: float,
-    extra_mm: float = 0.0,
-) -> Fan:
-    """The ports of ``channels`` (wall side first), on the first edge behind joint ``root``
-    that holds them (edge style: with the next edge for the mouths, or the edge given by
-    ``ports.side_at_mm``). ``keep_out`` is what they must stay clear of (the joint regions);
-    the walk back along the wall goes at most ``stop_mm``; ``extra_mm`` moves the staircase
-    that much further from the joint. Raises DesignError when no edge holds them."""
+    extra_mm: float = 0.0, side_at: float | None = None,
+) -> list[Fan] | Refusal:
+    """Every way the ports of ``channels`` (wall side first) fit on an edge behind joint
+    ``root``, in the order tried (edge style: mouths on the next edge, then on the edge itself);
+    with ``side_at`` (the distance from ``ports.side_at_mm`` to the nearest edge of the link),
+    only those whose mouths stand on an edge that near it. ``keep_out`` is what they must stay
+    clear of (the joint regions); the walk back along the wall goes at most ``stop_mm``;
+    ``extra_mm`` moves the staircase that much further from the joint. A Refusal when none
+    fits."""
     design = regions.design
-    linkage = regions.linkage
-    frame = regions.frame(root)
     link = regions.port_link
-    polygon = linkage.link(link).polygon
-    inner = polygon.buffer(-design.channels.min_bond_mm + FIT_TOL_MM, join_style="mitre")
-    sizes = port_sizes(design, len(linkage.joints))
-    edges = _straight_edges_back(cw_ring(linkage.outline), frame.to_plane(frame.chord_s[0], 0.0), stop_mm)
-    # edges of the port link's own outline (their ends may lie in a joint's gap)
-    on_link = polygon.boundary.buffer(1e-6)
-    trim = max((j.spec.gap_mm for j in linkage.joints), default=0.0) + 1e-3
-    edges = _on_link(edges, on_link, trim)
+    inner = regions.linkage.link(link).polygon.buffer(-design.channels.min_bond_mm + FIT_TOL_MM, join_style="mitre")
+    sizes = port_sizes(design, len(regions.linkage.joints))
+    edges = edges_behind(regions, root, stop_mm)
     first: _Try | None = None
-    for edge, mouths, mode in _candidates(design, sizes, edges):
+    fans = []
+    for edge, mouths, mode in _candidates(design, sizes, edges, side_at):
         fan = _try_edge(design, sizes, channels, link, (edge, mouths, mode), keep_out, inner, extra_mm)
         if isinstance(fan, Fan):
-            return dataclasses.replace(fan, root=root)
-        if first is None and math.isfinite(fan.need_u):
+            fans.append(dataclasses.replace(fan, root=root))
+        elif first is None and math.isfinite(fan.need_u):
             first = fan
-    raise _no_room(regions, root, channels, frame, first)
+    return fans or Refusal(root, channels, tuple(edges), first)
 
 
-def _on_link(edges: list[_Edge], on_link: BaseGeometry, trim: float) -> list[_Edge]:
-    """The edges of the walk back that lie on the port link's own outline, from the first to
-    where the walk leaves the link (an edge running on past it, along a neighbour beyond a
-    joint's gap, is cut where it leaves)."""
-    out: list[_Edge] = []
-    for e in edges:
-        piece = _piece_on(e, on_link, trim) if e.length > 2 * trim else None
-        if piece is None:
-            if out:
-                break
-            continue
-        out.append(piece)
-        if piece.length < e.length - 1e-6:  # leaves the link here
-            break
-    return out
-
-
-def _piece_on(e: _Edge, on_link: BaseGeometry, trim: float) -> _Edge | None:
-    """The part of edge ``e`` on the link from its near end (less ``trim``), if any."""
-    start = e.near + e.u * trim
-    along = LineString([start, e.far]).intersection(on_link)
-    pieces = [g for g in getattr(along, "geoms", [along]) if isinstance(g, LineString) and not g.is_empty]
-    piece = next((g for g in pieces if g.distance(Point(start)) < 1e-6), None)
-    if piece is None:
-        return None
-    reach = max(float((np.asarray(c) - e.near) @ e.u) for c in piece.coords)
-    if reach >= e.length - 1e-6:
-        return e
-    return _Edge(e.near, e.near + e.u * reach, e.convex) if reach > 3 * trim else None
-
-
-def _candidates(design: Design, sizes: PortSizes, edges: list[_Edge]) -> list[tuple[_Edge, _Edge | None, str]]:
+def _candidates(design: Design, sizes: PortSizes, edges: list[Edge], side_at: float | None) -> list[tuple[Edge, Edge | None, str]]:
     """(fan edge, mouth edge, mode) to try, in order: barb pads on each edge; edge mouths on
-    the edge after each (corner), then on each edge itself (side); with ``side_at_mm``, only
-    those whose mouths are on the edge nearest that point."""
+    the edge after each (corner), then on each edge itself (side); with ``side_at``, only
+    those whose mouths are on an edge that near ``ports.side_at_mm``."""
     if sizes.style == "barb":
         return [(e, None, "pads") for e in edges]
-    out: list[tuple[_Edge, _Edge | None, str]] = [(e, m, "corner") for e, m in itertools.pairwise(edges)]
+    out: list[tuple[Edge, Edge | None, str]] = [(e, m, "corner") for e, m in itertools.pairwise(edges)]
     out += [(e, e, "side") for e in edges]
-    if design.ports.side_at_mm is not None and edges:
+    if design.ports.side_at_mm is not None and side_at is not None:
         target = Point(design.ports.side_at_mm)
-        chosen = min(edges, key=lambda e: LineString([e.near, e.far]).distance(target))
-        out = [c for c in out if c[1] is chosen]
+        out = [c for c in out if c[1] is not None and c[1].line().distance(target) <= side_at + FIT_TOL_MM]
     return out
 
 
@@ -386,7 +305,7 @@ def _port_lines(design: Design, sizes: PortSizes, channels: tuple[str, ...], mod
     return port_v, last + max(sizes.pitch / 2.0 + LABEL_HEIGHT_MM / 2.0, sizes.pad_radius, sizes.mouth_drawn / 2.0)
 
 
-def _try_edge(design: Design, sizes: PortSizes, channels: tuple[str, ...], link: str, candidate: tuple[_Edge, _Edge | None, str],
+def _try_edge(design: Design, sizes: PortSizes, channels: tuple[str, ...], link: str, candidate: tuple[Edge, Edge | None, str],
               keep_out: BaseGeometry, inner: BaseGeometry, extra_mm: float) -> Fan | _Try:
     """A Fan on this edge, or a _Try saying what it needs and what it offered."""
     edge, mouths, mode = candidate
@@ -427,12 +346,12 @@ def _try_edge(design: Design, sizes: PortSizes, channels: tuple[str, ...], link:
         if _fits_link(design, fan, inner) and not footprint.intersects(keep_out):
             return fan
     span = min(need_u, have_u) - b - 1e-3
-    across = full_height_intervals(_EdgeFrame(edge.near, u, v), inner, b, 1e4, max(low_u, 0.0), max(span, low_u + 1e-3))
+    across = full_height_intervals(EdgeFrame(edge.near, u, v), inner, b, 1e4, max(low_u, 0.0), max(span, low_u + 1e-3))
     top = across[0][1] if across and across[0][0] <= b + 1e-6 else b
     return _Try(edge, need_u, reach_v, have_u, min(top, 1e4))
 
 
-def _u_start(design: Design, edge: _Edge, v_top: float, keep_out: BaseGeometry, extra_mm: float, span_u: float) -> float:
+def _u_start(design: Design, edge: Edge, v_top: float, keep_out: BaseGeometry, extra_mm: float, span_u: float) -> float:
     """Where the staircase can begin along the edge: clear of the wall's corner at its near end
     and of everything in ``keep_out`` it would overlap, nearest first."""
     ch = design.channels
@@ -462,7 +381,7 @@ def _fits_link(design: Design, fan: Fan, inner: BaseGeometry) -> bool:
     return inner.covers(body)
 
 
-def _edge_ports(design: Design, sizes: PortSizes, mouths: _Edge, frame: _FanFrame, port_v: _PortLines,
+def _edge_ports(design: Design, sizes: PortSizes, mouths: Edge, frame: _FanFrame, port_v: _PortLines,
                 runs_from: float) -> _Placed:
     """Edge style: where each port line meets the mouth edge. (port_u, footprint, the length
     along the edge the staircase, labels and mouths need, what the edge gives, mouth line);
@@ -523,14 +442,51 @@ def _barb_ports(sizes: PortSizes, frame: _FanFrame, port_v: _PortLines, runs_fro
     return port_u, _rect(edge.near, u, v, low_u, end_u, 0.0, reach_v), end_u, edge.length, None
 
 
-def _no_room(regions: JointRegions, root: str, channels: tuple[str, ...], frame: RouteFrame,
-             failure: _Try | None) -> DesignError:
+def no_room(regions: JointRegions, refusals: list[Refusal], fixes: list[str]) -> DesignError:
+    """The refusal of ports that fit on no edge: what the first edge tried behind the first
+    joint misses (the length and width to add there), every edge tried with its length, and
+    ``fixes``, the other settings that would hold them."""
     design = regions.design
     link = regions.port_link
-    n = len(channels)
-    if failure is None:
+    first = refusals[0]
+    n = len(first.channels)
+    edges = _tried_edges(refusals)
+    if first.nearest is None:
         where = "no straight edge" if design.ports.style == "barb" else "no straight edge followed by another for the mouths"
-        return design.error(f"link {link!r} has {where} behind joint {root!r} for its {n} port(s)", ("linkage",))
+        head = f"link {link!r} has {where} behind joint {first.root!r} for its {n} port(s)"
+    else:
+        head = _shortfall(regions, first)
+    tried = "; ".join(f"{e.words()} behind joint {root!r}" for root, e in edges) or "none"
+    if design.ports.side_at_mm is not None:
+        tried += " (only the edge nearest ports.side_at_mm takes the mouths)"
+    return design.error(f"{head}; edges tried, on one edge or spread over several: {tried}; {_fix_words(fixes)}", ("linkage",))
+
+
+def _tried_edges(refusals: list[Refusal]) -> list[tuple[str, Edge]]:
+    """Every edge of the refusals, each once (behind the joint it was first walked back from)."""
+    seen: set[tuple[float, ...]] = set()
+    out = []
+    for refusal in refusals:
+        for e in refusal.edges:
+            key = tuple(round(float(c), 3) for c in (*e.near, *e.far))
+            if key not in seen:
+                seen.add(key)
+                out.append((refusal.root, e))
+    return out
+
+
+def _fix_words(fixes: list[str]) -> str:
+    if not fixes:
+        return "lengthen that edge by the length missing, or widen the link"
+    return "lengthen that edge by the length missing, or " + ", or ".join(fixes)
+
+
+def _shortfall(regions: JointRegions, refusal: Refusal) -> str:
+    """What the first edge that says so misses: the length along it and the width across it."""
+    design = regions.design
+    failure = refusal.nearest
+    assert failure is not None  # only called with a try that measured its shortfall
+    frame = regions.frame(refusal.root)
     edge = failure.edge
     short_v = max(0.0, failure.need_v - failure.have_v)
     short_u = max(0.0, failure.need_u - failure.have_u)
@@ -545,12 +501,11 @@ def _no_room(regions: JointRegions, root: str, channels: tuple[str, ...], frame:
     near, far = edge.near, edge.far
     what = ("the staircase, the mouths and their labels" if design.ports.style == "edge"
             else "the staircase, the pads and their labels")
-    return design.error(
-        f"link {link!r} has no room for its {n} port(s) per face: on its edge from ({near[0]:.1f}, {near[1]:.1f}) to "
-        f"({far[0]:.1f}, {far[1]:.1f}) mm behind joint {root!r}, {what} need {failure.need_u:.2f} mm along the edge and "
-        f"{failure.need_v + design.channels.min_bond_mm:.2f} mm across it; "
-        f"{_up(short_u):.2f} mm of length and {_up(short_v):.2f} mm of width missing",
-        ("linkage",),
+    return (
+        f"link {regions.port_link!r} has no room for its {len(refusal.channels)} port(s) per face: on its edge from "
+        f"({near[0]:.1f}, {near[1]:.1f}) to ({far[0]:.1f}, {far[1]:.1f}) mm behind joint {refusal.root!r}, {what} need "
+        f"{failure.need_u:.2f} mm along the edge and {failure.need_v + design.channels.min_bond_mm:.2f} mm across it; "
+        f"{_up(short_u):.2f} mm of length and {_up(short_v):.2f} mm of width missing"
     )
 
 
