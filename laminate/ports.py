@@ -273,8 +273,9 @@ def fans_behind(
 
 def _candidates(design: Design, sizes: PortSizes, edges: list[Edge], side_at: float | None) -> list[tuple[Edge, Edge | None, str]]:
     """(fan edge, mouth edge, mode) to try, in order: barb pads on each edge; edge mouths on
-    the edge after each (corner), then on each edge itself (side); with ``side_at``, only
-    those whose mouths are on an edge that near ``ports.side_at_mm``."""
+    the edge after each (corner), then on each edge itself (side), those on a free edge (outer
+    corners at both ends) first; with ``side_at``, only those whose mouths are on an edge that
+    near ``ports.side_at_mm``."""
     if sizes.style == "barb":
         return [(e, None, "pads") for e in edges]
     out: list[tuple[Edge, Edge | None, str]] = [(e, m, "corner") for e, m in itertools.pairwise(edges)]
@@ -282,7 +283,9 @@ def _candidates(design: Design, sizes: PortSizes, edges: list[Edge], side_at: fl
     if design.ports.side_at_mm is not None and side_at is not None:
         target = Point(design.ports.side_at_mm)
         out = [c for c in out if c[1] is not None and c[1].line().distance(target) <= side_at + FIT_TOL_MM]
-    return out
+    # mouths on a free edge first: one between two outer corners, away from the joints' arms
+    free = [id(e) for i, e in enumerate(edges) if 0 < i < len(edges) - 1 and e.convex > 0 and edges[i + 1].convex > 0]
+    return sorted(out, key=lambda c: id(c[1]) not in free)
 
 
 def _port_lines(design: Design, sizes: PortSizes, channels: tuple[str, ...], mode: str,

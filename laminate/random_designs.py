@@ -75,6 +75,8 @@ MOUTH_DEPTH_MM = 4.0
 BARB_SHARE = 0.3
 # Axes are kept this far from either link (the spec refuses under 20 degrees).
 MIN_AXIS_ANGLE_DEG = 30.0
+# Share of hub-based trees whose arms stand in the hub's corners, beside one free side.
+CORNER_HUB_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -348,7 +350,9 @@ def _frame(side: int) -> tuple[tuple[float, float], tuple[float, float]]:
 
 
 def random_tree(rng: random.Random, name: str = "gen_tree") -> dict[str, Any]:
-    """A hub with arms (the hub or a one-joint stem as base)."""
+    """A hub with arms on two to four sides (the hub or a one-joint stem as base); with the hub
+    as base, about half the hubs have their arms pushed into its corners and one free side (or
+    a long free piece of one) for the ports."""
     common = _common(rng)
     n_arms = rng.randint(2, 4)
     sides = sorted(rng.sample(range(4), n_arms))
@@ -360,37 +364,48 @@ def random_tree(rng: random.Random, name: str = "gen_tree") -> dict[str, Any]:
         k = 1 if side == stem_side else rng.randint(1, 3)
         arm_joints[side] = [_joint(rng, common, f"j{count + i + 1}") for i in range(k)]
         count += k
-    n_total = count
-    arms_spec: dict[int, dict[str, Any]] = {}
-    for side in sides:
-        joints = arm_joints[side]
-        tilts = [round(rng.uniform(-25.0, 25.0), 2) if rng.random() < 0.6 else 0.0 for _ in joints]
-        width = 0.0
-        for i, joint in enumerate(joints):
-            # the stem joint carries every other channel; an arm joint those further out on its arm
-            passing = n_total - 1 if side == stem_side else len(joints) - 1 - i
-            need = _axis_need_mm(rng, common, joint, passing)
-            width = max(width, _width_for(need, joint.half_mm, 90.0 + tilts[i]))
-        if side == stem_side:
-            width = max(width, _fan_width(common, n_total))
-        arms_spec[side] = {"joints": joints, "tilts": tilts, "width": width + rng.uniform(0.0, 6.0)}
-    # the hub: each side holds its arm and, with the hub as base, a port fan beside the arm
-    # (one fan holds every channel; its mouths or pads stand on a straight piece of a hub side)
-    # ... and beside each arm a band of lanes for every channel, which may run round the hub
-    band = LANE_PITCHES * common.pitch * n_total + 2 * common.bond_mm
+    arms_spec = {side: _arm_spec(rng, common, arm_joints[side], count, side == stem_side) for side in sides}
+    # beside each arm a band of lanes for every channel, which may run round the hub
+    band = LANE_PITCHES * common.pitch * count + 2 * common.bond_mm
     half = max(j.half_mm for s in sides for j in arm_joints[s])
+    if not stem_base and rng.random() < CORNER_HUB_SHARE:
+        hub_w, hub_h, places = _corner_hub(rng, common, arms_spec, count, band, half)
+    else:
+        hub_w, hub_h, places = _roomy_hub(rng, common, arms_spec, count, band, half, stem_base)
+    arms = [_arm(rng, common, side, arms_spec[side], places[side], side == stem_side, count) for side in sides]
+    return _tree_data(rng, common, name, hub_w, hub_h, arms, stem_side)
+
+
+def _arm_spec(rng: random.Random, common: _Common, joints: list[_Joint], n_total: int, stem: bool) -> dict[str, Any]:
+    """An arm's joints, the tilts of their axes and the width they need (sizing rule)."""
+    tilts = [round(rng.uniform(-25.0, 25.0), 2) if rng.random() < 0.6 else 0.0 for _ in joints]
+    width = 0.0
+    for i, joint in enumerate(joints):
+        # the stem joint carries every other channel; an arm joint those further out on its arm
+        passing = n_total - 1 if stem else len(joints) - 1 - i
+        need = _axis_need_mm(rng, common, joint, passing)
+        width = max(width, _width_for(need, joint.half_mm, 90.0 + tilts[i]))
+    if stem:
+        width = max(width, _fan_width(common, n_total))
+    return {"joints": joints, "tilts": tilts, "width": width + rng.uniform(0.0, 6.0)}
+
+
+def _roomy_hub(rng: random.Random, common: _Common, arms_spec: dict[int, dict[str, Any]], n_total: int, band: float,
+               half: float, stem_base: bool) -> tuple[float, float, dict[int, tuple[float, float]]]:
+    """A hub whose every side holds its arm and, with the hub as base, a port fan beside it (one
+    fan holds every channel; its mouths or pads stand on a straight piece of a hub side); each
+    arm's (width, offset)."""
     fan = max(_fan_length(common, n_total, half), _side_fan_length(common, n_total, half))
     # (the bundles to the other arms leave the fan's edge below the nearest joint: a band more)
     fan = max(fan + band, _fan_width(common, n_total))
     side_len = {}
     for axis in (0, 1):  # sides 0/2 run along y, sides 1/3 along x
-        widest = max([arms_spec[s]["width"] for s in sides if s % 2 == axis] + [0.0])
+        widest = max([arms_spec[s]["width"] for s in arms_spec if s % 2 == axis] + [0.0])
         side_len[axis] = widest + 2 * max(band, 0.0 if stem_base else fan) + 10.0 + rng.uniform(0.0, 10.0)
     hub_w, hub_h = side_len[1], side_len[0]  # x extent = length of sides 1/3
-    arms = []
-    roomy = None if stem_base else rng.choice(sides)
-    for side in sides:
-        spec = arms_spec[side]
+    places = {}
+    roomy = None if stem_base else rng.choice(sorted(arms_spec))
+    for side, spec in arms_spec.items():
         length_of_side = hub_h if side % 2 == 0 else hub_w
         # with the hub as base, one arm (at least) leaves straight hub side for the ports' fan
         narrower = rng.random() < 0.6 or stem_base or side == roomy
@@ -398,27 +413,59 @@ def random_tree(rng: random.Random, name: str = "gen_tree") -> dict[str, Any]:
         room = (length_of_side - width) / 2
         if not stem_base:  # keep a straight piece of the side for the fan on either side of the arm
             room = max(0.0, room - fan - 5.0)
-        offset = rng.uniform(-room, room) * 0.5 if narrower else 0.0
-        distances, at = [], 0.0
-        for i, joint in enumerate(spec["joints"]):
-            slant = width / 2 * abs(math.tan(math.radians(spec["tilts"][i])))
-            if i == 0:
-                # the first joint sits close to the hub, where the arm leaves it (9-13 mm is
-                # where issue 10 saw channels turn back), or further out
-                at = joint.half_mm + slant + rng.uniform(1.0, 8.0)
-                if stem_base and side == stem_side:
-                    at = joint.half_mm + slant + RUN_OUT_MM + rng.uniform(2.0, 8.0)
-            else:
-                prev = spec["joints"][i - 1]
-                prev_slant = width / 2 * abs(math.tan(math.radians(spec["tilts"][i - 1])))
-                at += prev.half_mm + joint.half_mm + 2 * RUN_OUT_MM + slant + prev_slant + rng.uniform(*LENGTH_SLACK_MM)
-            distances.append(at)
-        last = spec["joints"][-1]
-        tip = last.half_mm + width / 2 * abs(math.tan(math.radians(spec["tilts"][-1]))) + rng.uniform(*LENGTH_SLACK_MM)
-        if side == stem_side:
-            tip += _fan_length(common, n_total, last.half_mm)
-        arms.append(_Arm(side, width, offset, tuple(spec["joints"]), tuple(distances), tuple(spec["tilts"]), distances[-1] + tip))
-    return _tree_data(rng, common, name, hub_w, hub_h, arms, stem_side)
+        places[side] = (width, rng.uniform(-room, room) * 0.5 if narrower else 0.0)
+    return hub_w, hub_h, places
+
+
+def _corner_hub(rng: random.Random, common: _Common, arms_spec: dict[int, dict[str, Any]], n_total: int, band: float,
+                half: float) -> tuple[float, float, dict[int, tuple[float, float]]]:
+    """A hub (the base) with each arm in a corner of its side, a corner piece of side beside it
+    as wide as the band of lanes and 1-5 mm more, and one free side (with four arms, the long
+    free piece of one side beyond its arm) long enough for one row of every port on it: the
+    row's own length, a band of lanes at each end and 5 mm (sizing rule). Each arm's (width,
+    offset)."""
+    sides = sorted(arms_spec)
+    free = rng.choice([s for s in range(4) if s not in sides] or sides)
+    row = _side_fan_length(common, n_total, half) + 2 * band + 5.0
+    pieces = {s: band + rng.uniform(1.0, 5.0) for s in sides}
+    need = {s: arms_spec[s]["width"] + 2 * pieces[s] for s in sides}
+    need[free] = need.get(free, 0.0) - (pieces[free] if free in sides else 0.0) + row
+    side_len = {axis: max(v for s, v in need.items() if s % 2 == axis) + rng.uniform(0.0, 8.0) if any(
+        s % 2 == axis for s in need) else rng.uniform(0.0, 8.0) for axis in (0, 1)}
+    side_len = {axis: max(length, _fan_width(common, n_total)) for axis, length in side_len.items()}
+    hub_w, hub_h = side_len[1], side_len[0]
+    places = {}
+    for s in sides:
+        width = arms_spec[s]["width"]
+        length_of_side = hub_h if s % 2 == 0 else hub_w
+        end = rng.choice((-1.0, 1.0))  # which corner of its side the arm stands in
+        places[s] = (width, end * (length_of_side / 2 - pieces[s] - width / 2))
+    return hub_w, hub_h, places
+
+
+def _arm(rng: random.Random, common: _Common, side: int, spec: dict[str, Any], place: tuple[float, float], stem: bool,
+         n_total: int) -> _Arm:
+    """An arm of the given (width, offset): each joint's distance from the hub side, its tip."""
+    width, offset = place
+    distances, at = [], 0.0
+    for i, joint in enumerate(spec["joints"]):
+        slant = width / 2 * abs(math.tan(math.radians(spec["tilts"][i])))
+        if i == 0:
+            # the first joint sits close to the hub, where the arm leaves it (9-13 mm is
+            # where issue 10 saw channels turn back), or further out
+            at = joint.half_mm + slant + rng.uniform(1.0, 8.0)
+            if stem:
+                at = joint.half_mm + slant + RUN_OUT_MM + rng.uniform(2.0, 8.0)
+        else:
+            prev = spec["joints"][i - 1]
+            prev_slant = width / 2 * abs(math.tan(math.radians(spec["tilts"][i - 1])))
+            at += prev.half_mm + joint.half_mm + 2 * RUN_OUT_MM + slant + prev_slant + rng.uniform(*LENGTH_SLACK_MM)
+        distances.append(at)
+    last = spec["joints"][-1]
+    tip = last.half_mm + width / 2 * abs(math.tan(math.radians(spec["tilts"][-1]))) + rng.uniform(*LENGTH_SLACK_MM)
+    if stem:
+        tip += _fan_length(common, n_total, last.half_mm)
+    return _Arm(side, width, offset, tuple(spec["joints"]), tuple(distances), tuple(spec["tilts"]), distances[-1] + tip)
 
 
 def _tree_data(rng: random.Random, common: _Common, name: str, hub_w: float, hub_h: float, arms: list[_Arm],
