@@ -49,7 +49,7 @@ class Edge:
 
     def words(self) -> str:
         """The edge as a message names it: its ends and its length, mm."""
-        (x0, y0), (x1, y1) = self.near, self.far
+        x0, y0, x1, y1 = (round(float(c), 1) + 0.0 for c in (*self.near, *self.far))  # + 0.0: no "-0.0"
         return f"({x0:.1f}, {y0:.1f}) to ({x1:.1f}, {y1:.1f}) mm ({self.length:.1f} mm)"
 
 

@@ -1,0 +1,130 @@
+"""Ports on any free edge of the port link, read back from the written files: a hub with arms
+on three or four sides has its mouths on the edge (or piece of edge) no joint touches; ports
+that fit on no one edge are spread over several, each row behind its own joints; a hub that
+holds them nowhere is refused with every edge tried, its length, and what would hold them;
+``ports.side_at_mm`` picks any edge."""
+
+from __future__ import annotations
+
+import copy
+import re
+from typing import Any
+
+import pytest
+import shapely
+from shapely.geometry import LineString, box
+
+from invariants import check_laminate
+from laminate.errors import DesignError
+from laminate.geometry import Laminate, build_laminate
+from laminate.spec import design_from_data
+from test_ports import _mouths, _written, check_edge_ports
+
+# Arms of the hubs below: (side, from, to) along the side, mm; each arm 40 mm long, one joint
+# 10 mm out from the hub (a second 28 mm further out with two joints per arm).
+Arm = tuple[str, float, float]
+
+
+def _hub(width: float, height: float, arms: list[Arm], joints_per_arm: int = 1) -> dict[str, Any]:
+    """A rectangular hub (the base) from (0, 0) to (width, height) mm with straight arms."""
+    length = 14.0 + 28.0 * joints_per_arm
+    pieces = [box(0, 0, width, height)]
+    links: list[dict[str, Any]] = [{"name": "hub", "at_mm": [width / 2, height / 2]}]
+    joints = []
+    for side, lo, hi in arms:
+        place = {
+            "top": (lambda d, s: (s, height + d)), "bottom": (lambda d, s: (s, -d)),
+            "right": (lambda d, s: (width + d, s)), "left": (lambda d, s: (-d, s)),
+        }[side]
+        corners = [place(0.0, lo), place(length, hi)]
+        pieces.append(shapely.envelope(LineString(corners)))
+        for i in range(joints_per_arm):
+            d = 10.0 + 28.0 * i
+            name = f"{side}{i + 1}"
+            joints.append({"name": f"j_{name}", "gap_mm": 1.0, "pouch": {"length_mm": 8, "width_mm": 9},
+                           "axis": {"from_mm": list(place(d, lo - 3.0)), "to_mm": list(place(d, hi + 3.0))}})
+            links.append({"name": name, "at_mm": list(place(d + 14.0, (lo + hi) / 2))})
+    outline = shapely.simplify(shapely.union_all(pieces), 0.0)
+    points = [[round(x, 4), round(y, 4)] for x, y in list(outline.exterior.coords)[:-1]]
+    return {"name": "hub", "linkage": {"outline": {"points_mm": points, "base": "hub", "links": links, "joints": joints}}}
+
+
+def _mouth_edges(laminate: Laminate, tmp_path) -> set[tuple[float, ...]]:
+    """The straight edges of the outline the mouths cross in the written pouch files (each as
+    its ends, rounded to 0.1 mm), after checking the mouths a tube fits."""
+    cut = _written(laminate, tmp_path)
+    check_edge_ports(laminate, cut)
+    sides = [LineString(p) for p in zip(laminate.linkage.outline.exterior.coords[:-1],
+                                        laminate.linkage.outline.exterior.coords[1:], strict=True)]
+    found = set()
+    for crossings in _mouths(laminate, cut).values():
+        for mouth in crossings:
+            middle = mouth.interpolate(0.5, normalized=True)
+            side = min(sides, key=lambda s: s.distance(middle))
+            assert side.distance(middle) < 0.2  # on the outline, less the kerf
+            found.add(tuple(round(c, 1) for xy in sorted(side.coords) for c in xy))
+    return found
+
+
+def test_a_hub_with_arms_on_three_sides_has_its_mouths_on_its_free_edge(tmp_path):
+    """The issue's hub: the arm on top stands 11.4 mm from the left corner, whose 56.9 mm left
+    side no joint touches; every mouth of both faces crosses that side."""
+    data = _hub(60.0, 56.9, [("top", 11.4, 41.4), ("right", 20.0, 50.0), ("bottom", 20.0, 50.0)])
+    laminate = build_laminate(design_from_data(data))
+    check_laminate(laminate)
+    assert _mouth_edges(laminate, tmp_path) == {(0.0, 0.0, 0.0, 56.9)}
+
+
+def test_a_hub_with_arms_on_four_sides_has_its_mouths_on_the_free_piece_of_a_side(tmp_path):
+    """Four arms; every piece of side beside them is 12-15 mm long but the 48 mm of the left side
+    above its arm, where the mouths go."""
+    arms = [("top", 15.0, 45.0), ("right", 15.0, 75.0), ("bottom", 15.0, 45.0), ("left", 12.0, 42.0)]
+    laminate = build_laminate(design_from_data(_hub(60.0, 90.0, arms)))
+    check_laminate(laminate)
+    assert _mouth_edges(laminate, tmp_path) == {(0.0, 42.0, 0.0, 90.0)}
+
+
+def test_ports_that_fit_on_no_one_edge_are_spread_over_two(tmp_path):
+    """Six joints, two per arm: twelve mouths fit on no one edge (the free side takes eight),
+    so the bottom arm's four stand on the piece of the right side below the right arm, their
+    channels running to it without passing another arm."""
+    data = _hub(80.0, 56.9, [("top", 11.4, 41.4), ("right", 20.0, 50.0), ("bottom", 20.0, 50.0)], joints_per_arm=2)
+    laminate = build_laminate(design_from_data(data))
+    check_laminate(laminate)
+    assert _mouth_edges(laminate, tmp_path) == {(0.0, 0.0, 0.0, 56.9), (80.0, 0.0, 80.0, 20.0)}
+    right = {c.joint for c in laminate.channels if c.port_centre[0] > 79.0}
+    assert right == {"j_bottom1", "j_bottom2"}
+
+
+def test_ports_that_fit_nowhere_list_every_edge_tried_and_what_would_hold_them():
+    """The same hub 60 mm wide: no edge or edges hold its mouths. The message lists the edges
+    with their lengths and names barb pads, which then build."""
+    data = _hub(60.0, 56.9, [("top", 11.4, 41.4), ("right", 20.0, 50.0), ("bottom", 20.0, 50.0)], joints_per_arm=2)
+    with pytest.raises(DesignError) as refused:
+        build_laminate(design_from_data(data))
+    text = str(refused.value)
+    assert "link 'hub' has no room for its 6 port(s) per face" in text
+    assert "(0.0, 56.9) to (0.0, 0.0) mm (56.9 mm)" in text  # the free side, walked back
+    tried = re.findall(r"\(([-0-9.]+), ([-0-9.]+)\) to \(([-0-9.]+), ([-0-9.]+)\) mm \(([0-9.]+) mm\)", text)
+    assert len(tried) >= 6
+    for x0, y0, x1, y1, length in tried:
+        assert float(length) == pytest.approx(((float(x1) - float(x0)) ** 2 + (float(y1) - float(y0)) ** 2) ** 0.5, abs=0.15)
+    assert "`ports: {style: barb}`" in text
+    barb = copy.deepcopy(data)
+    barb["ports"] = {"style": "barb"}
+    check_laminate(build_laminate(design_from_data(barb)))
+
+
+@pytest.mark.parametrize(("at", "edge"), [
+    ((80.0, 10.0), (80.0, 0.0, 80.0, 20.0)),
+    ((65.0, 0.0), (50.0, 0.0, 80.0, 0.0)),
+    ((60.0, 57.0), (41.4, 56.9, 80.0, 56.9)),
+])
+def test_side_at_mm_puts_the_mouths_on_any_edge_of_the_port_link(at, edge, tmp_path):
+    """Pieces of the right, bottom and top sides, each behind a different joint: the mouths go
+    on the one nearest ``side_at_mm``."""
+    data = _hub(80.0, 56.9, [("top", 11.4, 41.4), ("right", 20.0, 50.0), ("bottom", 20.0, 50.0)])
+    data["ports"] = {"side_at_mm": list(at)}
+    laminate = build_laminate(design_from_data(data))
+    check_laminate(laminate)
+    assert _mouth_edges(laminate, tmp_path) == {edge}
