@@ -30,31 +30,43 @@ from laminate.rules import run_rules
 from laminate.spec import design_from_data
 
 
-def check_one(seed: int, build: bool) -> tuple[str, str, str]:
-    """(family, outcome, message) for the design of ``seed``: outcome pass/refused/rules."""
+def tree_kind(data: dict, laminate: object | None) -> str:
+    """A tree's arms, its base and (when built) on how many edges its ports stand."""
+    outline = data["linkage"]["outline"]
+    arms = {link["name"].split("_")[0] for link in outline["links"] if link["name"] != "hub"}
+    rows = "?"
+    if laminate is not None:
+        rows = str(len({c.port_edge.coords[0] for c in laminate.channels if c.port_edge is not None}))
+    return f"{len(arms)} arms, {outline['base']} base, ports on {rows} edge(s)"
+
+
+def check_one(seed: int, build: bool) -> tuple[str, str, str, str]:
+    """(family, outcome, message, tree kind) for the design of ``seed``: outcome pass/refused/rules."""
     from export.settings import setting_rows
 
     rng = random.Random(seed)
     family = FAMILIES[seed % len(FAMILIES)]
     data = random_design_data(rng, family)
+    kind = tree_kind(data, None) if family == "tree" else ""
     try:
         design = design_from_data(data, f"<seed {seed}>")
         laminate = build_laminate(design)
         setting_rows(laminate)
         joints_report(design)
     except DesignError as err:
-        return family, "refused", err.problems[0].message
+        return family, "refused", err.problems[0].message, kind
     except Exception as err:  # noqa: BLE001 - a crash is counted and shown, not hidden
-        return family, "crash", f"{type(err).__name__}: {err}"
+        return family, "crash", f"{type(err).__name__}: {err}", kind
+    kind = tree_kind(data, laminate) if family == "tree" else ""
     failed = [r for r in run_rules(laminate) if r.status == "fail"]
     if failed:
-        return family, "rules", "; ".join(f"{r.rule}: {r.message} ({r.where})" for r in failed)
+        return family, "rules", "; ".join(f"{r.rule}: {r.message} ({r.where})" for r in failed), kind
     if build:
         from laminate.pipeline import BuildContext, write_outputs
 
         with tempfile.TemporaryDirectory() as folder:
             write_outputs(BuildContext(laminate), Path(folder))
-    return family, "pass", ""
+    return family, "pass", "", kind
 
 
 def main() -> None:
@@ -67,10 +79,13 @@ def main() -> None:
     t0 = time.perf_counter()
     outcomes: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
     groups: dict[str, list[tuple[int, str]]] = collections.defaultdict(list)
+    trees: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
     for i in range(args.n):
         seed = args.seed + i
-        family, outcome, message = check_one(seed, args.build)
+        family, outcome, message, kind = check_one(seed, args.build)
         outcomes[family][outcome] += 1
+        if kind:
+            trees[kind][outcome] += 1
         if outcome != "pass":
             key = " ".join(message.replace("'", "").split()[:5])
             groups[f"{outcome}: {key}"].append((seed, message))
@@ -86,6 +101,9 @@ def main() -> None:
     n = sum(total.values())
     print(f"{'all':>8} {n:>8} {total['pass']:>6} {total['refused']:>8} {total['rules']:>6} {total['crash']:>6} "
           f"{100 * total['pass'] / max(n, 1):>7.1f}")
+    print("\ntrees by kind: designs, passed")
+    for kind, c in sorted(trees.items()):
+        print(f"  {kind:<48} {sum(c.values()):>4} {c['pass']:>4}")
     print(f"\n{elapsed:.1f} s ({1000 * elapsed / max(n, 1):.0f} ms per design{', with full builds' if args.build else ''})")
     for key, items in sorted(groups.items(), key=lambda kv: -len(kv[1])):
         print(f"\n[{len(items)}] {key}")

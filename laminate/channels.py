@@ -142,7 +142,7 @@ def channel_line(plan: LanePlan, name: str, face: str) -> tuple[LineString, floa
     design = plan.design
     w, b = design.channels.width_mm, design.channels.min_bond_mm
     legs = plan.legs[name]
-    fan = plan.fan_of(name)
+    fan = plan.fan_of(name, face)
     points: list[Vec] = fan_path(design, fan, name, face)
     start: LineString | None = turn_line(fan, name, w)
     for index, leg in enumerate(legs):
@@ -182,9 +182,9 @@ def route_channels(plan: LanePlan) -> Routes:
     channels = []
     for number, joint in enumerate(plan.linkage.joints, start=1):
         name = joint.name
-        fan = plan.fan_of(name)
-        edge_line = port_edge(fan)
         for face in FACES:
+            fan = plan.fan_of(name, face)
+            edge_line = port_edge(fan)
             line, offset_mm = channel_line(plan, name, face)
             port = port_shape(design, fan, name, face, outline)
             strokes = label(design, fan, name, face, label_text(number, face))
@@ -207,7 +207,7 @@ def _check_inside(plan: LanePlan, channels: list[Channel]) -> None:
     boundary = linkage.outline.exterior
     against: BaseGeometry
     for channel in channels:
-        mouth_edge = plan.fan_of(channel.joint).mouth_edge
+        mouth_edge = plan.fan_of(channel.joint, channel.face).mouth_edge
         shape, against = shapely.union_all([channel.polygon, channel.port]), boundary
         if mouth_edge is not None:  # the mouth crosses the edge; everything else keeps the bond from it
             shape, against = shape.intersection(linkage.outline), boundary.difference(channel.port.buffer(edge))

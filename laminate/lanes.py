@@ -94,9 +94,9 @@ class LanePlan:
     def design(self) -> Design:
         return self.regions.design
 
-    def fan_of(self, channel: str) -> Fan:
-        """The row holding the ports of ``channel``."""
-        return next(fan for fan in self.fans if channel in fan.channels)
+    def fan_of(self, channel: str, face: str) -> Fan:
+        """The row holding the port of ``channel`` on ``face``."""
+        return next(fan for fan in self.fans if channel in fan.channels and face in fan.faces)
 
     @property
     def linkage(self) -> FlatLinkage:
@@ -178,16 +178,15 @@ def plan_lanes(regions: JointRegions) -> LanePlan:
     roots = order[regions.port_link]
     lanes = lane_orders(regions, order)
     search = FanSearch(regions, ring, fan_keep_out(regions, roots), lanes, side_at_distance(regions, roots, ring.length))
-    ranked, refusals = search.ranked(roots)
     first: DesignError | None = None
-    for runs in ranked:
-        planned = _plan_runs(search, order, runs)
+    for runs, split in search.ranked(roots):
+        planned = _plan_runs(search, order, runs, split)
         if isinstance(planned, LanePlan):
             return planned
         first = first or planned
     if first is not None:
         raise first
-    raise no_room(regions, refusals, other_fixes(regions, roots, fan_keep_out))
+    raise no_room(regions, search.refusals, other_fixes(regions, roots, fan_keep_out))
 
 
 def fan_keep_out(regions: JointRegions, roots: tuple[str, ...]) -> BaseGeometry:
@@ -195,19 +194,23 @@ def fan_keep_out(regions: JointRegions, roots: tuple[str, ...]) -> BaseGeometry:
     return shapely.union_all([regions.regions[r].region for r in roots] + [near_cut(regions, r) for r in roots])
 
 
-def _plan_runs(search: FanSearch, order: dict[str, tuple[str, ...]], runs: tuple[Run, ...]) -> LanePlan | DesignError:
-    """The plan with a row of ports per run, each moved back from its joints until every
-    channel runs straight along its edge where it turns off; or why it cannot be."""
+def _plan_runs(search: FanSearch, order: dict[str, tuple[str, ...]], runs: tuple[Run, ...], split: bool) -> LanePlan | DesignError:
+    """The plan with a row of ports per run (``split``: one per face), each moved back from its
+    joints until every channel runs straight along its edge where it turns off; or why it
+    cannot be."""
     regions, ring, lanes = search.regions, search.ring, search.lanes
     design = regions.design
     order = {**order, regions.port_link: tuple(r for run in runs for r in run.roots)}
     extra, short = 0.0, 0.0
     for _ in range(FAN_ATTEMPTS):
-        placed = [search.best(run, extra) for run in runs]
-        fans = tuple(p[0] for p in placed if not isinstance(p, Refusal))
-        if len(fans) < len(runs):
-            return no_room(regions, [p for p in placed if isinstance(p, Refusal)], [])
-        corridors, legs = _corridors(regions, order, lanes, ring, runs, fans)
+        placed = [search.place(run, extra, split) for run in runs]
+        refused = [p for p in placed if isinstance(p, Refusal)]
+        if refused:
+            return no_room(regions, refused, [])
+        rows = [p[0] for p in placed if not isinstance(p, Refusal)]
+        fans = tuple(f for row in rows for f in row)
+        starts = [max(row, key=lambda f: _behind_mm(regions, ring, f)).start for row in rows]
+        corridors, legs = _corridors(regions, order, lanes, ring, runs, starts)
         short = max(_staircase_short(design, fan, corridors, legs) for fan in fans)
         if short <= 1e-6:
             clash = _clash(design, fans, corridors, legs)
@@ -225,11 +228,20 @@ def _plan_runs(search: FanSearch, order: dict[str, tuple[str, ...]], runs: tuple
     )
 
 
+def _behind_mm(regions: JointRegions, ring: LineString, fan: Fan) -> float:
+    """How far along the wall a row's start lies behind its root, mm (the channels of a run
+    whose faces stand on two edges start from the farther)."""
+    frame = regions.frame(fan.root)
+    return (ring.project(Point(frame.to_plane(frame.chord_s[0], 0.0))) - ring.project(Point(fan.start))) % ring.length
+
+
 def _clash(design: Design, fans: tuple[Fan, ...], corridors: list[Corridor], legs: dict[str, tuple[int, ...]]) -> DesignError | None:
     """Rows of ports on several edges must keep a channel and a bond clear of each other's
     channels and rows (the channels of one row keep clear of it by its own layout)."""
     clear = design.channels.width_mm / 2.0 + design.channels.min_bond_mm
     for fan, other in itertools.permutations(fans, 2):
+        if not set(fan.faces) & set(other.faces):
+            continue  # on two faces: apart in the stack
         keep = fan.footprint.buffer(clear)
         hits = [c for c in other.channels if corridors[legs[c][0]].curve(c).intersects(keep)]
         if hits or keep.intersects(other.footprint):
@@ -243,7 +255,7 @@ def _clash(design: Design, fans: tuple[Fan, ...], corridors: list[Corridor], leg
 
 
 def _corridors(regions: JointRegions, order: dict[str, tuple[str, ...]], lanes: dict[str, tuple[str, ...]], ring: LineString,
-               runs: tuple[Run, ...], fans: tuple[Fan, ...]) -> tuple[list[Corridor], dict[str, tuple[int, ...]]]:
+               runs: tuple[Run, ...], starts: list[tuple[float, float]]) -> tuple[list[Corridor], dict[str, tuple[int, ...]]]:
     """Every corridor, from each run's row of ports outward, and each channel's corridors in order."""
     design = regions.design
     linkage = regions.linkage
@@ -293,8 +305,8 @@ def _corridors(regions: JointRegions, order: dict[str, tuple[str, ...]], lanes: 
             taken += [band(to_kid, width), near_cut(regions, kid)]
             depth += width
 
-    for run, fan in zip(runs, fans, strict=True):
-        split_at(regions.port_link, fan.start, run.roots)
+    for run, start in zip(runs, starts, strict=True):
+        split_at(regions.port_link, start, run.roots)
     return corridors, {k: tuple(v) for k, v in legs.items()}
 
 
@@ -338,9 +350,10 @@ def _staircase_short(design: Design, fan: Fan, corridors: list[Corridor], legs: 
         coords = shapely.get_coordinates(curve)
         uv = (coords - origin) @ frame
         off = np.abs(uv[:, 1] - fan.lane_v[name]) > STRAIGHT_TOL_MM
-        if not off.any() or int(np.argmax(off)) == 0:
+        on = int(np.argmax(~off))  # where the lane reaches the fan's edge (from a farther row's edge: later)
+        if off[on] or not off[on:].any():
             continue
-        depart = int(np.argmax(off)) - 1  # the last vertex still on the lane's straight line
+        depart = on + int(np.argmax(off[on:])) - 1  # the last vertex still on the lane's straight line
         # straight over the whole staircase, a bond and a width short of its innermost turn ...
         short = max(short, uv[depart, 0] + w + b - low_u)
         # ... and clear of the staircase and pads wherever it goes after

@@ -79,6 +79,10 @@ def channel_cost_mm(regions: JointRegions, fan: Fan, run: Run, ring: LineString,
     return own + wall
 
 
+Placed: TypeAlias = tuple[tuple[Fan, ...], float]
+"""a run's rows (one for both faces, or one per face) and the length of their channels, mm"""
+
+
 @dataclass
 class FanSearch:
     """The rows of ports tried for one port link (each run's options kept, as placing them is
@@ -89,40 +93,71 @@ class FanSearch:
     keep_out: BaseGeometry
     lanes: dict[str, tuple[str, ...]]
     side_at: float | None
-    tried: dict[tuple[Run, float], list[Fan] | Refusal] = dataclasses.field(default_factory=dict)
+    tried: dict[tuple[Run, float, str | None], list[Fan] | Refusal] = dataclasses.field(default_factory=dict)
+    refusals: list[Refusal] = dataclasses.field(default_factory=list)
 
-    def options(self, run: Run, extra_mm: float) -> list[Fan] | Refusal:
-        key = (run, extra_mm)
+    def options(self, run: Run, extra_mm: float, face: str | None = None) -> list[Fan] | Refusal:
+        key = (run, extra_mm, face)
         if key not in self.tried:
             self.tried[key] = fans_behind(self.regions, run.roots[0], run.channels, self.keep_out, self.ring.length,
-                                          extra_mm, self.side_at)
+                                          extra_mm, self.side_at, face)
         return self.tried[key]
 
-    def best(self, run: Run, extra_mm: float) -> tuple[Fan, float] | Refusal:
+    def place(self, run: Run, extra_mm: float, split: bool) -> Placed | Refusal:
         """The run's row, the first that fits walking back from its first root (mouths at the
-        far end of the first edge that holds them, away from the joints), and the length of its
-        channels, mm."""
-        found = self.options(run, extra_mm)
-        if isinstance(found, Refusal):
-            return found
-        return found[0].rekeyed(run.channels), channel_cost_mm(self.regions, found[0], run, self.ring, self.lanes)
+        far end of the first edge that holds them, away from the joints); or, ``split``, the
+        top face's first row and the bottom's first on another edge."""
+        if not split:
+            found = self.options(run, extra_mm)
+            if isinstance(found, Refusal):
+                return found
+            fans: tuple[Fan, ...] = (found[0],)
+        else:
+            tops, bottoms = self.options(run, extra_mm, "top"), self.options(run, extra_mm, "bottom")
+            if isinstance(tops, Refusal) or isinstance(bottoms, Refusal):
+                return tops if isinstance(tops, Refusal) else bottoms
+            other = [f for f in bottoms if _edge_key(f) != _edge_key(tops[0])]
+            if not other:
+                return Refusal(run.roots[0], run.channels, (), None)
+            fans = (tops[0], other[0])
+        fans = tuple(f.rekeyed(run.channels) for f in fans)
+        return fans, sum(channel_cost_mm(self.regions, f, run, self.ring, self.lanes) for f in fans)
 
-    def ranked(self, roots: tuple[str, ...]) -> tuple[list[tuple[Run, ...]], list[Refusal]]:
-        """The cuts into runs that fit, fewest runs and then shortest channels first; and the
-        refusals met (the first: all roots in one run behind the first root)."""
-        fitting: list[tuple[int, float, int, tuple[Run, ...]]] = []
-        refusals: list[Refusal] = []
-        for index, runs in enumerate(runs_of(roots, self.lanes)):
-            if fitting and len(runs) > fitting[0][0]:
-                break
-            placed = [self.best(run, 0.0) for run in runs]
-            bad = [p for p in placed if isinstance(p, Refusal)]
-            if bad:
-                refusals += bad
-                continue
-            fitting.append((len(runs), sum(p[1] for p in placed if not isinstance(p, Refusal)), index, runs))
-        fitting.sort(key=lambda f: (f[0], round(f[1], 6), f[2]))
-        return [f[3] for f in fitting], refusals
+    def ranked(self, roots: tuple[str, ...]) -> Iterator[tuple[tuple[Run, ...], bool]]:
+        """The ways that fit, and whether the faces stand on two edges: one row, then the two
+        faces on two edges, then rows spread over several edges (the fewest first); in each
+        tier the shortest channels first. The refusals of one row for all are kept in
+        ``refusals`` (the first: behind the first root)."""
+        for tier, split in _tiers(roots, self.lanes):
+            fitting = []
+            for index, runs in enumerate(tier):
+                placed = [self.place(run, 0.0, split) for run in runs]
+                if any(isinstance(p, Refusal) for p in placed):
+                    if len(runs) == 1 and not split:
+                        self.refusals += [p for p in placed if isinstance(p, Refusal)]
+                    continue
+                fitting.append((round(sum(p[1] for p in placed if not isinstance(p, Refusal)), 6), index, runs))
+            for _cost, _index, runs in sorted(fitting, key=lambda f: f[:2]):
+                yield runs, split
+
+
+def _tiers(roots: tuple[str, ...], lanes: dict[str, tuple[str, ...]]) -> Iterator[tuple[list[tuple[Run, ...]], bool]]:
+    """The cuts into runs to try, tier by tier, and whether the faces stand on two edges."""
+    cuts: dict[int, list[tuple[Run, ...]]] = {}
+    for runs in runs_of(roots, lanes):
+        tier = cuts.setdefault(len(runs), [])
+        if not any(set(runs) == set(seen) for seen in tier):
+            tier.append(runs)
+    yield cuts[1], False
+    yield cuts[1], True
+    for k in sorted(cuts)[1:]:
+        yield cuts[k], False
+
+
+def _edge_key(fan: Fan) -> tuple[float, ...]:
+    """Where a row's ports stand: its mouths' edge, or its pads' edge."""
+    line = fan.mouth_edge if fan.mouth_edge is not None else LineString([fan.origin, fan.point(1.0, 0.0)])
+    return tuple(round(float(c), 6) for xy in line.coords for c in xy)
 
 
 def other_fixes(regions: JointRegions, roots: tuple[str, ...], keep_out_of: KeepOut) -> list[str]:

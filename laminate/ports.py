@@ -170,6 +170,8 @@ class Fan:
     mode: str = "pads"
     """pads (barb style); corner: mouths on the next edge, at the end of each port line; side:
     mouths on this edge, each port line stepping down to it at ``port_u``"""
+    faces: tuple[str, ...] = FACES
+    """the faces whose ports it holds (both, or one when the faces stand on two edges)"""
 
     def point(self, u: float, v: float) -> Vec:
         return (
@@ -246,29 +248,36 @@ class Refusal:
 
 def fans_behind(
     regions: JointRegions, root: str, channels: tuple[str, ...], keep_out: BaseGeometry, stop_mm: float,
-    extra_mm: float = 0.0, side_at: float | None = None,
+    extra_mm: float = 0.0, side_at: float | None = None, face: str | None = None,
 ) -> list[Fan] | Refusal:
     """Every way the ports of ``channels`` (wall side first) fit on an edge behind joint
     ``root``, in the order tried (edge style: mouths on the next edge, then on the edge itself);
     with ``side_at`` (the distance from ``ports.side_at_mm`` to the nearest edge of the link),
     only those whose mouths stand on an edge that near it. ``keep_out`` is what they must stay
     clear of (the joint regions); the walk back along the wall goes at most ``stop_mm``;
-    ``extra_mm`` moves the staircase that much further from the joint. A Refusal when none
-    fits."""
+    ``extra_mm`` moves the staircase that much further from the joint. With ``face``, rows of
+    that face's ports alone (no other face's ports between them). A Refusal when none fits."""
     design = regions.design
     link = regions.port_link
     inner = regions.linkage.link(link).polygon.buffer(-design.channels.min_bond_mm + FIT_TOL_MM, join_style="mitre")
     sizes = port_sizes(design, len(regions.linkage.joints))
+    if face is not None:
+        sizes = dataclasses.replace(sizes, face_shift_u=0.0, face_shift_v=0.0)
     edges = edges_behind(regions, root, stop_mm)
     first: _Try | None = None
     fans = []
     for edge, mouths, mode in _candidates(design, sizes, edges, side_at):
         fan = _try_edge(design, sizes, channels, link, (edge, mouths, mode), keep_out, inner, extra_mm)
         if isinstance(fan, Fan):
-            fans.append(dataclasses.replace(fan, root=root))
+            fans.append(dataclasses.replace(fan, root=root) if face is None else _one_face(fan, root, face))
         elif first is None and math.isfinite(fan.need_u):
             first = fan
     return fans or Refusal(root, channels, tuple(edges), first)
+
+
+def _one_face(fan: Fan, root: str, face: str) -> Fan:
+    """The row laid out for both faces at once with no shift between them, holding ``face``'s."""
+    return dataclasses.replace(fan, root=root, port_v={face: fan.port_v["top"]}, port_u={face: fan.port_u["top"]}, faces=(face,))
 
 
 def _candidates(design: Design, sizes: PortSizes, edges: list[Edge], side_at: float | None) -> list[tuple[Edge, Edge | None, str]]:

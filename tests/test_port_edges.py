@@ -16,6 +16,7 @@ from shapely.geometry import LineString, box
 
 from invariants import check_laminate
 from laminate.errors import DesignError
+from laminate.examples import chain_data
 from laminate.geometry import Laminate, build_laminate
 from laminate.spec import design_from_data
 from test_ports import _mouths, _written, check_edge_ports
@@ -50,20 +51,9 @@ def _hub(width: float, height: float, arms: list[Arm], joints_per_arm: int = 1) 
 
 
 def _mouth_edges(laminate: Laminate, tmp_path) -> set[tuple[float, ...]]:
-    """The straight edges of the outline the mouths cross in the written pouch files (each as
-    its ends, rounded to 0.1 mm), after checking the mouths a tube fits."""
-    cut = _written(laminate, tmp_path)
-    check_edge_ports(laminate, cut)
-    sides = [LineString(p) for p in zip(laminate.linkage.outline.exterior.coords[:-1],
-                                        laminate.linkage.outline.exterior.coords[1:], strict=True)]
-    found = set()
-    for crossings in _mouths(laminate, cut).values():
-        for mouth in crossings:
-            middle = mouth.interpolate(0.5, normalized=True)
-            side = min(sides, key=lambda s: s.distance(middle))
-            assert side.distance(middle) < 0.2  # on the outline, less the kerf
-            found.add(tuple(round(c, 1) for xy in sorted(side.coords) for c in xy))
-    return found
+    """The straight edges of the outline the mouths of either face cross in the written pouch
+    files (each as its ends, rounded to 0.1 mm), after checking the mouths a tube fits."""
+    return set().union(*_face_edges(laminate, tmp_path).values())
 
 
 def test_a_hub_with_arms_on_three_sides_has_its_mouths_on_its_free_edge(tmp_path):
@@ -128,3 +118,35 @@ def test_side_at_mm_puts_the_mouths_on_any_edge_of_the_port_link(at, edge, tmp_p
     laminate = build_laminate(design_from_data(data))
     check_laminate(laminate)
     assert _mouth_edges(laminate, tmp_path) == {edge}
+
+
+def _face_edges(laminate: Laminate, tmp_path) -> dict[str, set[tuple[float, ...]]]:
+    """face -> the outline edges its mouths cross in its written pouch file."""
+    cut = _written(laminate, tmp_path)
+    check_edge_ports(laminate, cut)
+    ring = laminate.linkage.outline.exterior.coords
+    sides = [LineString(p) for p in zip(ring[:-1], ring[1:], strict=True)]
+    out: dict[str, set[tuple[float, ...]]] = {}
+    for face, crossings in _mouths(laminate, cut).items():
+        for mouth in crossings:
+            middle = mouth.interpolate(0.5, normalized=True)
+            side = min(sides, key=lambda s: s.distance(middle))
+            assert side.distance(middle) < 0.2  # on the outline, less the kerf
+            out.setdefault(face, set()).add(tuple(round(c, 1) + 0.0 for xy in sorted(side.coords) for c in xy))
+    return out
+
+
+def test_a_row_too_long_for_any_edge_puts_the_top_and_bottom_faces_on_two_edges(tmp_path):
+    """Four joints with 2.4 mm tubes a 1.5 mm clearance apart: the eight mouths need more than
+    the base's 34 mm end; the top face's four fit there, the bottom's go on the base's side. A
+    base 38 mm wide takes both faces on its end."""
+    data = chain_data(4)
+    data["ports"] = {"tube_od_mm": 2.4, "face_clearance_mm": 1.5}
+    base = data["linkage"]["chain"]["base"]
+    base.update(length_mm=40.0, width_mm=34.0)
+    laminate = build_laminate(design_from_data(data))
+    check_laminate(laminate)
+    assert _face_edges(laminate, tmp_path / "split") == {"top": {(0.0, -17.0, 0.0, 17.0)}, "bottom": {(0.0, -17.0, 40.0, -17.0)}}
+    base["width_mm"] = 38.0
+    wide = build_laminate(design_from_data(data))
+    assert _face_edges(wide, tmp_path / "wide") == {"top": {(0.0, -19.0, 0.0, 19.0)}, "bottom": {(0.0, -19.0, 0.0, 19.0)}}
