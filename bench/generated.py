@@ -23,14 +23,14 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from laminate.errors import DesignError
-from laminate.geometry import build_laminate
+from laminate.geometry import Laminate, build_laminate
 from laminate.joint_report import joints_report
 from laminate.random_designs import FAMILIES, random_design_data
 from laminate.rules import run_rules
 from laminate.spec import design_from_data
 
 
-def tree_kind(data: dict, laminate: object | None) -> str:
+def tree_kind(data: dict, laminate: Laminate | None) -> str:
     """A tree's arms, its base and (when built) on how many edges its ports stand."""
     outline = data["linkage"]["outline"]
     arms = {link["name"].split("_")[0] for link in outline["links"] if link["name"] != "hub"}

@@ -194,7 +194,8 @@ def fan_keep_out(regions: JointRegions, roots: tuple[str, ...]) -> BaseGeometry:
     return shapely.union_all([regions.regions[r].region for r in roots] + [near_cut(regions, r) for r in roots])
 
 
-def _plan_runs(search: FanSearch, order: dict[str, tuple[str, ...]], runs: tuple[Run, ...], split: bool) -> LanePlan | DesignError:
+def _plan_runs(search: FanSearch, order: dict[str, tuple[str, ...]], runs: tuple[Run, ...],
+               split: bool) -> LanePlan | DesignError:
     """The plan with a row of ports per run (``split``: one per face), each moved back from its
     joints until every channel runs straight along its edge where it turns off; or why it
     cannot be."""
@@ -202,6 +203,7 @@ def _plan_runs(search: FanSearch, order: dict[str, tuple[str, ...]], runs: tuple
     design = regions.design
     order = {**order, regions.port_link: tuple(r for run in runs for r in run.roots)}
     extra, short = 0.0, 0.0
+    fans: tuple[Fan, ...] = ()
     for _ in range(FAN_ATTEMPTS):
         placed = [search.place(run, extra, split) for run in runs]
         refused = [p for p in placed if isinstance(p, Refusal)]
@@ -235,7 +237,8 @@ def _behind_mm(regions: JointRegions, ring: LineString, fan: Fan) -> float:
     return (ring.project(Point(frame.to_plane(frame.chord_s[0], 0.0))) - ring.project(Point(fan.start))) % ring.length
 
 
-def _clash(design: Design, fans: tuple[Fan, ...], corridors: list[Corridor], legs: dict[str, tuple[int, ...]]) -> DesignError | None:
+def _clash(design: Design, fans: tuple[Fan, ...], corridors: list[Corridor],
+           legs: dict[str, tuple[int, ...]]) -> DesignError | None:
     """Rows of ports on several edges must keep a channel and a bond clear of each other's
     channels and rows (the channels of one row keep clear of it by its own layout)."""
     clear = design.channels.width_mm / 2.0 + design.channels.min_bond_mm

@@ -114,8 +114,10 @@ class FanSearch:
             fans: tuple[Fan, ...] = (found[0],)
         else:
             tops, bottoms = self.options(run, extra_mm, "top"), self.options(run, extra_mm, "bottom")
-            if isinstance(tops, Refusal) or isinstance(bottoms, Refusal):
-                return tops if isinstance(tops, Refusal) else bottoms
+            if isinstance(tops, Refusal):
+                return tops
+            if isinstance(bottoms, Refusal):
+                return bottoms
             other = [f for f in bottoms if _edge_key(f) != _edge_key(tops[0])]
             if not other:
                 return Refusal(run.roots[0], run.channels, (), None)

@@ -280,7 +280,8 @@ def _one_face(fan: Fan, root: str, face: str) -> Fan:
     return dataclasses.replace(fan, root=root, port_v={face: fan.port_v["top"]}, port_u={face: fan.port_u["top"]}, faces=(face,))
 
 
-def _candidates(design: Design, sizes: PortSizes, edges: list[Edge], side_at: float | None) -> list[tuple[Edge, Edge | None, str]]:
+def _candidates(design: Design, sizes: PortSizes, edges: list[Edge],
+                side_at: float | None) -> list[tuple[Edge, Edge | None, str]]:
     """(fan edge, mouth edge, mode) to try, in order: barb pads on each edge; edge mouths on
     the edge after each (corner), then on each edge itself (side), those on a free edge (outer
     corners at both ends) first; with ``side_at``, only those whose mouths are on an edge that

@@ -7,12 +7,13 @@ holds them nowhere is refused with every edge tried, its length, and what would 
 from __future__ import annotations
 
 import copy
+import itertools
 import re
 from typing import Any
 
 import pytest
 import shapely
-from shapely.geometry import LineString, box
+from shapely.geometry import LineString, Polygon, box
 
 from invariants import check_laminate
 from laminate.errors import DesignError
@@ -38,7 +39,8 @@ def _hub(width: float, height: float, arms: list[Arm], joints_per_arm: int = 1) 
             "right": (lambda d, s: (width + d, s)), "left": (lambda d, s: (-d, s)),
         }[side]
         corners = [place(0.0, lo), place(length, hi)]
-        pieces.append(shapely.envelope(LineString(corners)))
+        (x0, y0), (x1, y1) = corners
+        pieces.append(box(min(x0, x1), min(y0, y1), max(x0, x1), max(y0, y1)))
         for i in range(joints_per_arm):
             d = 10.0 + 28.0 * i
             name = f"{side}{i + 1}"
@@ -46,6 +48,7 @@ def _hub(width: float, height: float, arms: list[Arm], joints_per_arm: int = 1) 
                            "axis": {"from_mm": list(place(d, lo - 3.0)), "to_mm": list(place(d, hi + 3.0))}})
             links.append({"name": name, "at_mm": list(place(d + 14.0, (lo + hi) / 2))})
     outline = shapely.simplify(shapely.union_all(pieces), 0.0)
+    assert isinstance(outline, Polygon)
     points = [[round(x, 4), round(y, 4)] for x, y in list(outline.exterior.coords)[:-1]]
     return {"name": "hub", "linkage": {"outline": {"points_mm": points, "base": "hub", "links": links, "joints": joints}}}
 
@@ -125,7 +128,7 @@ def _face_edges(laminate: Laminate, tmp_path) -> dict[str, set[tuple[float, ...]
     cut = _written(laminate, tmp_path)
     check_edge_ports(laminate, cut)
     ring = laminate.linkage.outline.exterior.coords
-    sides = [LineString(p) for p in zip(ring[:-1], ring[1:], strict=True)]
+    sides = [LineString(p) for p in itertools.pairwise(ring)]
     out: dict[str, set[tuple[float, ...]]] = {}
     for face, crossings in _mouths(laminate, cut).items():
         for mouth in crossings:
