@@ -23,13 +23,15 @@ def ports_section(laminate: Laminate) -> list[str]:
     """The ports, in order along their edge: label, joint, face, position, centre."""
     design = laminate.design
     ports = design.ports
-    channels = sorted(laminate.channels, key=lambda c: (round(c.port_along_mm, 6), c.face))
-    first = channels[0]
+    # ports on several edges (a link with no one edge for all): edge by edge, in the table's order
+    edges = list(dict.fromkeys(_edge_words(c) for c in laminate.channels))
+    channels = sorted(laminate.channels, key=lambda c: (edges.index(_edge_words(c)), round(c.port_along_mm, 6), c.face))
+    where = " and from ".join(edges)
     if ports.style == "edge":
         weld = max(design.material_of(layer).weld_width_mm("bond") for layer in laminate.layers if layer.role == "pouch")
         width = min(_crossing(laminate, c) for c in laminate.channels) - weld
         intro = [
-            f"Every channel ends in a mouth on the edge of link `{design.port_link}` from {_edge_words(first)}, opened by "
+            f"Every channel ends in a mouth on the edge of link `{design.port_link}` from {where}, opened by "
             f"the release cut. A mouth is {width:.2f} mm wide inside its welds: a {ports.tube_od_mm:g} mm tube laid flat "
             f"takes {math.pi * ports.tube_od_mm / 2.0:.2f} mm. Top (`t`) and bottom (`b`) mouths alternate along the edge, "
             f"at least {ports.tube_od_mm + ports.face_clearance_mm:g} mm apart centre to centre. Each is marked beside it "
@@ -38,7 +40,7 @@ def ports_section(laminate: Laminate) -> list[str]:
         header = "| # | along the edge (mm) | label | joint | face | mouth centre on the edge (mm) |"
     else:
         intro = [
-            f"Every channel ends in a round pad on link `{design.port_link}`, in rows along its edge from {_edge_words(first)}; "
+            f"Every channel ends in a round pad on link `{design.port_link}`, in rows along its edge from {where}; "
             f"a {ports.barb_od_mm:g} mm hole in the pad's outer ply takes a flanged barb ({ports.barb_flange_mm:g} mm flange "
             "between the plies). The bottom face's row stands behind the top's. Each pad is marked beside it with its number "
             "and face on its own face (the bottom's read from below).",

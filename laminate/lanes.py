@@ -169,10 +169,11 @@ def bottom_t(design: Design, spec: JointBase, half_length: float) -> float:
 # --- the plan -------------------------------------------------------------------------------
 
 
-def plan_lanes(regions: JointRegions) -> LanePlan:
+def plan_lanes(regions: JointRegions, fixes: bool = True) -> LanePlan:
     """Ports, corridors and pouch placements of every channel and joint: the ports in the
     fewest rows that fit, with the shortest channels (see :mod:`laminate.port_groups`).
-    Raises DesignError."""
+    Raises DesignError (when the ports fit nowhere and ``fixes``, naming what else would
+    hold them)."""
     order = far_joints(regions)
     ring = cw_ring(regions.linkage.outline)
     roots = order[regions.port_link]
@@ -186,7 +187,16 @@ def plan_lanes(regions: JointRegions) -> LanePlan:
         first = first or planned
     if first is not None:
         raise first
-    raise no_room(regions, search.refusals, other_fixes(regions, roots, fan_keep_out))
+    raise no_room(regions, search.refusals, other_fixes(regions, _plans) if fixes else [])
+
+
+def _plans(regions: JointRegions) -> bool:
+    """Whether the lane plan succeeds (the ports, corridors and pouches all fit)."""
+    try:
+        plan_lanes(regions, fixes=False)
+    except DesignError:
+        return False
+    return True
 
 
 def fan_keep_out(regions: JointRegions, roots: tuple[str, ...]) -> BaseGeometry:

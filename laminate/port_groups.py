@@ -27,9 +27,6 @@ from laminate.joint_regions import JointRegions, build_regions
 from laminate.port_edges import edges_behind
 from laminate.ports import Fan, Refusal, fans_behind
 
-KeepOut: TypeAlias = Callable[[JointRegions, tuple[str, ...]], BaseGeometry]
-"""what the ports behind the given roots must stay clear of"""
-
 
 @dataclass(frozen=True)
 class Run:
@@ -162,29 +159,17 @@ def _edge_key(fan: Fan) -> tuple[float, ...]:
     return tuple(round(float(c), 6) for xy in line.coords for c in xy)
 
 
-def other_fixes(regions: JointRegions, roots: tuple[str, ...], keep_out_of: KeepOut) -> list[str]:
-    """What else would hold the ports, as a message names it: barb pads on this link, or any
-    style on another link (``ports.link``)."""
+def other_fixes(regions: JointRegions, plans: Callable[[JointRegions], bool]) -> list[str]:
+    """What else lays the ports out, as a message names it (``plans``: whether the lane plan
+    succeeds): barb pads on this link, or the ports on another link (``ports.link``)."""
     design = regions.design
     fixes = []
     if design.ports.style == "edge":
         barb = design.model_copy(update={"ports": design.ports.model_copy(update={"style": "barb"})})
-        if _holds(dataclasses.replace(regions, design=barb), roots, keep_out_of):
+        if plans(dataclasses.replace(regions, design=barb)):
             fixes.append("use `ports: {style: barb}` (pads fit on this link)")
     for link in regions.linkage.links:
-        if link.name == regions.port_link:
-            continue
-        other = build_regions(design, regions.linkage, link.name)
-        own = tuple(name for name, region in other.regions.items() if region.frame.near == link.name)
-        if own and _holds(other, own, keep_out_of):
+        if link.name != regions.port_link and plans(build_regions(design, regions.linkage, link.name)):
             fixes.append(f"put the ports on link {link.name!r} (`ports: {{link: {link.name}}}`)")
             break
     return fixes
-
-
-def _holds(regions: JointRegions, roots: tuple[str, ...], keep_out_of: KeepOut) -> bool:
-    """Whether the ports of every channel fit in one row behind one of ``roots``."""
-    ring_mm = regions.linkage.outline.exterior.length
-    everyone = tuple(regions.regions)
-    keep_out = keep_out_of(regions, roots)
-    return any(not isinstance(fans_behind(regions, r, everyone, keep_out, ring_mm), Refusal) for r in roots)

@@ -44,8 +44,9 @@ class Ports(Strict):
     link: Name | None = Field(default=None, pattern=NAME_PATTERN, description="the link the ports are on; default: the base")
     side_at_mm: Point | None = Field(
         default=None,
-        description="edge style: the mouths go on the straight edge of the port link nearest this point; "
-        "default: the first edge, walking back round the outline from the link's first joint, that holds them",
+        description="edge style: the mouths go on the straight edge of the port link nearest this point, any edge no "
+        "joint touches (its channels then run clockwise round the wall from it to the next joint); default: the fewest "
+        "edges that hold them (a free edge, between two outer corners, first), with the shortest channels",
     )
     tube: str = Field(default="1/16 in OD silicone tube", description="tube the ports are sized for")
     tube_od_mm: float = Field(default=1.6, gt=0, le=20, description="tube outer diameter, mm")

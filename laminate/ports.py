@@ -1,8 +1,8 @@
 """Ports on the port link: where the channels fan out to the tubes, for each pouch and face.
 
 Every channel starts at the port link (the base, or ``ports.link``) and runs along the outline's
-wall to the joints beyond (see :mod:`laminate.lanes`). The ports stand together on one straight
-edge of the port link's wall, walking back round the outline from its first joint: the channels
+wall to the joints beyond (see :mod:`laminate.lanes`). The ports of a row stand together on one
+straight edge of the port link's wall, walking back round the outline from a joint: the channels
 run along the edge at their lane offsets, the innermost turns off first and every channel one
 pitch further back than the one inside it (a staircase), each turns inward to its own port line,
 and runs along it (``u`` along the edge away from the joint, ``v`` inward):
@@ -15,8 +15,11 @@ and runs along it (``u`` along the edge away from the joint, ``v`` inward):
   pad's outer ply; the bottom face's row stands behind the top's, so no two barbs share a spot;
   each pad's label stands behind it.
 
-Ports that fit on no edge are a DesignError naming the link, the joint, the edge behind it and
-the length along it and width across it that are missing there.
+Which edges are tried is :mod:`laminate.port_edges`; which edges take which ports (one row, the
+two faces on two edges, or rows over several edges) is :mod:`laminate.port_groups`. Ports that
+fit nowhere are a DesignError naming the link, the joint, the edge behind it and the length
+along it and width across it that are missing there, every edge tried with its length, and the
+other settings that would hold them.
 """
 
 from __future__ import annotations

@@ -7,6 +7,8 @@ for the tests, which shrinks a failure to a small design):
   change and a random axis at every joint including the first, and widths that step at joints;
 - ``tree``: a rectangular hub with two to four straight arms of one to three joints, each arm
   narrower than or exactly as wide as the hub side it leaves, with the hub or a stem as the base;
+  about half the hub-based trees stand every arm in a corner of its hub side (the joints near
+  the hub's corners), beside one free side or free piece of side for the ports;
 - ``polygon``: a convex outline, or one with a rectangular notch, split by one to three oblique
   axes.
 
@@ -32,7 +34,10 @@ Sizing rule (what "generous" means here; every number below is written in the co
   more, the staircase and a port pitch per port with the mouths on that side itself), and a
   band of lanes (below) more, where the bundles to the other arms leave the fan's edge;
 - a hub keeps beside each arm a straight piece of side as wide as the lanes of every channel
-  (1.1 pitches each) and two bonds, so the bundles can run round it to the arms.
+  (1.1 pitches each) and two bonds, so the bundles can run round it to the arms;
+- a hub with its arms in its corners keeps that piece and 1-5 mm beside each arm, and one free
+  side (with four arms: the piece of a side beyond its arm) as long as one row of every port
+  with its mouths on that side, a band of lanes at each end and 5 mm.
 
 About 30 % of the designs have barb ports, the rest edge mouths; tubes, face clearances and
 barb flanges vary.
