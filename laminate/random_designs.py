@@ -354,14 +354,16 @@ def _frame(side: int) -> tuple[tuple[float, float], tuple[float, float]]:
     return out, (-out[1], out[0])
 
 
-def random_tree(rng: random.Random, name: str = "gen_tree") -> dict[str, Any]:
-    """A hub with arms on two to four sides (the hub or a one-joint stem as base); with the hub
-    as base, about half the hubs have their arms pushed into its corners and one free side (or
-    a long free piece of one) for the ports."""
+def random_tree(rng: random.Random, name: str = "gen_tree", corner: bool | None = None,
+                n_arms: int | None = None) -> dict[str, Any]:
+    """A hub with arms on two to four sides (``n_arms``, default drawn), the hub or a one-joint
+    stem as base; with the hub as base, about half the hubs (all with ``corner``, none with
+    ``corner=False``) have their arms pushed into its corners and one free side (or a long free
+    piece of one) for the ports."""
     common = _common(rng)
-    n_arms = rng.randint(2, 4)
+    n_arms = n_arms or rng.randint(2, 4)
     sides = sorted(rng.sample(range(4), n_arms))
-    stem_base = rng.random() < 0.4
+    stem_base = False if corner else rng.random() < 0.4
     stem_side = rng.choice(sides) if stem_base else None
     arm_joints: dict[int, list[_Joint]] = {}
     count = 0
@@ -373,7 +375,7 @@ def random_tree(rng: random.Random, name: str = "gen_tree") -> dict[str, Any]:
     # beside each arm a band of lanes for every channel, which may run round the hub
     band = LANE_PITCHES * common.pitch * count + 2 * common.bond_mm
     half = max(j.half_mm for s in sides for j in arm_joints[s])
-    if not stem_base and rng.random() < CORNER_HUB_SHARE:
+    if not stem_base and (rng.random() < CORNER_HUB_SHARE if corner is None else corner):
         hub_w, hub_h, places = _corner_hub(rng, common, arms_spec, count, band, half)
     else:
         hub_w, hub_h, places = _roomy_hub(rng, common, arms_spec, count, band, half, stem_base)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import copy
 import itertools
+import random
 import re
 from typing import Any
 
@@ -19,6 +20,7 @@ from invariants import check_laminate
 from laminate.errors import DesignError
 from laminate.examples import chain_data
 from laminate.geometry import Laminate, build_laminate
+from laminate.random_designs import random_tree
 from laminate.spec import design_from_data
 from test_ports import _mouths, _written, check_edge_ports
 
@@ -153,3 +155,17 @@ def test_a_row_too_long_for_any_edge_puts_the_top_and_bottom_faces_on_two_edges(
     base["width_mm"] = 38.0
     wide = build_laminate(design_from_data(data))
     assert _face_edges(wide, tmp_path / "wide") == {"top": {(0.0, -19.0, 0.0, 19.0)}, "bottom": {(0.0, -19.0, 0.0, 19.0)}}
+
+
+@pytest.mark.parametrize("n_arms", [3, 4])
+@pytest.mark.parametrize("seed", range(3))
+def test_generated_hubs_with_arms_in_their_corners_have_their_ports_on_an_edge_no_joint_touches(n_arms, seed):
+    """Generated hubs (the base) with three or four arms standing in the hub's corners: they
+    build, keep every invariant, and every port stands on an edge clear of every joint's gap."""
+    data = random_tree(random.Random(seed), corner=True, n_arms=n_arms)
+    laminate = build_laminate(design_from_data(data))
+    check_laminate(laminate)
+    gaps = shapely.union_all([joint.gap for joint in laminate.linkage.joints])
+    for channel in laminate.channels:
+        assert channel.port_edge is not None
+        assert channel.port_edge.distance(gaps) > laminate.design.channels.min_bond_mm, (channel.joint, channel.face)
