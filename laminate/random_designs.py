@@ -357,9 +357,8 @@ def _frame(side: int) -> tuple[tuple[float, float], tuple[float, float]]:
 def random_tree(rng: random.Random, name: str = "gen_tree", corner: bool | None = None,
                 n_arms: int | None = None) -> dict[str, Any]:
     """A hub with arms on two to four sides (``n_arms``, default drawn), the hub or a one-joint
-    stem as base; with the hub as base, about half the hubs (all with ``corner``, none with
-    ``corner=False``) have their arms pushed into its corners and one free side (or a long free
-    piece of one) for the ports."""
+    stem as base; about half the hub-based ones (all with ``corner``, none with ``corner=False``)
+    with their arms in the hub's corners beside a free side."""
     common = _common(rng)
     n_arms = n_arms or rng.randint(2, 4)
     sides = sorted(rng.sample(range(4), n_arms))
@@ -426,28 +425,20 @@ def _roomy_hub(rng: random.Random, common: _Common, arms_spec: dict[int, dict[st
 
 def _corner_hub(rng: random.Random, common: _Common, arms_spec: dict[int, dict[str, Any]], n_total: int, band: float,
                 half: float) -> tuple[float, float, dict[int, tuple[float, float]]]:
-    """A hub (the base) with each arm in a corner of its side, a corner piece of side beside it
-    as wide as the band of lanes and 1-5 mm more, and one free side (with four arms, the long
-    free piece of one side beyond its arm) long enough for one row of every port on it: the
-    row's own length, a band of lanes at each end and 5 mm (sizing rule). Each arm's (width,
-    offset)."""
+    """A hub (the base) with each arm in a corner of its side and one free side (or piece of
+    side) for one row of every port (sizing rule, last item). Each arm's (width, offset)."""
     sides = sorted(arms_spec)
     free = rng.choice([s for s in range(4) if s not in sides] or sides)
     row = _side_fan_length(common, n_total, half) + 2 * band + 5.0
     pieces = {s: band + rng.uniform(1.0, 5.0) for s in sides}
     need = {s: arms_spec[s]["width"] + 2 * pieces[s] for s in sides}
     need[free] = need.get(free, 0.0) - (pieces[free] if free in sides else 0.0) + row
-    side_len = {axis: max(v for s, v in need.items() if s % 2 == axis) + rng.uniform(0.0, 8.0) if any(
-        s % 2 == axis for s in need) else rng.uniform(0.0, 8.0) for axis in (0, 1)}
-    side_len = {axis: max(length, _fan_width(common, n_total)) for axis, length in side_len.items()}
-    hub_w, hub_h = side_len[1], side_len[0]
-    places = {}
-    for s in sides:
-        width = arms_spec[s]["width"]
-        length_of_side = hub_h if s % 2 == 0 else hub_w
-        end = rng.choice((-1.0, 1.0))  # which corner of its side the arm stands in
-        places[s] = (width, end * (length_of_side / 2 - pieces[s] - width / 2))
-    return hub_w, hub_h, places
+    side_len = [max(max([v for s, v in need.items() if s % 2 == axis] + [0.0]) + rng.uniform(0.0, 8.0),
+                    _fan_width(common, n_total)) for axis in (0, 1)]  # sides 0/2 run along y, 1/3 along x
+    # each arm in one corner of its side, drawn
+    places = {s: (arms_spec[s]["width"], rng.choice((-1.0, 1.0)) * (side_len[s % 2] / 2 - pieces[s] - arms_spec[s]["width"] / 2))
+              for s in sides}
+    return side_len[1], side_len[0], places
 
 
 def _arm(rng: random.Random, common: _Common, side: int, spec: dict[str, Any], place: tuple[float, float], stem: bool,
