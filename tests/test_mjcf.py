@@ -216,15 +216,22 @@ RUNS = [
     ("single_joint", ["--controller", "model-based", "--task", "sine"], "chain"),
     ("manipulator_3dof", ["--controller", "open-loop", "--task", "via", "--via", "0,0,0", "--voltage", "5,2"], "chain"),
     ("manipulator_3dof", ["--controller", "model-based", "--task", "sine"], "chain"),
-    ("gen11", ["--controller", "open-loop", *STEP, "--voltage", "4,2"], "chain"),
+    # Open loop, the pumps take their channels' R_f C_f (0.3-0.8 s from the layout, docs/model.md
+    # §8) to fill, so a chain lying flat first falls on near-empty pouches and its weight strikes
+    # its first joint on its stop (gen11: -91.3 deg at 0.3 s, gen3 likewise). The stop is a barely
+    # damped spring (gen11's j1: 91 Hz, 0.057 of critical), to which the simulator's first-order
+    # implicit step adds about h omega / 2 of critical (docs/model.md §8): 0.29 at 1 ms, 0.029 at
+    # 0.1 ms, 0.003 at 10 us. That error is the simulator's, so these runs take a 10 us step:
+    # gen11 against MuJoCo (which its own half step moves by 0.001 deg) is 0.21 deg RMS at 1 ms,
+    # 0.19 at 0.1 ms, 0.086 at 25 us, 0.040 at 10 us, and its 0.1 ms run is itself 0.15 deg off
+    # the 10 us one; gen3 0.27 deg at 0.1 ms, 0.032 at 10 us.
+    ("gen11", ["--controller", "open-loop", *STEP, "--voltage", "4,2", "--plant-substeps", "100"], "chain"),
     ("gen11", ["--controller", "model-based", *STEP], "weightless"),
-    # gen3's six links are where the 1 ms plant step's own error shows, and these two runs take a
-    # 0.1 ms one: under the model-based controller MuJoCo is 0.12 deg RMS off the 1 ms run and
-    # 0.012 off the 0.1 ms one (first order in the step: the simulator's error); lying flat, its
-    # weight strikes its first joint on its stop (-90.6 deg against -89.9), where the 1 ms step is
-    # itself 0.14 deg RMS off the 0.1 ms one
+    # gen3's six links are where the 1 ms plant step's own error shows: under the model-based
+    # controller MuJoCo is 0.12 deg RMS off the 1 ms run and 0.012 off the 0.1 ms one (first order
+    # in the step: the simulator's error)
     ("gen3", ["--controller", "model-based", *STEP, "--plant-substeps", "10"], "weightless"),
-    ("gen3", ["--controller", "open-loop", *STEP, "--voltage", "4,2", "--plant-substeps", "10"], "chain"),
+    ("gen3", ["--controller", "open-loop", *STEP, "--voltage", "4,2", "--plant-substeps", "100"], "chain"),
 ]
 
 
