@@ -218,11 +218,11 @@ RUNS = [
     ("manipulator_3dof", ["--controller", "model-based", "--task", "sine"], "chain"),
     # Open loop, the pumps take their channels' R_f C_f (0.3-0.8 s from the layout, docs/model.md
     # §8) to fill, so a chain lying flat first falls on near-empty pouches and its weight strikes
-    # its first joint on its stop (gen11: -92.3 deg against -91.3 at 0.21 s,
-    # gen3: -93.5 against -89.9 at 0.37 s). The stop is a barely
-    # damped spring (gen11's j1: 91 Hz, 0.057 of critical), to which the simulator's first-order
-    # implicit step adds about h omega / 2 of critical (docs/model.md §8): 0.29 at 1 ms, 0.029 at
-    # 0.1 ms, 0.003 at 10 us. That error is the simulator's, so these runs take a 10 us step:
+    # its first joint on its stop (gen11: -92.3 deg against -91.3 at 0.21 s; gen3: -93.5 against
+    # -89.9 at 0.37 s). The stop is a barely damped spring (gen11's j1: 91 Hz, 0.057 of critical),
+    # to which the simulator's first-order implicit step adds about h omega / 2 of critical
+    # (docs/model.md §8): 0.29 at 1 ms, 0.029 at 0.1 ms, 0.003 at 10 us. That error is the
+    # simulator's, so these runs take a 10 us step:
     # gen11 against MuJoCo (which its own half step moves by 0.001 deg) is 0.21 deg RMS at 1 ms,
     # 0.19 at 0.1 ms, 0.086 at 25 us, 0.040 at 10 us, and its 0.1 ms run is itself 0.15 deg off
     # the 10 us one; gen3 0.27 deg at 0.1 ms, 0.032 at 10 us.
