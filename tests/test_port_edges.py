@@ -71,12 +71,12 @@ def test_a_hub_with_arms_on_three_sides_has_its_mouths_on_its_free_edge(tmp_path
 
 
 def test_a_hub_with_arms_on_four_sides_has_its_mouths_on_the_free_piece_of_a_side(tmp_path):
-    """Four arms; every piece of side beside them is 12-15 mm long but the 48 mm of the left side
+    """Four arms; every piece of side beside them is 12-21 mm long but the 54 mm of the left side
     above its arm, where the mouths go."""
     arms = [("top", 15.0, 45.0), ("right", 15.0, 75.0), ("bottom", 15.0, 45.0), ("left", 12.0, 42.0)]
-    laminate = build_laminate(design_from_data(_hub(60.0, 90.0, arms)))
+    laminate = build_laminate(design_from_data(_hub(60.0, 96.0, arms)))
     check_laminate(laminate)
-    assert _mouth_edges(laminate, tmp_path) == {(0.0, 42.0, 0.0, 90.0)}
+    assert _mouth_edges(laminate, tmp_path) == {(0.0, 42.0, 0.0, 96.0)}
 
 
 def test_ports_that_fit_on_no_one_edge_are_spread_over_two(tmp_path):
@@ -111,14 +111,14 @@ def test_ports_that_fit_nowhere_list_every_edge_tried_and_what_would_hold_them()
 
 
 @pytest.mark.parametrize(("at", "edge"), [
-    ((80.0, 10.0), (80.0, 0.0, 80.0, 20.0)),
-    ((65.0, 0.0), (50.0, 0.0, 80.0, 0.0)),
-    ((60.0, 57.0), (41.4, 56.9, 80.0, 56.9)),
+    ((90.0, 15.0), (90.0, 0.0, 90.0, 30.0)),
+    ((70.0, 0.0), (50.0, 0.0, 90.0, 0.0)),
+    ((70.0, 67.0), (41.4, 66.9, 90.0, 66.9)),
 ])
 def test_side_at_mm_puts_the_mouths_on_any_edge_of_the_port_link(at, edge, tmp_path):
     """Pieces of the right, bottom and top sides, each behind a different joint: the mouths go
     on the one nearest ``side_at_mm``."""
-    data = _hub(80.0, 56.9, [("top", 11.4, 41.4), ("right", 20.0, 50.0), ("bottom", 20.0, 50.0)])
+    data = _hub(90.0, 66.9, [("top", 11.4, 41.4), ("right", 30.0, 60.0), ("bottom", 20.0, 50.0)])
     data["ports"] = {"side_at_mm": list(at)}
     laminate = build_laminate(design_from_data(data))
     check_laminate(laminate)
@@ -143,18 +143,18 @@ def _face_edges(laminate: Laminate, tmp_path) -> dict[str, set[tuple[float, ...]
 
 def test_a_row_too_long_for_any_edge_puts_the_top_and_bottom_faces_on_two_edges(tmp_path):
     """Four joints with 2.4 mm tubes a 1.5 mm clearance apart: the eight mouths need more than
-    the base's 34 mm end; the top face's four fit there, the bottom's go on the base's side. A
-    base 38 mm wide takes both faces on its end."""
+    the base's 40 mm end; the top face's four fit there, the bottom's go on the base's 46 mm side. A
+    base 42 mm wide takes both faces on its end."""
     data = chain_data(4)
     data["ports"] = {"tube_od_mm": 2.4, "face_clearance_mm": 1.5}
     base = data["linkage"]["chain"]["base"]
-    base.update(length_mm=40.0, width_mm=34.0)
+    base.update(length_mm=46.0, width_mm=40.0)
     laminate = build_laminate(design_from_data(data))
     check_laminate(laminate)
-    assert _face_edges(laminate, tmp_path / "split") == {"top": {(0.0, -17.0, 0.0, 17.0)}, "bottom": {(0.0, -17.0, 40.0, -17.0)}}
-    base["width_mm"] = 38.0
+    assert _face_edges(laminate, tmp_path / "split") == {"top": {(0.0, -20.0, 0.0, 20.0)}, "bottom": {(0.0, -20.0, 46.0, -20.0)}}
+    base["width_mm"] = 42.0
     wide = build_laminate(design_from_data(data))
-    assert _face_edges(wide, tmp_path / "wide") == {"top": {(0.0, -19.0, 0.0, 19.0)}, "bottom": {(0.0, -19.0, 0.0, 19.0)}}
+    assert _face_edges(wide, tmp_path / "wide") == {"top": {(0.0, -21.0, 0.0, 21.0)}, "bottom": {(0.0, -21.0, 0.0, 21.0)}}
 
 
 @pytest.mark.parametrize("n_arms", [3, 4])
