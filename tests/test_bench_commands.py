@@ -229,3 +229,47 @@ def test_a_failed_write_to_the_board_is_a_lost_link():
     link.pumps = [GonePin(), GonePin()]
     with pytest.raises(LinkLost, match="writing to the board failed"):
         link.write_duty(np.array([0.5, 0.5]))
+
+
+class LateLink(ScriptedLink):
+    """A board at 250 Hz whose first ``queued`` frames were waiting when the loop started: they
+    reach the loop in one bunch, host-stamped together, then one a period; a frame now and then is
+    lost on the way."""
+
+    def __init__(self, counts: np.ndarray, frames: int, queued: int, lost_every: int) -> None:
+        super().__init__(counts, frames)
+        self.queued, self.lost_every = queued, lost_every
+
+    def frames(self, after: int, timeout_s: float) -> list[Frame]:
+        if self.left <= 0:
+            raise LinkLost("no report")
+        batch = self.queued if self.seq == 0 else 1
+        self.left -= batch
+        out = []
+        for _ in range(batch):
+            self.seq += 1 + (self.seq % self.lost_every == self.lost_every - 1)
+            host_s = 1.0 + (self.queued if batch > 1 else self.seq) * 0.004
+            out.append(Frame(self.counts, host_s, self.seq))
+        return out
+
+
+def test_the_loop_rate_is_the_boards_frames_over_the_boards_time_not_the_catch_up():
+    from kinematics.bench.timing import timing_metrics
+
+    model, counts, estimators, limits = _loop_parts()
+
+    class Idle:
+        duration_s = 10.0
+
+        def __call__(self, t_s, theta, pressure):
+            return Command(np.zeros((1, 2)), np.zeros(1), np.zeros(1), np.zeros((1, 2)), np.zeros(1))
+
+    link = LateLink(counts, frames=500, queued=60, lost_every=50)
+    record = run_loop(link, model.names, model.conditioning, estimators, Idle(), limits, 0.004, 0.25).record
+    timing = timing_metrics(record, [], model.hardware)
+    span_s = (link.seq - 1) * 0.004  # the board's time from the first frame to the last
+    assert timing["loop_rate_hz"] == pytest.approx((len(record.t_s) - 1) / span_s)
+    assert 240.0 < timing["loop_rate_hz"] < 250.0  # one frame in 50 lost: below the board's 250 Hz, never above
+    host = np.array(record.received_s)
+    assert (host.size - 1) / (host[-1] - host[0]) > 260.0  # what counting the catch-up on the host's clock reads
+    assert timing["answers_per_s"] < timing["loop_rate_hz"]  # the bunch got one answer

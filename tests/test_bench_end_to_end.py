@@ -187,7 +187,7 @@ def test_emulator_first_line_is_the_port_and_it_holds_pwm_when_the_host_leaves(t
 
         core.BOARD_SETUP_WAIT_TIME = 1.5
         board = pyfirmata2.Board(emulator.port, pyfirmata2.BOARDS["arduino_mega"])
-        assert board.firmware == "StandardFirmata" and board.firmware_version == (2, 5)
+        assert board.firmware == "StandardFirmata.ino" and board.firmware_version == (2, 5)
         pin = board.get_pin("d:2:p")
         pin.write(0.5)
         assert emulator.wait_for(lambda s: s["pumps"]["2"]["value"] == 128, 2.0)

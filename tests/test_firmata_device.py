@@ -40,7 +40,7 @@ def test_boot_reports_protocol_version_and_firmware_then_resets_every_pin():
     out = take(device)
     assert out[:3] == bytes([0xF9, 2, 5])
     assert out[3:5] == bytes([START_SYSEX, 0x79]) and out[5:7] == bytes([2, 5]) and out[-1] == END_SYSEX
-    assert two_byte_iter_to_str(out[7:-1]) == "StandardFirmata"
+    assert two_byte_iter_to_str(out[7:-1]) == "StandardFirmata.ino"
     assert all(device.mode[p] == ANALOG for p in range(54, 70))
     assert all(device.mode[p] == OUTPUT for p in range(2, 54))
     assert device.analog_reporting == 0 and device.sampling_interval_ms == 19
@@ -52,7 +52,7 @@ def test_version_and_firmware_queries():
     device.feed(bytes([0xF9]))
     assert take(device) == bytes([0xF9, 2, 5])
     device.feed(sysex(bytes([0x79])))
-    assert two_byte_iter_to_str(take(device)[4:-1]) == "StandardFirmata"
+    assert two_byte_iter_to_str(take(device)[4:-1]) == "StandardFirmata.ino"
 
 
 def test_capability_response_per_pin_as_the_sketch_writes_it():

@@ -42,7 +42,9 @@ SAMPLING_INTERVAL = 0x7A
 INPUT, OUTPUT, ANALOG, PWM, SERVO, I2C, SERIAL, PULLUP = 0x00, 0x01, 0x02, 0x03, 0x04, 0x06, 0x0A, 0x0B
 PIN_MODE_IGNORE = 0x7F
 PROTOCOL_VERSION = (2, 5)  # FIRMATA_PROTOCOL_MAJOR/MINOR_VERSION
-FIRMWARE = ("StandardFirmata", 2, 5)  # setFirmwareVersion(__FILE__ without extension, 2, 5)
+# Firmata.setFirmwareVersion(2, 5) names the sketch by __FILE__ past its last slash less ".cpp":
+# the Arduino build compiles StandardFirmata.ino.cpp, so a real board reports "StandardFirmata.ino"
+FIRMWARE = ("StandardFirmata.ino", 2, 5)
 DEFAULT_SAMPLING_INTERVAL_MS = 19  # the sketch's samplingInterval
 MINIMUM_SAMPLING_INTERVAL_MS = 1
 PWM_RESOLUTION_BITS = 8  # DEFAULT_PWM_RESOLUTION
