@@ -1,5 +1,11 @@
 """Driving ``laminate emulate`` and ``laminate run`` as a user does, for the bench tests: real
-processes, a pseudo-terminal between them, the emulator's state file as the record of the pumps."""
+processes, a pseudo-terminal between them, the emulator's state file as the record of the pumps.
+
+The tests wait in multiples of what a run takes on this machine as it is loaded now
+(:func:`measure_pace`), never in seconds that hold only on a quiet one: on two cores shared by
+half a dozen other jobs a process starts several times slower, and a fresh numba cache adds its
+compilation on top.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +15,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from conftest import REPO
@@ -85,3 +92,41 @@ def pumps_running(state: dict) -> bool:
 
 def pumps_off(state: dict) -> bool:
     return all(entry["value"] == 0 and entry["volts"] == 0.0 for entry in state["pumps"].values())
+
+
+# How many whole runs' time a scenario may take on top of its own real time, per run started at
+# once (they share the cores): a generous guard against a hang, not a speed requirement.
+PACE_SLACK = 4.0
+PACE_PROGRAM_S = 0.5
+
+
+@dataclass(frozen=True)
+class Pace:
+    """How long this machine, as loaded now, takes for one whole ``laminate run`` (start, connect,
+    compile or load the kernels, a short program, write the log and plots, exit), s."""
+
+    run_s: float
+
+    def timeout(self, real_time_s: float, parallel: int = 1) -> float:
+        """A wait for something that takes ``real_time_s`` of real time once the run is going,
+        with ``parallel`` runs started together: that time plus :data:`PACE_SLACK` runs' worth
+        for each of them."""
+        return real_time_s + PACE_SLACK * parallel * self.run_s
+
+
+def measure_pace(design: Path, program: Path, folder: Path) -> Pace:
+    """Time one whole ``laminate run --program`` of :data:`PACE_PROGRAM_S` on its own emulator
+    (which also fills numba's cache for the runs that follow)."""
+    emulator = Emulator(design, folder / "emulator")
+    begin = time.monotonic()
+    run = start_run(design, emulator.port, folder / "run", "--program", program, "--duration", PACE_PROGRAM_S)
+    try:
+        code = run.wait(timeout=900)  # a hang guard only
+        seconds = time.monotonic() - begin
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.wait()
+        emulator.close()
+    assert code == 0, run_stderr(folder / "run")
+    return Pace(seconds)

@@ -3,7 +3,7 @@
 recovers it, and ``run --task`` with the identified values tracks as the simulator predicts.
 
 Real time: the two identification runs (60 s each) go side by side; the whole module takes about
-two minutes.
+two minutes on a quiet machine. Every wait is in multiples of a run measured first (:func:`bench_support.measure_pace`).
 """
 
 from __future__ import annotations
@@ -18,9 +18,13 @@ from typing import Any
 import pytest
 import yaml
 
-from bench_support import LAMINATE, Emulator, laminate, pumps_off, start_run
+from bench_support import LAMINATE, Emulator, Pace, laminate, measure_pace, pumps_off, start_run
 from conftest import DESIGNS, REPO
+from kinematics.bench.experiment import DURATION_S
+from kinematics.bench.tasks import LEAD_IN_S
 from laminate.spec import load_design
+
+TASK_S = 8.0  # the sine's length after the lead-in, s
 
 PLANTS: dict[str, dict[str, Any]] = {
     "single_joint": {
@@ -61,7 +65,15 @@ def test_the_plants_differ_from_the_designs_by_20_to_40_percent(name):
 
 
 @pytest.fixture(scope="module")
-def identified(tmp_path_factory):
+def pace(tmp_path_factory) -> Pace:
+    root = tmp_path_factory.mktemp("pace")
+    done = laminate("experiment", DESIGNS / "single_joint.yaml", "--kind", "identify", "-o", root / "program.csv")
+    assert done.returncode == 0, done.stderr
+    return measure_pace(DESIGNS / "single_joint.yaml", root / "program.csv", root)
+
+
+@pytest.fixture(scope="module")
+def identified(tmp_path_factory, pace):
     """Both shipped designs identified on their emulated plants: {name: (design copy, identify JSON)}."""
     root = tmp_path_factory.mktemp("bench")
     jobs = {}
@@ -79,7 +91,7 @@ def identified(tmp_path_factory):
     out = {}
     try:
         for folder, _, _, run in jobs.values():
-            assert run.wait(timeout=150) == 0, (folder / "run.err").read_text()
+            assert run.wait(timeout=pace.timeout(DURATION_S, len(jobs))) == 0, (folder / "run.err").read_text()
     finally:
         for _, _, emulator, run in jobs.values():
             if run.poll() is None:
@@ -91,7 +103,7 @@ def identified(tmp_path_factory):
                                    text=True, cwd=REPO)
             for name, (folder, design, _, _) in jobs.items()}
     for name, process in fits.items():
-        stdout, stderr = process.communicate(timeout=120)
+        stdout, stderr = process.communicate(timeout=pace.timeout(0.0, 2 * len(fits)))  # a fit costs about two runs
         assert process.returncode == 0, stderr
         folder, design, _, _ = jobs[name]
         out[name] = (folder, design, json.loads(stdout))
@@ -137,19 +149,19 @@ def test_identify_write_keeps_the_file_and_sets_the_values(identified):
 
 
 @pytest.fixture(scope="module")
-def tracked(identified, tmp_path_factory):
+def tracked(identified, tmp_path_factory, pace):
     """``run --task sine`` (1 Hz, 8 s, the defaults of laminate simulate) on both identified
     designs, side by side: {name: (metrics, output folder, emulator)}."""
     root = tmp_path_factory.mktemp("task")
     jobs = {}
     for name, (folder, design, _) in identified.items():
         emulator = Emulator(design, root / name / "emulator", folder / "plant.yaml")
-        jobs[name] = (emulator, start_run(design, emulator.port, root / name / "task", "--task", "sine", "--duration", "8"))
+        jobs[name] = (emulator, start_run(design, emulator.port, root / name / "task", "--task", "sine", "--duration", TASK_S))
     out = {}
     try:
         for name, (emulator, run) in jobs.items():
-            assert run.wait(timeout=90) == 0, (root / name / "task.err").read_text()
-            assert emulator.wait_for(pumps_off, 2.0)
+            assert run.wait(timeout=pace.timeout(TASK_S + LEAD_IN_S, len(jobs))) == 0, (root / name / "task.err").read_text()
+            assert emulator.wait_for(pumps_off, pace.timeout(2.0))
             out[name] = json.loads((root / name / "task" / "metrics.json").read_text()), root / name / "task"
     finally:
         for emulator, run in jobs.values():
@@ -179,7 +191,7 @@ def test_run_task_with_the_identified_values_tracks_as_the_simulator(tracked, na
     assert plots[name] | {"metrics.json", "manifest.json", "log.csv"} <= {p.name for p in folder.iterdir()}
 
 
-def test_emulator_first_line_is_the_port_and_it_holds_pwm_when_the_host_leaves(tmp_path):
+def test_emulator_first_line_is_the_port_and_it_holds_pwm_when_the_host_leaves(tmp_path, pace):
     emulator = Emulator(DESIGNS / "single_joint.yaml", tmp_path)
     try:
         import pyfirmata2
@@ -190,14 +202,14 @@ def test_emulator_first_line_is_the_port_and_it_holds_pwm_when_the_host_leaves(t
         assert board.firmware == "StandardFirmata.ino" and board.firmware_version == (2, 5)
         pin = board.get_pin("d:2:p")
         pin.write(0.5)
-        assert emulator.wait_for(lambda s: s["pumps"]["2"]["value"] == 128, 2.0)
+        assert emulator.wait_for(lambda s: s["pumps"]["2"]["value"] == 128, pace.timeout(2.0))
         board.sp.close()  # the host goes away without a word
-        assert emulator.wait_for(lambda s: not s["connected"], 2.0)
+        assert emulator.wait_for(lambda s: not s["connected"], pace.timeout(2.0))
         assert emulator.state()["pumps"]["2"] == {"mode": 3, "value": 128, "volts": pytest.approx(12 * 128 / 255, abs=1e-3)}
         # reconnecting resets the board (the auto-reset), which turns every pump off
         reconnect = f"import serial, time; s = serial.Serial('{emulator.port}'); time.sleep(0.5)"
-        again = subprocess.run([sys.executable, "-c", reconnect], check=False)
+        again = subprocess.run([sys.executable, "-c", reconnect], check=False, timeout=pace.timeout(0.5))
         assert again.returncode == 0
-        assert emulator.wait_for(lambda s: s["pumps"]["2"]["value"] == 0, 2.0)
+        assert emulator.wait_for(lambda s: s["pumps"]["2"]["value"] == 0, pace.timeout(2.0))
     finally:
         emulator.close()

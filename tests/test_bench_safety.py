@@ -14,8 +14,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bench_support import Emulator, laminate, pumps_off, pumps_running, run_stderr, start_run
+from bench_support import Emulator, Pace, laminate, measure_pace, pumps_off, pumps_running, run_stderr, start_run
 from conftest import DESIGNS
+from kinematics.bench.experiment import DURATION_S
 
 
 @dataclass
@@ -62,20 +63,35 @@ SCENARIOS = {  # name -> (how to edit the design, the plant, emulator options, w
 }
 
 
+# Real time a scenario takes once its run is going, s: at most the whole program (whatever stops
+# it comes before its end), and the 0 V reaching the board's state file.
+SCENARIO_S = {"wait": DURATION_S, "pumps_off": 2.0}
+BATCH = 3  # three boards at a time: the machine has two cores
+
+
 @pytest.fixture(scope="module")
-def outcomes(tmp_path_factory) -> dict[str, Outcome]:
+def pace(tmp_path_factory) -> Pace:
+    root = tmp_path_factory.mktemp("pace")
+    program = root / "program.csv"
+    done = laminate("experiment", DESIGNS / "single_joint.yaml", "--kind", "identify", "-o", program)
+    assert done.returncode == 0, done.stderr
+    return measure_pace(DESIGNS / "single_joint.yaml", program, root)
+
+
+@pytest.fixture(scope="module")
+def outcomes(tmp_path_factory, pace) -> dict[str, Outcome]:
     root = tmp_path_factory.mktemp("safety")
     program = root / "program.csv"
     done = laminate("experiment", DESIGNS / "single_joint.yaml", "--kind", "identify", "-o", program)
     assert done.returncode == 0, done.stderr
     out: dict[str, Outcome] = {}
     names = list(SCENARIOS)
-    for batch in (names[:3], names[3:]):  # three boards at a time: the machine has two cores
-        out.update(_scenarios(root, program, batch))
+    for batch in (names[:BATCH], names[BATCH:]):
+        out.update(_scenarios(root, program, batch, pace))
     return out
 
 
-def _scenarios(root: Path, program: Path, names: list[str]) -> dict[str, Outcome]:
+def _scenarios(root: Path, program: Path, names: list[str], pace: Pace) -> dict[str, Outcome]:
     started = {}
     for name in names:
         edit, plant, options, _, _ = SCENARIOS[name]
@@ -94,7 +110,7 @@ def _scenarios(root: Path, program: Path, names: list[str]) -> dict[str, Outcome
         for name, (folder, emulator, run) in started.items():
             how, sig = SCENARIOS[name][3:]
             if how != "wait":  # stop it while it drives its pumps
-                assert emulator.wait_for(pumps_running, 30.0), name
+                assert emulator.wait_for(pumps_running, pace.timeout(0.0, len(names))), name
                 time.sleep(1.0)
             begin = time.monotonic()
             if how == "signal":
@@ -102,10 +118,10 @@ def _scenarios(root: Path, program: Path, names: list[str]) -> dict[str, Outcome
                 run.send_signal(sig)
             elif how == "close":
                 emulator.close()
-            code = run.wait(timeout=60)
+            code = run.wait(timeout=pace.timeout(SCENARIO_S["wait"], len(names)))
             seconds = time.monotonic() - begin
             if how != "close":
-                emulator.wait_for(pumps_off, 2.0)
+                emulator.wait_for(pumps_off, pace.timeout(SCENARIO_S["pumps_off"]))
             out[name] = Outcome(code, run_stderr(folder / "run"), emulator.state(), seconds)
     finally:
         for _, emulator, run in started.values():
@@ -131,12 +147,13 @@ def test_every_pump_ends_at_0_v(outcomes, name, says):
     assert "Traceback" not in o.stderr
 
 
-def test_a_board_that_disappears_is_noticed_and_reported(outcomes):
+def test_a_board_that_disappears_is_noticed_and_reported(outcomes, pace):
     o = outcomes["emulator_closed"]
     assert o.code == 1
     assert "lost the board" in o.stderr
     assert "the 0 V could not be sent: the board holds its last PWM; switch off the pump supply" in o.stderr
-    assert o.seconds_to_exit < 15.0  # the 250 ms link timeout, then the log and plots are written
+    # the 250 ms link timeout, then the log and plots are written: not left hanging on a dead port
+    assert o.seconds_to_exit < pace.timeout(0.25, BATCH)
     # what the board did last: it was driving its pumps, and nothing told it otherwise
     assert pumps_running(o.final_state)
     assert "Traceback" not in o.stderr
