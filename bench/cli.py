@@ -4,12 +4,12 @@ Run: ``.venv/bin/python bench/cli.py [RUNS]``. Each command is run RUNS times (d
 fresh process through the installed ``laminate`` entry point (as a user types it), after one
 untimed warm-up run that fills the OS file cache and the bytecode cache; the table gives the
 median, the fastest and the slowest wall time and the median CPU time beside the target the issue
-sets (issue 13). The machine is shared, so numbers vary with its load: read the median. The
+sets (issues 13 and 21). The machine is shared, so numbers vary with its load: read the median. The
 processes run with Python's bytecode cached, as an installed laminate runs (this machine sets
 PYTHONDONTWRITEBYTECODE, which would make every run compile the project's modules again): the
 cache goes to a temporary folder (PYTHONPYCACHEPREFIX); ``--no-cache`` measures without it.
 
-Then, for ``laminate --help`` and ``laminate check``, the packages whose modules take the most
+Then, for ``laminate --help``, ``laminate check`` and the single-joint simulation, the packages whose modules take the most
 import time (``python -X importtime``, each module's own time summed per top-level package), to
 show where start-up goes.
 """
@@ -30,12 +30,16 @@ from processes import bytecode_env
 REPO = Path(__file__).resolve().parents[1]
 LAMINATE = Path(sys.executable).parent / "laminate"
 
-# (arguments, target median s or None)
+WIDTH = 64  # the command column
+# (arguments, target median s or None); "{out}" is a fresh temporary folder for the outputs
 COMMANDS: tuple[tuple[tuple[str, ...], float | None], ...] = (
     (("--help",), 0.15),
     (("check", "--help"), None),
     (("check", "designs/single_joint.yaml"), 0.4),
     (("check", "designs/manipulator_3dof.yaml"), None),
+    # issue 21: a single-joint sine and the 3-DOF's default circle, whole processes
+    (("simulate", "designs/single_joint.yaml", "--task", "sine", "--duration", "10", "-o", "{out}", "--force"), 1.5),
+    (("simulate", "designs/manipulator_3dof.yaml", "--task", "circle", "-o", "{out}", "--force"), 3.0),
 )
 
 
@@ -71,24 +75,27 @@ def main() -> None:
     runs = int(numbers[0]) if numbers else 9
     cached = "--no-cache" not in sys.argv
     with tempfile.TemporaryDirectory() as folder:
-        table(runs, bytecode_env(Path(folder) if cached else None), cached)
+        table(runs, bytecode_env(Path(folder) / "pycache" if cached else None), cached, Path(folder) / "out")
 
 
-def table(runs: int, env: dict[str, str], cached: bool) -> None:
+def table(runs: int, env: dict[str, str], cached: bool, out: Path) -> None:
     print(f"laminate start-up, whole processes, {runs} runs each after one warm-up ({os.cpu_count()} cores; "
           f"bytecode {'cached' if cached else 'compiled every run'})\n")
     print(f"load average {os.getloadavg()[0]:.1f}; CPU = user + system time of the process\n")
-    print(f"{'command':<46} {'median s':>9} {'min s':>6} {'max s':>6} {'CPU s':>6} {'target s':>9}")
-    for args, target in COMMANDS:
+    print(f"{'command':<{WIDTH}} {'median s':>9} {'min s':>6} {'max s':>6} {'CPU s':>6} {'target s':>9}")
+    for template, target in COMMANDS:
+        args = tuple(a.replace("{out}", str(out)) for a in template)
         run_once(args, env)
         runs_ = [run_once(args, env) for _ in range(runs)]
         wall = [w for w, _ in runs_]
         cpu = statistics.median(c for _, c in runs_)
         median = statistics.median(wall)
         mark = "-" if target is None else f"{target:.2f}" + ("" if median < target else " over")
-        print(f"{'laminate ' + ' '.join(args):<46} {median:>9.3f} {min(wall):>6.3f} {max(wall):>6.3f} "
+        name = "laminate " + " ".join(template).replace(" -o {out} --force", "")
+        print(f"{name:<{WIDTH}} {median:>9.3f} {min(wall):>6.3f} {max(wall):>6.3f} "
               f"{cpu:>6.3f} {mark:>9}")
-    for args in (("--help",), ("check", "designs/single_joint.yaml")):
+    for template in (("--help",), ("check", "designs/single_joint.yaml"), COMMANDS[4][0]):
+        args = tuple(a.replace("{out}", str(out)) for a in template)
         print(f"\nwhere `laminate {' '.join(args)}` spends its imports (python -X importtime, own time per "
               "package; importtime itself slows imports down):")
         for us, name in heaviest_imports(args, env):

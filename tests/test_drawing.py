@@ -110,3 +110,38 @@ def test_text_and_legends_are_drawn_where_asked():
 def test_viridis_runs_from_dark_violet_to_yellow():
     assert viridis(np.array([0.0, 1.0, -1.0, 2.0])) == [VIRIDIS_STOPS[0], VIRIDIS_STOPS[-1], VIRIDIS_STOPS[0], VIRIDIS_STOPS[-1]]
     assert viridis(np.array([0.5])) == [VIRIDIS_STOPS[8]]
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_thinning_keeps_every_pixel_columns_extremes_and_the_order(seed):
+    from drawing.panels import thinned
+
+    rng = np.random.default_rng(seed)
+    n, columns = int(rng.integers(2000, 20000)), int(rng.integers(50, 400))
+    x = np.sort(rng.uniform(0.0, 10.0, n))
+    y = np.cumsum(rng.standard_normal(n))
+    y[rng.integers(0, n, 20)] = np.nan  # gaps break the line; they must survive
+    tx, ty = thinned(x, y, columns)
+    assert tx.size <= 4 * columns and np.all(np.diff(tx) >= 0)
+    assert np.nanmax(ty) == np.nanmax(y) and np.nanmin(ty) == np.nanmin(y)
+    assert tx[0] == x[0] and tx[-1] == x[-1]
+    # every kept point is a sample of the line
+    assert set(zip(tx.tolist(), np.nan_to_num(ty, nan=1e300).tolist(), strict=True)) <= set(
+        zip(x.tolist(), np.nan_to_num(y, nan=1e300).tolist(), strict=True))
+
+
+def test_panels_draw_each_line_in_its_colour_and_the_same_bytes_twice():
+    from drawing.panels import Panel, panels_canvas, series
+
+    t = np.linspace(0.0, 10.0, 10001)
+    grid = [[Panel([series(t, np.sin(t), "#ff0000", 2.0, label="sine")], "y", title="top")],
+            [Panel([series(t, np.full_like(t, 3.0), "#0000ff", 2.0)], "constant", "time (s)")]]
+    png = panels_canvas(grid, (600, 400), "a figure").png()
+    assert png == panels_canvas(grid, (600, 400), "a figure").png()
+    pixels = _pixels(png)
+    red = (pixels[:, :, 0] > 200) & (pixels[:, :, 1] < 80) & (pixels[:, :, 2] < 80)
+    blue = (pixels[:, :, 2] > 200) & (pixels[:, :, 0] < 80) & (pixels[:, :, 1] < 80)
+    assert red[:200].sum() > 500 and red[200:].sum() == 0  # the sine in the top panel only
+    assert blue[200:].sum() > 500 and blue[:200].sum() == 0
+    rows = np.nonzero(blue.any(axis=1))[0]
+    assert rows.max() - rows.min() <= 4  # a constant is a flat line (its range widened, not divided by zero)

@@ -10,7 +10,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
 
 from kinematics.control import hierarchical as law
 from kinematics.control.controllers import HierarchicalController, HierarchicalGains, PressurePIDGains
@@ -115,6 +114,8 @@ def inverse_feedforward(
         w = np.empty_like(tau)
         w[0] = w0
         if tau.size > 1:
+            import scipy.signal  # 0.5-1 s to import: only a preview run pays it
+
             zi = np.array([a * w0 + 0.5 * gain * tau[0]])
             w[1:], _ = scipy.signal.lfilter([0.5 * gain, 0.5 * gain], [1.0, -a], tau[1:], zi=zi)
         vc = ((pump.L_m_h * np.gradient(tau, dt) + pump.R_m_ohm * tau + pump.K_t_nm_per_a * pump.K_v_v_s_per_rad * w)

@@ -13,7 +13,6 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from kinematics.robot.chain import Chain
 from kinematics.robot.inertia import M_PER_MM
@@ -144,6 +143,8 @@ def via_task(chain: Chain, duration_s: float, dt_s: float, via_rad: np.ndarray, 
     points = np.vstack([chain.neutral(), via])
     t = time_grid(duration_s, dt_s)
     knots = np.linspace(0.0, t[-1], len(points))
+    from scipy.interpolate import PchipInterpolator  # with scipy.optimize, 0.3 s: only via points pay it
+
     q = PchipInterpolator(knots, points, axis=0)(t)
     return ChainTrajectory(t, q, _constant_k(t, k), None, f"via {len(via)} point(s)")
 
@@ -214,6 +215,8 @@ def tip_task(chain: Chain, t: np.ndarray, tip_m: np.ndarray, k: np.ndarray, labe
         raise TaskError(f"the tip path leaves the workspace at t = {t[i] + settle_s:.3f} s: the tip misses "
                         f"{_mm(tip_m[i])} by {miss[row] / M_PER_MM:.3f} mm within the joint limits",
                         parameter, float(miss[row]), IK_PATH_TOLERANCE_M, i - before)
+    from scipy.interpolate import CubicSpline  # with scipy.optimize, 0.3 s: only a tip path pays it
+
     q_path = CubicSpline(t[index], solved, axis=0)(t) if index.size > 3 else np.repeat(solved[:1], t.size, axis=0)
     q, t_all, lead = _with_lead_in(q_path[before:], dt, settle_s, q_path[:before] if before else None)
     tips = np.vstack([np.full((q.shape[0] - t.size + before, 3), np.nan), tip_m[before:]])

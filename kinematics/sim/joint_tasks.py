@@ -23,7 +23,6 @@ from kinematics.control.controllers import (
     pressure_pid_gains_for,
 )
 from kinematics.control.estimation import EstimatorParams, estimator_params_for
-from kinematics.control.preview import PreviewInverseController
 from kinematics.control.reference import Reference, sine_reference, step_reference
 from kinematics.plant.pouch import TABLE2_JOINT, JointParams, feedforward_top_pressure
 from kinematics.plant.pump import TABLE2_PUMP, PumpChannelParams, dc_gain_psi_per_v, modes
@@ -178,6 +177,8 @@ def make_controller(plant: Plant, task: JointTask, reference: Reference, config:
         return HierarchicalController(plant.joint, task.hierarchical_gains, low, task.dt_s)
     p0, p1 = config.initial_pressures_psi
     k0 = plant.joint.c_k0_nm_per_rad_psi * p0 + plant.joint.c_k1_nm_per_rad_psi * p1
+    from kinematics.control.preview import PreviewInverseController
+
     return PreviewInverseController(reference, plant.joint, plant.pumps, task.hierarchical_gains, low,
                                     start=(config.initial_theta_rad, k0), dt_s=task.dt_s)
 

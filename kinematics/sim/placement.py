@@ -24,7 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.optimize import minimize
 
 from kinematics.plant.chain_dynamics import ChainActuators
 from kinematics.robot.chain import Chain
@@ -104,6 +103,8 @@ def working_configuration(chain: Chain, strength: ChainStrength | None, seeds: t
     hang[0] = 0.7 * chain.lower_rad[0]  # the rest hanging from the first joint
     starts = [np.clip(s, lower, upper) for s in (*seeds, 0.3 * chain.upper_rad, 0.6 * chain.upper_rad,
                                                    0.6 * chain.lower_rad, hang, -hang)]
+    from scipy.optimize import minimize  # 1 s to import: only a placed tip task pays it
+
     best = min((minimize(cost, s, method="L-BFGS-B", bounds=list(zip(lower, upper, strict=True)), options={"maxiter": 200})
                 for s in starts), key=lambda r: r.fun)
     return np.asarray(best.x, dtype=float)

@@ -1,6 +1,9 @@
 """PNG plots of single-joint runs, in the style of thesis Figs. 8, 10 and 12.
 
-Uses matplotlib's object API with the Agg canvas only (no pyplot, no display needed).
+The plots ``laminate simulate`` and ``laminate run`` write (tracking, estimate, pump) are drawn
+directly (:mod:`drawing.panels`): milliseconds a figure, no plotting library imported. The
+studies' figures (Fig. 12's grid, the frequency trend, a comparison) use matplotlib's object API
+with the Agg canvas, imported when one is drawn.
 """
 
 from __future__ import annotations
@@ -8,17 +11,27 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
+from drawing.canvas import Stroke
+from drawing.panels import DASHED, DOTTED, Panel, panels_canvas, series
 from kinematics.sim.joint import JointRun
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 DEG = 180.0 / math.pi
+PX_PER_IN = 110  # the figures' resolution: an 8 x 5 in figure is 880 x 550 px
+RED, BLUE, GREY, BLACK = "#d62728", "#1f77b4", "#999999", "#000000"
+RAIL = Stroke(BLACK, 0.6, DASHED)
 
 
 def _figure(rows: int, cols: int = 1, size: tuple[float, float] = (8.0, 5.0)) -> tuple[Figure, np.ndarray]:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=size, constrained_layout=True)
     FigureCanvasAgg(fig)
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False))
@@ -32,87 +45,69 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def _stiffness_limits(ax: object, run: JointRun, min_span: float = 0.2) -> None:
-    """Keep a readable y-span (the stiffness is often constant to 1e-12)."""
+def _write(grid: list[list[Panel]], size_in: tuple[float, float], path: Path, title: str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    canvas = panels_canvas(grid, (round(size_in[0] * PX_PER_IN), round(size_in[1] * PX_PER_IN)), title or None)
+    path.write_bytes(canvas.png())
+    return path
+
+
+def _stiffness_span(run: JointRun, min_span: float = 0.2) -> tuple[float, float] | None:
+    """A readable y-span (the stiffness is often constant to 1e-12)."""
     vals = np.concatenate([run.k_des_nm_per_rad, run.k_eq_nm_per_rad])
     vals = vals[np.isfinite(vals)]
-    if vals.size:
-        lo, hi = float(vals.min()), float(vals.max())
-        mid = 0.5 * (lo + hi)
-        half = max(0.5 * (hi - lo) * 1.1, 0.5 * min_span)
-        ax.set_ylim(mid - half, mid + half)  # type: ignore[attr-defined]
+    if not vals.size:
+        return None
+    lo, hi = float(vals.min()), float(vals.max())
+    mid, half = 0.5 * (lo + hi), max(0.5 * (hi - lo) * 1.1, 0.5 * min_span)
+    return mid - half, mid + half
+
+
+def _stiffness_limits(ax: object, run: JointRun, min_span: float = 0.2) -> None:
+    span = _stiffness_span(run, min_span)
+    if span is not None:
+        ax.set_ylim(*span)  # type: ignore[attr-defined]
 
 
 def plot_tracking(run: JointRun, path: Path, title: str = "", stiffness: bool = True) -> Path:
     """Angle (and stiffness) against the reference, like one panel of thesis Fig. 12."""
-    fig, ax = _figure(2 if stiffness else 1, 1, (8.0, 5.5 if stiffness else 3.5))
-    a = ax[0, 0]
-    a.plot(run.t_s, run.theta_des_rad, "k-", lw=1.5, label="desired")
-    a.plot(run.t_s, run.theta_rad, "r--", lw=1.2, label="joint angle")
-    a.set_ylabel("angle (rad)")
-    a.legend(loc="upper right", fontsize=8)
-    a.grid(alpha=0.3)
-    if title:
-        a.set_title(title)
+    t = run.t_s
+    grid = [[Panel([series(t, run.theta_des_rad, BLACK, 1.5, label="desired"),
+                    series(t, run.theta_rad, RED, 1.2, DASHED, label="joint angle")], "angle (rad)",
+                   "" if stiffness else "time (s)")]]
     if stiffness:
-        b = ax[1, 0]
-        b.plot(run.t_s, run.k_des_nm_per_rad, "k-", lw=1.5, label="desired")
-        b.plot(run.t_s, run.k_eq_nm_per_rad, "b--", lw=1.2, label="k_eq = c0 P0 + c1 P1")
-        b.set_ylabel("stiffness (N m/rad)")
-        _stiffness_limits(b, run)
-        b.legend(loc="lower right", fontsize=8)
-        b.grid(alpha=0.3)
-    ax[-1, 0].set_xlabel("time (s)")
-    return _save(fig, path)
+        grid.append([Panel([series(t, run.k_des_nm_per_rad, BLACK, 1.5, label="desired"),
+                            series(t, run.k_eq_nm_per_rad, BLUE, 1.2, DASHED, label="k_eq = c0 P0 + c1 P1")],
+                           "stiffness (N m/rad)", "time (s)", ylim=_stiffness_span(run))])
+    return _write(grid, (8.0, 5.5 if stiffness else 3.5), path, title)
 
 
 def plot_estimation(run: JointRun, path: Path, title: str = "", show_desired: bool = True) -> Path:
     """Ground truth, deterministic estimate (15) and Bayes filter, like thesis Figs. 8 and 10."""
-    fig, ax = _figure(2, 1, (8.0, 5.5))
-    a = ax[0, 0]
-    if show_desired:
-        a.plot(run.t_s, run.theta_des_rad * DEG, color="0.6", lw=2.5, label="desired")
-    a.plot(run.t_s, run.theta_rad * DEG, "k-", lw=1.3, label="ground truth")
-    a.plot(run.t_s, run.theta_det_rad * DEG, "r--", lw=0.8, label="deterministic (15)")
-    a.plot(run.t_s, run.theta_filter_rad * DEG, "b:", lw=1.0, label="Bayes filter (Alg. 1)")
-    a.set_ylabel("angle (deg)")
-    a.legend(loc="upper right", fontsize=8)
-    a.grid(alpha=0.3)
-    if title:
-        a.set_title(title)
-    b = ax[1, 0]
-    b.plot(run.t_s, (run.theta_det_rad - run.theta_rad) * DEG, "r-", lw=0.6, label="(15) error")
-    b.plot(run.t_s, (run.theta_filter_rad - run.theta_rad) * DEG, "b-", lw=0.6, label="filter error")
-    b.set_ylabel("estimate error (deg)")
-    b.set_xlabel("time (s)")
-    b.legend(loc="upper right", fontsize=8)
-    b.grid(alpha=0.3)
-    return _save(fig, path)
+    t = run.t_s
+    angles = [series(t, run.theta_des_rad * DEG, GREY, 2.5, label="desired")] if show_desired else []
+    angles += [series(t, run.theta_rad * DEG, BLACK, 1.3, label="ground truth"),
+               series(t, run.theta_det_rad * DEG, RED, 0.8, DASHED, label="deterministic (15)"),
+               series(t, run.theta_filter_rad * DEG, BLUE, 1.0, DOTTED, label="Bayes filter (Alg. 1)")]
+    errors = [series(t, (run.theta_det_rad - run.theta_rad) * DEG, RED, 0.6, label="(15) error"),
+              series(t, (run.theta_filter_rad - run.theta_rad) * DEG, BLUE, 0.6, label="filter error")]
+    return _write([[Panel(angles, "angle (deg)")], [Panel(errors, "estimate error (deg)", "time (s)")]], (8.0, 5.5), path,
+                  title)
 
 
 def plot_pump(run: JointRun, path: Path, title: str = "") -> Path:
     """Pouch pressures (and demands) and pump voltages."""
-    fig, ax = _figure(2, 1, (8.0, 5.0))
-    a = ax[0, 0]
-    for c, col in ((0, "tab:red"), (1, "tab:blue")):
-        a.plot(run.t_s, run.pressure_psi[:, c], color=col, lw=1.2, label=f"P{c}")
+    t = run.t_s
+    pressures = []
+    for c, col in ((0, RED), (1, BLUE)):
+        pressures.append(series(t, run.pressure_psi[:, c], col, 1.2, label=f"P{c}"))
         if np.isfinite(run.pressure_demand_psi[:, c]).any():
-            a.plot(run.t_s, run.pressure_demand_psi[:, c], color=col, lw=0.8, ls=":", label=f"P{c} demand")
-    a.set_ylabel("pressure (psi)")
-    a.legend(loc="upper right", fontsize=8)
-    a.grid(alpha=0.3)
-    if title:
-        a.set_title(title)
-    b = ax[1, 0]
-    b.plot(run.t_s, run.voltage_v[:, 0], color="tab:red", lw=0.8, label="V0")
-    b.plot(run.t_s, run.voltage_v[:, 1], color="tab:blue", lw=0.8, label="V1")
-    b.axhline(12.0, color="k", lw=0.5, ls="--")
-    b.axhline(0.0, color="k", lw=0.5, ls="--")
-    b.set_ylabel("pump voltage (V)")
-    b.set_xlabel("time (s)")
-    b.legend(loc="upper right", fontsize=8)
-    b.grid(alpha=0.3)
-    return _save(fig, path)
+            pressures.append(series(t, run.pressure_demand_psi[:, c], col, 0.8, DOTTED, label=f"P{c} demand"))
+    volts = [series(t, run.voltage_v[:, 0], RED, 0.8, label="V0"), series(t, run.voltage_v[:, 1], BLUE, 0.8, label="V1")]
+    grid = [[Panel(pressures, "pressure (psi)")],
+            [Panel(volts, "pump voltage (V)", "time (s)", hlines=((12.0, RAIL), (0.0, RAIL)))]]
+    return _write(grid, (8.0, 5.0), path, title)
 
 
 def plot_fig12(runs: Sequence[tuple[str, JointRun]], path: Path) -> Path:
