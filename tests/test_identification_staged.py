@@ -1,0 +1,88 @@
+"""The staged identification experiment on robots the tool was not told: a probe, then the
+program scaled to what it measured, played by ``laminate run``'s own loop on the emulator's plant
+on a simulated clock (:mod:`kinematics.bench.sim_bench`: no real time). Plants 40 % off the design
+in every value, limits 15 deg off in both directions, single joint and 3-DOF under gravity."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bench_support import laminate
+from conftest import DESIGNS
+from kinematics.bench.experiment import identification_program
+from kinematics.bench.log import log_text
+from kinematics.bench.model import bench_model
+from kinematics.bench.plant_file import PlantFile
+from kinematics.bench.program import read_program
+from kinematics.bench.sim_bench import run_program_simulated
+from kinematics.bench.staging import PROBE_SCALES
+from kinematics.bench.virtual_plant import truth_of
+from laminate.spec import load_design
+
+
+def off_plant(model, factor: float, shift_deg: float) -> PlantFile:
+    """Every stiffness, damping and pump value ``factor`` times the design's, both limits moved by ``shift_deg``."""
+    joints = {name: {"c_k0_nm_per_rad_psi": j.c_k0_nm_per_rad_psi * factor,
+                     "c_k1_nm_per_rad_psi": j.c_k1_nm_per_rad_psi * factor,
+                     "c_b0_nms_per_rad_psi": j.c_b0_nms_per_rad_psi * factor,
+                     "c_b1_nms_per_rad_psi": j.c_b1_nms_per_rad_psi * factor,
+                     "theta_min_deg": math.degrees(j.theta_min_rad) + shift_deg,
+                     "theta_max_deg": math.degrees(j.theta_max_rad) + shift_deg}
+              for name, j in zip(model.names, model.joints, strict=True)}
+    return PlantFile.model_validate({"joints": joints, "pump": {"k_p_psi_per_nm": 0.5 * factor, "b_m_nms_per_rad": factor}})
+
+
+def test_the_simulated_bench_runs_the_loop_to_the_programs_end_and_logs_every_frame():
+    model = bench_model(load_design(DESIGNS / "single_joint.yaml"))
+    program = identification_program(1, model.hardware.supply_v, scales=(PROBE_SCALES,))
+    log, outcome = run_program_simulated(model, truth_of(model, PlantFile()), program)
+    period = model.hardware.sampling_interval_ms * 1e-3
+    assert outcome.stop_reason is None and outcome.pumps_zeroed
+    assert log.t_s[-1] == pytest.approx(program.duration_s - period, abs=period)
+    assert np.allclose(np.diff(log.t_s), period)  # the board's clock: every frame, none lost
+    assert np.allclose(log.volts[:, 0], [program.at(t)[0] for t in log.t_s])  # what the loop sent: the program
+    # and the plant felt it: the pressures follow the pumps
+    assert log.pressure_psi[-1, 0].min() > 0.2 and log.pressure_psi[0, 0].max() < 0.05
+
+
+@pytest.mark.parametrize("design, factor, shift_deg", [
+    ("single_joint", 1.4, 15.0), ("single_joint", 0.6, -15.0),
+    ("manipulator_3dof", 1.4, -15.0), ("manipulator_3dof", 0.6, 15.0),
+])
+def test_the_staged_program_never_trips_a_safety_limit(design, factor, shift_deg, tmp_path):
+    path = DESIGNS / f"{design}.yaml"
+    model = bench_model(load_design(path))
+    truth = truth_of(model, off_plant(model, factor, shift_deg))
+    n = len(model.names)
+    probe_log, probe = run_program_simulated(model, truth, identification_program(n, model.hardware.supply_v,
+                                                                                  scales=(PROBE_SCALES,) * n))
+    assert probe.stop_reason is None
+    (tmp_path / "probe.csv").write_text(log_text(probe_log))
+    done = laminate("experiment", path, "--kind", "identify", "--probe", tmp_path / "probe.csv", "-o", tmp_path / "program.csv")
+    assert done.returncode == 0, done.stderr
+    assert "not scaled" not in done.stderr and "sweep ratio" in done.stderr
+    program = read_program(tmp_path / "program.csv", model.names, model.hardware.supply_v)
+    log, outcome = run_program_simulated(model, truth, program)
+    assert outcome.stop_reason is None, outcome.stop_reason
+    assert log.t_s[-1] >= program.duration_s - 0.1
+
+
+def test_the_nominal_program_trips_where_the_staged_one_does_not():
+    """The issue's plant: c_k0 -28 %, c_k1 +22 %, limits -78/+84 deg against the design's +-90."""
+    model = bench_model(load_design(DESIGNS / "single_joint.yaml"))
+    j = model.joints[0]
+    plant = PlantFile.model_validate({"joints": {"joint": {
+        "c_k0_nm_per_rad_psi": 0.72 * j.c_k0_nm_per_rad_psi, "c_k1_nm_per_rad_psi": 1.22 * j.c_k1_nm_per_rad_psi,
+        "theta_min_deg": -78.0, "theta_max_deg": 84.0}}})
+    truth = truth_of(model, plant)
+    from kinematics.bench.staging import measure_probe, scaled
+
+    probe_log, _ = run_program_simulated(model, truth, identification_program(1, model.hardware.supply_v, scales=(PROBE_SCALES,)))
+    staged = identification_program(1, model.hardware.supply_v, scales=scaled(model, measure_probe(model, probe_log)))
+    _, outcome = run_program_simulated(model, truth, staged)
+    assert outcome.stop_reason is None
+    _, nominal = run_program_simulated(model, truth_of(model, PlantFile()), identification_program(1, model.hardware.supply_v))
+    assert nominal.stop_reason is not None and "safety stop" in nominal.stop_reason  # even on the design's own values
