@@ -5,8 +5,6 @@ in every value, limits 15 deg off in both directions, single joint and 3-DOF und
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -17,22 +15,10 @@ from kinematics.bench.log import log_text
 from kinematics.bench.model import bench_model
 from kinematics.bench.plant_file import PlantFile
 from kinematics.bench.program import read_program
-from kinematics.bench.sim_bench import run_program_simulated
+from kinematics.bench.sim_bench import off_plant, run_program_simulated
 from kinematics.bench.staging import PROBE_SCALES
 from kinematics.bench.virtual_plant import truth_of
 from laminate.spec import load_design
-
-
-def off_plant(model, factor: float, shift_deg: float) -> PlantFile:
-    """Every stiffness, damping and pump value ``factor`` times the design's, both limits moved by ``shift_deg``."""
-    joints = {name: {"c_k0_nm_per_rad_psi": j.c_k0_nm_per_rad_psi * factor,
-                     "c_k1_nm_per_rad_psi": j.c_k1_nm_per_rad_psi * factor,
-                     "c_b0_nms_per_rad_psi": j.c_b0_nms_per_rad_psi * factor,
-                     "c_b1_nms_per_rad_psi": j.c_b1_nms_per_rad_psi * factor,
-                     "theta_min_deg": math.degrees(j.theta_min_rad) + shift_deg,
-                     "theta_max_deg": math.degrees(j.theta_max_rad) + shift_deg}
-              for name, j in zip(model.names, model.joints, strict=True)}
-    return PlantFile.model_validate({"joints": joints, "pump": {"k_p_psi_per_nm": 0.5 * factor, "b_m_nms_per_rad": factor}})
 
 
 def test_the_simulated_bench_runs_the_loop_to_the_programs_end_and_logs_every_frame():

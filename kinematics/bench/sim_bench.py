@@ -12,11 +12,14 @@ on plants the tool was not told) in seconds each.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from kinematics.bench.link import Frame
 from kinematics.bench.log import Log, log_of
 from kinematics.bench.model import BenchModel
+from kinematics.bench.plant_file import PlantFile
 from kinematics.bench.program import Program
 from kinematics.bench.runner import Outcome, run_loop
 from kinematics.bench.virtual_plant import PLANT_DT_S, Truth, VirtualPlant
@@ -70,3 +73,20 @@ def run_program_simulated(model: BenchModel, truth: Truth, program: Program, see
     outcome = run_loop(board, model.names, model.conditioning, list(model.estimators), source, limits_of(model),
                        hw.sampling_interval_ms * 1e-3, hw.link_timeout_ms * 1e-3)
     return log_of(model.names, outcome.record), outcome
+
+
+def off_plant(model: BenchModel, factor: float, shift_deg: float) -> PlantFile:
+    """A plant the design does not know: every stiffness and damping value of every joint, and the
+    pumps' pressure constant and motor damping, ``factor`` times the design's (the pumps' Table 2
+    values), both limits of every joint moved by ``shift_deg``."""
+    from kinematics.plant.pump import TABLE2_PUMP
+
+    joints = {name: {"c_k0_nm_per_rad_psi": j.c_k0_nm_per_rad_psi * factor,
+                     "c_k1_nm_per_rad_psi": j.c_k1_nm_per_rad_psi * factor,
+                     "c_b0_nms_per_rad_psi": j.c_b0_nms_per_rad_psi * factor,
+                     "c_b1_nms_per_rad_psi": j.c_b1_nms_per_rad_psi * factor,
+                     "theta_min_deg": math.degrees(j.theta_min_rad) + shift_deg,
+                     "theta_max_deg": math.degrees(j.theta_max_rad) + shift_deg}
+              for name, j in zip(model.names, model.joints, strict=True)}
+    pump = {"k_p_psi_per_nm": TABLE2_PUMP.k_p_psi_per_nm * factor, "b_m_nms_per_rad": TABLE2_PUMP.b_m_nms_per_rad * factor}
+    return PlantFile.model_validate({"joints": joints, "pump": pump})

@@ -23,7 +23,7 @@ import pinocchio as pin
 from scipy.optimize import least_squares
 
 from kinematics.bench.identify.data import Segment
-from kinematics.bench.identify.stats import Estimate, rms, standard_errors
+from kinematics.bench.identify.stats import Estimate, correlation_factor, rms, standard_errors
 from kinematics.bench.model import BenchModel
 
 DECIMATE_TO_HZ = 50.0  # the low-passed data holds nothing above 1 Hz
@@ -140,6 +140,6 @@ def fit_static(model: BenchModel, segments: list[Segment], joint: int) -> Static
 def _log_c1_stderr(jacobian: np.ndarray, residuals: np.ndarray) -> float:
     """Standard error of log c1 = x0 + x1, from the joint covariance."""
     m, p = jacobian.shape
-    s2 = float(residuals @ residuals) / max(m - p, 1)
+    s2 = float(residuals @ residuals) / max(m - p, 1) * correlation_factor(residuals)
     cov = np.linalg.pinv(jacobian.T @ jacobian) * s2
     return float(math.sqrt(max(cov[0, 0] + cov[1, 1] + 2 * cov[0, 1], 0.0)))
