@@ -72,3 +72,21 @@ def test_the_nominal_program_trips_where_the_staged_one_does_not():
     assert outcome.stop_reason is None
     _, nominal = run_program_simulated(model, truth_of(model, PlantFile()), identification_program(1, model.hardware.supply_v))
     assert nominal.stop_reason is not None and "safety stop" in nominal.stop_reason  # even on the design's own values
+
+
+def test_standard_errors_cover_the_truth_on_correlated_residuals():
+    """A mean fitted to AR(1) noise (rho 0.95, as a slow model error leaves in a log): the error
+    taken as independent would hold the truth within 3 standard errors about half the time."""
+    from kinematics.bench.identify.stats import standard_errors
+
+    rng = np.random.default_rng(0)
+    rho, n, inside = 0.95, 2000, 0
+    for _ in range(200):
+        e = np.empty(n)
+        e[0] = rng.standard_normal()
+        for k in range(1, n):
+            e[k] = rho * e[k - 1] + rng.standard_normal()
+        residuals = e - e.mean()  # the fitted mean's residuals
+        (stderr,) = standard_errors(np.ones((n, 1)), residuals)
+        inside += abs(e.mean()) <= 3 * stderr
+    assert inside >= 0.9 * 200
