@@ -90,3 +90,35 @@ def test_standard_errors_cover_the_truth_on_correlated_residuals():
         (stderr,) = standard_errors(np.ones((n, 1)), residuals)
         inside += abs(e.mean()) <= 3 * stderr
     assert inside >= 0.9 * 200
+
+
+def test_a_run_stopped_by_a_safety_limit_is_identified_and_says_what_it_covered(tmp_path):
+    """The nominal program stops the single joint in its chirp (its own design values); the log
+    up to the stop still gives c_k, and identify says the chirps are missing. Its sweeps reach
+    about 60 % of the way to the limits, so the fitted limits are extrapolations: not written."""
+    import json
+    import os
+    import shutil
+
+    design = tmp_path / "single_joint.yaml"
+    shutil.copy(DESIGNS / "single_joint.yaml", design)
+    model = bench_model(load_design(design))
+    log, outcome = run_program_simulated(model, truth_of(model, PlantFile()), identification_program(1, model.hardware.supply_v))
+    assert outcome.stop_reason is not None and "safety stop" in outcome.stop_reason
+    (tmp_path / "log.csv").write_text(log_text(log))
+    done = laminate("identify", design, tmp_path / "log.csv", "-o", tmp_path / "id", "--write",
+                    env={**os.environ, "COLUMNS": "200"})
+    assert done.returncode == 0, done.stderr
+    assert "holds only part of the identification program" in done.stderr and "chirps" in done.stderr
+    assert "extrapolated, not written by --write" in done.stderr
+    result = json.loads((tmp_path / "id" / "identify.json").read_text())
+    parts = result["program"]["log.csv"]
+    assert parts["sweeps"] == 1.0 and parts["steps"] == 1.0 and 0.0 < parts["chirps"] < 1.0
+    joint = model.joints[0]
+    assert result["joints"]["joint"]["c_k0_nm_per_rad_psi"]["value"] == pytest.approx(joint.c_k0_nm_per_rad_psi, rel=0.05)
+    coverage = result["coverage"]["joint"]
+    assert set(coverage["extrapolated"]) == {"theta_min_deg", "theta_max_deg"}
+    written = load_design(design).joints[0].identified
+    assert written is not None and written.c_k0_nm_per_rad_psi is not None
+    before = load_design(DESIGNS / "single_joint.yaml").joints[0].identified
+    assert before is not None and (written.theta_min_deg, written.theta_max_deg) == (before.theta_min_deg, before.theta_max_deg)

@@ -36,7 +36,7 @@ def identify(
     with design_errors():
         design = load_design(design_file)
         from kinematics.bench.identify.fit import as_json as to_json
-        from kinematics.bench.identify.fit import identified_values
+        from kinematics.bench.identify.fit import identified_values, program_parts
         from kinematics.bench.identify.fit import identify as fit_all
         from kinematics.bench.identify.report import report_text, write_plots
         from kinematics.bench.log import read_log
@@ -51,6 +51,7 @@ def identify(
         except ValueError as err:
             raise fail(f"{', '.join(map(str, logs))}: cannot identify {design.name}: {err}") from None
         payload = to_json(results)
+        payload["program"] = {path.name: program_parts(log) for path, log in zip(logs, data, strict=True)}
         (tmp / "identify.json").write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n", encoding="utf-8")
         plots = write_plots(results, tmp)
         (tmp / "identify.md").write_text(report_text(model, results, [p.name for p in logs]), encoding="utf-8")
@@ -63,6 +64,7 @@ def identify(
     if as_json:
         typer.echo(json.dumps(payload, indent=2, sort_keys=True))
         return
+    _warn_coverage(console, payload)
     table = Table(title=f"{design.name}: identified")
     for column in ("joint", "value", "fitted", "stderr"):
         table.add_column(column, justify="left" if column in ("joint", "value") else "right")
@@ -74,3 +76,20 @@ def identify(
     console.print(table)
     console.print(f"[green]wrote[/] {escape(str(target))} ({', '.join(['identify.md', 'identify.json', *plots])})"
                   + (f"; updated {escape(str(design_file))}" if write else ""), highlight=False)
+
+
+def _warn_coverage(console: object, payload: dict) -> None:
+    """Say what the logs did not cover: parts of the program (a run stopped early) and the limits
+    the sweeps did not reach (extrapolated, so not written)."""
+    say = console.print  # type: ignore[attr-defined]
+    for log, parts in payload["program"].items():
+        missing = [f"{name} {share:.0%}" for name, share in parts.items() if share < 1.0]
+        if missing:
+            say(f"[yellow]warning:[/] {log} holds only part of the identification program ({', '.join(missing)}); "
+                "the values its missing parts pin down carry that in their standard errors", highlight=False)
+    for joint, c in payload["coverage"].items():
+        lo, hi = c["observed_deg"]
+        if c["extrapolated"]:
+            say(f"[yellow]warning:[/] joint {joint!r}: the sweeps covered {lo:.1f} to {hi:.1f} deg "
+                f"({c['fraction_of_range']:.0%} of the fitted range); {', '.join(c['extrapolated'])} lie beyond it: "
+                "extrapolated, not written by --write", highlight=False)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinematics.bench.experiment import PART_ENDS_S, PARTS
 from kinematics.bench.identify.data import Segment, segment_of
 from kinematics.bench.identify.dynamic import DynamicFit, fit_dynamic
 from kinematics.bench.identify.pump import ChannelFit, PumpMapFit, fit_channel, fit_pump_map
@@ -25,6 +26,43 @@ from kinematics.bench.model import BenchModel
 from kinematics.plant.pump import TABLE2_PUMP, dc_gain_psi_per_v, modes
 
 DEG = 180.0 / math.pi
+EXTRAPOLATION_DEG = 5.0
+"""A limit fitted further than this beyond every angle the quasi-static samples reached is an
+extrapolation of (5): reported, not written."""
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """How much of a joint's range the quasi-static data saw (deg)."""
+
+    observed_deg: tuple[float, float]
+    """the lowest and highest angle of the samples the static map was fitted to"""
+    fraction: float
+    """of the fitted range"""
+    extrapolated: tuple[str, ...]
+    """the limits (``theta_min_deg``, ``theta_max_deg``) fitted beyond :data:`EXTRAPOLATION_DEG` of what was seen"""
+
+    def as_dict(self) -> dict:
+        return {"observed_deg": [round(v, 3) for v in self.observed_deg], "fraction_of_range": round(self.fraction, 4),
+                "extrapolated": list(self.extrapolated)}
+
+
+def coverage_of(static: StaticFit) -> Coverage:
+    seen = static.data[0] * DEG
+    lo, hi = float(seen.min()), float(seen.max())
+    fitted_lo, fitted_hi = static.theta_min_rad.value * DEG, static.theta_max_rad.value * DEG
+    out = tuple(key for key, beyond in (("theta_min_deg", lo - fitted_lo), ("theta_max_deg", fitted_hi - hi))
+                if beyond > EXTRAPOLATION_DEG)
+    return Coverage((lo, hi), (hi - lo) / max(fitted_hi - fitted_lo, 1e-9), out)
+
+
+def program_parts(log: Log) -> dict[str, float]:
+    """The share of each part of the identification program (at its 60 s pace) a log holds: a run
+    stopped early (a safety stop) holds the parts before it."""
+    end = float(log.t_s[-1]) if log.t_s.size else 0.0
+    starts = (0.0, *PART_ENDS_S[:-1])
+    return {name: round(min(max((end - a) / (b - a), 0.0), 1.0), 3)
+            for name, a, b in zip(PARTS, starts, PART_ENDS_S, strict=True)}
 
 
 @dataclass(frozen=True)
@@ -37,6 +75,7 @@ class JointIdentification:
     channels: tuple[ChannelFit, ChannelFit]
     values: dict[str, Estimate]
     """the identified: block's keys (c_k0_nm_per_rad_psi, ..., theta_max_deg)"""
+    coverage: Coverage
 
 
 def _combined_scale(static: StaticFit, dynamic: DynamicFit | None) -> tuple[float, float]:
@@ -83,7 +122,8 @@ def identify_joint(model: BenchModel, segments: list[Segment], i: int) -> JointI
         values["c_b1_nms_per_rad_psi"] = dynamic.c_b1
     start = _pump_start()
     channels = tuple(fit_channel(segments, i, side, model.hardware.supply_v, start) for side in (0, 1))
-    return JointIdentification(model.names[i], sensors, static, dynamic, fit_pump_map(segments, i), channels, values)  # type: ignore[arg-type]
+    return JointIdentification(model.names[i], sensors, static, dynamic, fit_pump_map(segments, i), channels,  # type: ignore[arg-type]
+                               values, coverage_of(static))
 
 
 def identify(model: BenchModel, logs: list[Log]) -> list[JointIdentification]:
@@ -93,9 +133,10 @@ def identify(model: BenchModel, logs: list[Log]) -> list[JointIdentification]:
 
 def as_json(results: list[JointIdentification]) -> dict:
     """``{"joints": {name: {key: {value, stderr}}}, "pump": {name: ...}, "sensors": {name: ...},
-    "residuals": {name: ...}}``."""
-    joints, pump, sensors, residuals = {}, {}, {}, {}
+    "residuals": {name: ...}, "coverage": {name: ...}}``."""
+    joints, pump, sensors, residuals, coverage = {}, {}, {}, {}, {}
     for r in results:
+        coverage[r.name] = r.coverage.as_dict()
         joints[r.name] = {k: e.as_dict() for k, e in r.values.items()}
         entry: dict = {}
         if r.pump_map is not None:
@@ -114,15 +155,16 @@ def as_json(results: list[JointIdentification]) -> dict:
             "pump_map_psi": r.pump_map.residual_psi if r.pump_map else None,
             "pump_dynamics_psi": [c.residual_psi for c in r.channels],
         }
-    return {"joints": joints, "pump": pump, "sensors": sensors, "residuals": residuals}
+    return {"joints": joints, "pump": pump, "sensors": sensors, "residuals": residuals, "coverage": coverage}
 
 
 def identified_values(results: list[JointIdentification]) -> dict[str, dict]:
     """What ``--write`` puts in each joint's ``identified:`` block: every value the data pinned
-    down (a finite standard error), the sensor lines and the pump map where they were fitted."""
+    down (a finite standard error, a limit the data reached: :class:`Coverage`), the sensor lines
+    and the pump map where they were fitted."""
     out: dict[str, dict] = {}
     for r in results:
-        entry: dict = {k: e.value for k, e in r.values.items() if math.isfinite(e.stderr)}
+        entry: dict = {k: e.value for k, e in r.values.items() if math.isfinite(e.stderr) and k not in r.coverage.extrapolated}
         if r.sensors is not None:
             s = r.sensors
             entry["sensors"] = {"ct1_v_per_rad": s.ct1_v_per_rad.value, "ct2_v": s.ct2_v.value,

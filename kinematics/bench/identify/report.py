@@ -27,8 +27,8 @@ def _row(key: str, e: Estimate, before: float | None = None) -> str:
 
 def report_text(model: BenchModel, results: list[JointIdentification], logs: list[str]) -> str:
     lines = [f"# Identification of {model.design.name}", "",
-             f"From {len(logs)} log(s): {', '.join(logs)}. Standard errors assume independent residuals; the "
-             "residuals of a time series are not, so take them as lower bounds.", ""]
+             f"From {len(logs)} log(s): {', '.join(logs)}. Standard errors are widened for the residuals' "
+             "lag-one autocorrelation (a time series' residuals are not independent).", ""]
     for r, joint in zip(results, model.joints, strict=True):
         lines += [f"## Joint {r.name}", "", "| value | fitted | standard error | design |", "|---|---|---|---|"]
         for key, e in r.values.items():
