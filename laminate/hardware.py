@@ -262,3 +262,20 @@ def hardware_problems(hw: Hardware, joint_names: list[str]) -> list[tuple[str, t
         out.append((f"joint(s) {', '.join(map(repr, missing))} have no wiring: every joint needs angle_pins, "
                     "pressure_pins and pump_pins", ("hardware", "joints")))
     return out
+
+
+def calibration_advice(hw: Hardware, joint_names: list[str]) -> str | None:
+    """What to do when joints have no reference channel (their sensor lines and limits cannot be
+    measured against a true angle), in the chain's order ``joint_names``; None when every joint
+    has one. One reference moved from joint to joint, base first (each joint calibrated carries
+    its own lines into the next one's fits), or the design's values as given."""
+    missing = [n for n in joint_names if n in hw.joints and hw.joints[n].reference is None]
+    if not missing:
+        return None
+    free = hw.pins.analog_count - len(hw.analog_channels())
+    where = (f"{free} analog input(s) are free: wire one reference channel there" if free else
+             f"all {hw.pins.analog_count} analog inputs of the {hw.board} are in use: free one for a reference channel "
+             "(a calibration run needs only the joint it calibrates: its four inputs and the reference)")
+    return (f"joint(s) {', '.join(missing)} have no reference channel; {where} and move it from joint to joint in "
+            f"this order: {', '.join(missing)} (probe, experiment and identify for each), or keep the design's "
+            "sensor lines and limits as given")

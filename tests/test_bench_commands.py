@@ -273,3 +273,22 @@ def test_the_loop_rate_is_the_boards_frames_over_the_boards_time_not_the_catch_u
     host = np.array(record.received_s)
     assert (host.size - 1) / (host[-1] - host[0]) > 260.0  # what counting the catch-up on the host's clock reads
     assert timing["answers_per_s"] < timing["loop_rate_hz"]  # the bunch got one answer
+
+
+def test_check_says_when_the_analog_inputs_leave_no_reference_and_offers_the_calibration_order(tmp_path):
+    import json
+
+    data = chain_data(4)
+    names = [link["joint"]["name"] for link in data["linkage"]["chain"]["links"]]
+    data["hardware"] = hardware_data(names, reference=False)  # 4 x 4 inputs: all 16 of the Mega
+    path = tmp_path / "arm.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    done = laminate("check", path, "--json")
+    assert done.returncode in (0, 2), done.stderr
+    advice = json.loads(done.stdout)["calibration"]
+    assert "all 16 analog inputs of the arduino_mega are in use" in advice
+    assert f"in this order: {', '.join(names)}" in advice and "the design's sensor lines and limits as given" in advice
+    three = chain_data(3)
+    three["hardware"] = hardware_data([link["joint"]["name"] for link in three["linkage"]["chain"]["links"]])
+    path.write_text(yaml.safe_dump(three, sort_keys=False))
+    assert json.loads(laminate("check", path, "--json").stdout)["calibration"] is None  # a reference on every joint

@@ -64,6 +64,10 @@ def _check(design_file: Path, as_json: bool, verbose: bool) -> None:
         joints = joints_report(design)  # a pouch no longer than its gap is a located error
     results = run_rules(laminate)
     report: dict[str, Any] = {"ok": True, **summary(laminate), "joints": joints}
+    if design.hardware is not None:
+        from laminate.hardware import calibration_advice
+
+        report["calibration"] = calibration_advice(design.hardware, [j.name for j in design.joints])
     report["rules"] = [r.as_dict() for r in results]
     report["ok"] = not any(r.status == "fail" for r in results)
     if as_json:
@@ -90,6 +94,8 @@ def _print_report(report: dict[str, Any], results: Any, verbose: bool) -> None:
     else:
         console.print(joints_compact(report["topology"], report["joints"], f"{name}: joints", console.width))
     console.print(rules_table(results, f"{name}: design rules", console.width, verbose=verbose))
+    if report.get("calibration"):
+        console.print(f"[yellow]bench:[/] {report['calibration']}", highlight=False)
     if not verbose:
         console.print("[dim](one line each; --verbose for the full text)[/]", highlight=False)
     if report["ok"]:
