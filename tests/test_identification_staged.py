@@ -122,3 +122,28 @@ def test_a_run_stopped_by_a_safety_limit_is_identified_and_says_what_it_covered(
     assert written is not None and written.c_k0_nm_per_rad_psi is not None
     before = load_design(DESIGNS / "single_joint.yaml").joints[0].identified
     assert before is not None and (written.theta_min_deg, written.theta_max_deg) == (before.theta_min_deg, before.theta_max_deg)
+
+
+def test_a_limit_beyond_the_pouch_geometrys_stroke_is_flagged_and_not_written():
+    """The single joint's pouch binds at 92.7 deg; a fit that says 100 deg (a reference channel
+    calibrated wrong, say) is flagged, and --write leaves it out unless forced."""
+    from dataclasses import replace
+
+    from kinematics.bench.identify.fit import beyond_geometry, identified_values, identify
+    from kinematics.bench.identify.stats import Estimate
+    from kinematics.bench.staging import measure_probe, scaled
+
+    model = bench_model(load_design(DESIGNS / "single_joint.yaml"))
+    truth = truth_of(model, PlantFile())
+    probe_log, _ = run_program_simulated(model, truth, identification_program(1, model.hardware.supply_v, scales=(PROBE_SCALES,)))
+    staged = identification_program(1, model.hardware.supply_v, scales=scaled(model, measure_probe(model, probe_log)))
+    log, outcome = run_program_simulated(model, truth, staged)
+    assert outcome.stop_reason is None
+    (result,) = identify(model, [log])
+    assert beyond_geometry(model, [result]) == {"joint": ()}  # the truth, +-90 deg, lies inside the stroke
+    wrong = replace(result, values={**result.values, "theta_max_deg": Estimate(100.0, 0.5)},
+                    coverage=replace(result.coverage, extrapolated=()))
+    beyond = beyond_geometry(model, [wrong])
+    assert beyond == {"joint": ("theta_max_deg",)}
+    assert "theta_max_deg" not in identified_values([wrong], beyond)["joint"]
+    assert identified_values([wrong])["joint"]["theta_max_deg"] == 100.0  # --force

@@ -23,7 +23,8 @@ def identify(
                                     "(comments and layout kept)"),
     output: Path | None = typer.Option(None, "-o", "--output", metavar="DIR",
                                        help=output_help("identification", "out/<design>_identify")),
-    force: bool = typer.Option(False, "--force", help=FORCE_HELP),
+    force: bool = typer.Option(False, "--force", help=FORCE_HELP + "; with --write, also write limits beyond the "
+                                                              "pouch geometry's stroke"),
 ) -> None:
     """Identify the sensor lines, c_k, c_b, angle limits, pump map and pump dynamics from logs."""
     from rich.markup import escape
@@ -36,7 +37,7 @@ def identify(
     with design_errors():
         design = load_design(design_file)
         from kinematics.bench.identify.fit import as_json as to_json
-        from kinematics.bench.identify.fit import identified_values, program_parts
+        from kinematics.bench.identify.fit import beyond_geometry, identified_values, program_parts
         from kinematics.bench.identify.fit import identify as fit_all
         from kinematics.bench.identify.report import report_text, write_plots
         from kinematics.bench.log import read_log
@@ -52,6 +53,8 @@ def identify(
             raise fail(f"{', '.join(map(str, logs))}: cannot identify {design.name}: {err}") from None
         payload = to_json(results)
         payload["program"] = {path.name: program_parts(log) for path, log in zip(logs, data, strict=True)}
+        beyond = beyond_geometry(model, results)
+        payload["beyond_geometry"] = {name: list(keys) for name, keys in beyond.items()}
         (tmp / "identify.json").write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n", encoding="utf-8")
         plots = write_plots(results, tmp)
         (tmp / "identify.md").write_text(report_text(model, results, [p.name for p in logs]), encoding="utf-8")
@@ -60,7 +63,7 @@ def identify(
         from laminate.design_edit import write_identified
 
         with design_errors():
-            write_identified(design, identified_values(results))
+            write_identified(design, identified_values(results, None if force else beyond))
     if as_json:
         typer.echo(json.dumps(payload, indent=2, sort_keys=True))
         return
@@ -87,6 +90,10 @@ def _warn_coverage(console: object, payload: dict) -> None:
         if missing:
             say(f"[yellow]warning:[/] {log} holds only part of the identification program ({', '.join(missing)}); "
                 "the values its missing parts pin down carry that in their standard errors", highlight=False)
+    for joint, keys in payload["beyond_geometry"].items():
+        if keys:
+            say(f"[yellow]warning:[/] joint {joint!r}: {', '.join(keys)} identified beyond the pouch geometry's stroke "
+                "(the fit or the reference's calibration is off): not written by --write without --force", highlight=False)
     for joint, c in payload["coverage"].items():
         lo, hi = c["observed_deg"]
         if c["extrapolated"]:

@@ -158,13 +158,33 @@ def as_json(results: list[JointIdentification]) -> dict:
     return {"joints": joints, "pump": pump, "sensors": sensors, "residuals": residuals, "coverage": coverage}
 
 
-def identified_values(results: list[JointIdentification]) -> dict[str, dict]:
+def beyond_geometry(model: BenchModel, results: list[JointIdentification]) -> dict[str, tuple[str, ...]]:
+    """The limits each joint was identified past its pouch geometry's stroke (the binding angle of
+    :mod:`laminate.joint_physics`, whatever the design's identified values say), by more than the
+    fit's 3 standard errors: a pouch cannot turn its joint further, so the fit or the reference
+    channel's calibration is off."""
+    from laminate.joint_physics import lumped_parameters
+
+    design = model.design
+    out: dict[str, tuple[str, ...]] = {}
+    for r in results:
+        spec = next(j for j in design.joints if j.name == r.name)
+        geometry = lumped_parameters(design, spec.model_copy(update={"identified": None}))
+        lo, hi = r.values["theta_min_deg"], r.values["theta_max_deg"]
+        out[r.name] = tuple(key for key, past in (("theta_min_deg", geometry.theta_min_rad * DEG - lo.value - 3 * lo.stderr),
+                                                  ("theta_max_deg", hi.value - 3 * hi.stderr - geometry.theta_max_rad * DEG))
+                            if past > 0)
+    return out
+
+
+def identified_values(results: list[JointIdentification], skip: dict[str, tuple[str, ...]] | None = None) -> dict[str, dict]:
     """What ``--write`` puts in each joint's ``identified:`` block: every value the data pinned
-    down (a finite standard error, a limit the data reached: :class:`Coverage`), the sensor lines
-    and the pump map where they were fitted."""
+    down (a finite standard error, a limit the data reached: :class:`Coverage`) but those in
+    ``skip``, the sensor lines and the pump map where they were fitted."""
     out: dict[str, dict] = {}
     for r in results:
-        entry: dict = {k: e.value for k, e in r.values.items() if math.isfinite(e.stderr) and k not in r.coverage.extrapolated}
+        left_out = {*r.coverage.extrapolated, *(skip or {}).get(r.name, ())}
+        entry: dict = {k: e.value for k, e in r.values.items() if math.isfinite(e.stderr) and k not in left_out}
         if r.sensors is not None:
             s = r.sensors
             entry["sensors"] = {"ct1_v_per_rad": s.ct1_v_per_rad.value, "ct2_v": s.ct2_v.value,
