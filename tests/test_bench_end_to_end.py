@@ -98,8 +98,10 @@ def identified(tmp_path_factory, pace):
                 run.terminate()
                 run.wait()
             emulator.close()
+    # the nominal program's sweeps see about 60 % of each range: its limits are extrapolations of
+    # (5), which --write takes only with --force (the staged experiment: tests/test_identification_staged.py)
     fits = {name: subprocess.Popen([*LAMINATE, "identify", str(design), str(folder / "run" / "log.csv"), "--json", "--write",
-                                    "-o", str(folder / "identify")], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                    "--force", "-o", str(folder / "identify")], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                    text=True, cwd=REPO)
             for name, (folder, design, _, _) in jobs.items()}
     for name, process in fits.items():

@@ -110,7 +110,7 @@ def test_a_run_stopped_by_a_safety_limit_is_identified_and_says_what_it_covered(
                     env={**os.environ, "COLUMNS": "200"})
     assert done.returncode == 0, done.stderr
     assert "holds only part of the identification program" in done.stderr and "chirps" in done.stderr
-    assert "extrapolated, not written by --write" in done.stderr
+    assert "extrapolated, not written by --write without --force" in done.stderr
     result = json.loads((tmp_path / "id" / "identify.json").read_text())
     parts = result["program"]["log.csv"]
     assert parts["sweeps"] == 1.0 and parts["steps"] == 1.0 and 0.0 < parts["chirps"] < 1.0
@@ -129,7 +129,7 @@ def test_a_limit_beyond_the_pouch_geometrys_stroke_is_flagged_and_not_written():
     calibrated wrong, say) is flagged, and --write leaves it out unless forced."""
     from dataclasses import replace
 
-    from kinematics.bench.identify.fit import beyond_geometry, identified_values, identify
+    from kinematics.bench.identify.fit import beyond_geometry, flagged, identified_values, identify
     from kinematics.bench.identify.stats import Estimate
     from kinematics.bench.staging import measure_probe, scaled
 
@@ -145,5 +145,6 @@ def test_a_limit_beyond_the_pouch_geometrys_stroke_is_flagged_and_not_written():
                     coverage=replace(result.coverage, extrapolated=()))
     beyond = beyond_geometry(model, [wrong])
     assert beyond == {"joint": ("theta_max_deg",)}
+    assert flagged(model, [wrong]) == beyond
     assert "theta_max_deg" not in identified_values([wrong], beyond)["joint"]
     assert identified_values([wrong])["joint"]["theta_max_deg"] == 100.0  # --force

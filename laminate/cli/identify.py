@@ -23,8 +23,8 @@ def identify(
                                     "(comments and layout kept)"),
     output: Path | None = typer.Option(None, "-o", "--output", metavar="DIR",
                                        help=output_help("identification", "out/<design>_identify")),
-    force: bool = typer.Option(False, "--force", help=FORCE_HELP + "; with --write, also write limits beyond the "
-                                                              "pouch geometry's stroke"),
+    force: bool = typer.Option(False, "--force", help=FORCE_HELP + "; with --write, also write the limits flagged "
+                                                              "(extrapolated, or beyond the pouch geometry's stroke)"),
 ) -> None:
     """Identify the sensor lines, c_k, c_b, angle limits, pump map and pump dynamics from logs."""
     from rich.markup import escape
@@ -37,7 +37,7 @@ def identify(
     with design_errors():
         design = load_design(design_file)
         from kinematics.bench.identify.fit import as_json as to_json
-        from kinematics.bench.identify.fit import beyond_geometry, identified_values, program_parts
+        from kinematics.bench.identify.fit import beyond_geometry, flagged, identified_values, program_parts
         from kinematics.bench.identify.fit import identify as fit_all
         from kinematics.bench.identify.report import report_text, write_plots
         from kinematics.bench.log import read_log
@@ -63,7 +63,7 @@ def identify(
         from laminate.design_edit import write_identified
 
         with design_errors():
-            write_identified(design, identified_values(results, None if force else beyond))
+            write_identified(design, identified_values(results, None if force else flagged(model, results)))
     if as_json:
         typer.echo(json.dumps(payload, indent=2, sort_keys=True))
         return
@@ -99,4 +99,4 @@ def _warn_coverage(console: object, payload: dict) -> None:
         if c["extrapolated"]:
             say(f"[yellow]warning:[/] joint {joint!r}: the sweeps covered {lo:.1f} to {hi:.1f} deg "
                 f"({c['fraction_of_range']:.0%} of the fitted range); {', '.join(c['extrapolated'])} lie beyond it: "
-                "extrapolated, not written by --write", highlight=False)
+                "extrapolated, not written by --write without --force", highlight=False)

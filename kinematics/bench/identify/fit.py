@@ -177,13 +177,20 @@ def beyond_geometry(model: BenchModel, results: list[JointIdentification]) -> di
     return out
 
 
+def flagged(model: BenchModel, results: list[JointIdentification]) -> dict[str, tuple[str, ...]]:
+    """Per joint, the values ``--write`` leaves out unless forced: limits extrapolated past what the
+    sweeps saw (:class:`Coverage`) and limits past the pouch geometry's stroke (:func:`beyond_geometry`)."""
+    beyond = beyond_geometry(model, results)
+    return {r.name: tuple(dict.fromkeys((*r.coverage.extrapolated, *beyond[r.name]))) for r in results}
+
+
 def identified_values(results: list[JointIdentification], skip: dict[str, tuple[str, ...]] | None = None) -> dict[str, dict]:
     """What ``--write`` puts in each joint's ``identified:`` block: every value the data pinned
-    down (a finite standard error, a limit the data reached: :class:`Coverage`) but those in
-    ``skip``, the sensor lines and the pump map where they were fitted."""
+    down (a finite standard error) but those in ``skip`` (:func:`flagged`), the sensor lines and
+    the pump map where they were fitted."""
     out: dict[str, dict] = {}
     for r in results:
-        left_out = {*r.coverage.extrapolated, *(skip or {}).get(r.name, ())}
+        left_out = set((skip or {}).get(r.name, ()))
         entry: dict = {k: e.value for k, e in r.values.items() if math.isfinite(e.stderr) and k not in left_out}
         if r.sensors is not None:
             s = r.sensors
