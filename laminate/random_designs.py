@@ -357,8 +357,7 @@ def _frame(side: int) -> tuple[tuple[float, float], tuple[float, float]]:
     return out, (-out[1], out[0])
 
 
-def random_tree(rng: random.Random, name: str = "gen_tree", corner: bool | None = None,
-                n_arms: int | None = None) -> dict[str, Any]:
+def random_tree(rng: random.Random, name: str = "gen_tree", corner: bool | None = None, n_arms: int | None = None) -> dict:
     """A hub with arms on two to four sides (``n_arms``, default drawn), the hub or a one-joint
     stem as base; about half the hub-based ones (all with ``corner``, none with ``corner=False``)
     with their arms in the hub's corners beside a free side."""
@@ -438,9 +437,8 @@ def _corner_hub(rng: random.Random, common: _Common, arms_spec: dict[int, dict[s
     need[free] = need.get(free, 0.0) - (pieces[free] if free in sides else 0.0) + row
     side_len = [max(max([v for s, v in need.items() if s % 2 == axis] + [0.0]) + rng.uniform(0.0, 8.0),
                     _fan_width(common, n_total)) for axis in (0, 1)]  # sides 0/2 run along y, 1/3 along x
-    # each arm in one corner of its side, drawn
     places = {s: (arms_spec[s]["width"], rng.choice((-1.0, 1.0)) * (side_len[s % 2] / 2 - pieces[s] - arms_spec[s]["width"] / 2))
-              for s in sides}
+              for s in sides}  # each arm in one corner of its side, drawn
     return side_len[1], side_len[0], places
 
 
