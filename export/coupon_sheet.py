@@ -111,12 +111,13 @@ def coupon_section(laminate: Laminate) -> list[str]:
     design = laminate.design
     coupon = build_coupon(design)
     lines = [
-        "## Test coupon (before the first job)",
+        "## Test coupon (after the fixture, before the part's sheets)",
         "",
         f"`cut/{COUPON_FILE}` tunes the kerf, weld and thickness settings on scraps before the part is cut. Each stock's "
-        "pieces are on their own DXF layers `<stock>_<process>`; cut one stock at a time: lay a scrap of it on the bed "
-        "under its pieces, select only those pieces and cut the selection (LightBurn: *Cut Selected Graphics*; ULS: "
-        f"print the selection), with that stock's rows of `cut/cut_settings.csv` (file `coupon.dxf`). These pieces are "
+        "pieces are on their own DXF layers `<stock>_<process>`; cut one stock at a time: lay a scrap of it under its "
+        "pieces (the plate's stock on the bed itself, every other stock on paper on the fixture plate), select only those "
+        "pieces and cut the selection (LightBurn: *Cut Selected Graphics*; ULS: print the selection), with that stock's "
+        f"rows of `cut/cut_settings.csv` (file `coupon.dxf`; its `focus_height_mm` is the thickness to enter). These pieces are "
         "not kerf-compensated and register with nothing. After measuring, set the keys below in the design and rebuild; "
         f"then cut the test joint ({TEST_JOINTS} joints of joint {design.joints[0].name!r}'s pouch in the design's stack, "
         "kerf-compensated and registered like the part) from the rebuilt coupon: it runs the build's own process in small.",
