@@ -48,7 +48,7 @@ from laminate.bridges import moat_outer, place_bridges
 from laminate.channels import Channel, Routes, check_channel_sizes, route_channels
 from laminate.joint_layout import JointLayout
 from laminate.joint_regions import WINDOW_CLEARANCE_MM, build_regions
-from laminate.kerf import grow_kept, hole_radius, shrink_removed
+from laminate.kerf import MITRE_LIMIT, grow_kept, hole_radius, shrink_removed
 from laminate.lanes import plan_lanes
 from laminate.linkage import FlatLinkage, Vec, build_linkage
 from laminate.registration import FIXTURE_LAYER, fixture_kerf_mm, fixture_paths
@@ -72,6 +72,13 @@ LEAD_MARK_HALF_WIDTH_MM = 0.6
 # cut away with them: a web that thin (a barb column's pads stand a bond apart) tears when the
 # liner is peeled, and it would hold the plies beside the tube anyway.
 ZONE_MERGE_WEBS = 2.0
+# Adhesive a tube zone leaves beside it (at a corner, between a zone and the outline) narrower
+# than the least web times this is cut away with the zone: the rules warn within 10 % of a limit.
+ZONE_SLIVER_WEBS = 1.1
+# A sliver smaller than this is round-off of an opening at a corner, not adhesive, mm^2.
+ZONE_SLIVER_AREA_MM2 = 1e-4
+# ... and it touches a zone when it lies within this of it, mm (the difference's round-off).
+ZONE_SLIVER_TOUCH_MM = 1e-6
 
 
 @dataclass(frozen=True)
@@ -199,7 +206,7 @@ def build_layers(routes: Routes) -> Laminate:
     gaps = shapely.union_all([joint.gap for joint in linkage.joints]).intersection(moat)
     links = shapely.union_all([link.polygon for link in linkage.links])
     interiors = shapely.union_all([layout.pouch_interior for layout in layouts.values()])
-    zones = _tube_zones(design, channels, moat)
+    zones = _tube_zones(design, channels, moat, links.difference(interiors))
 
     rigid_removed = shapely.union_all([moat.difference(outline).difference(shapely.union_all(bridges)), gaps])
     paths: list[Path] = []
@@ -310,18 +317,32 @@ def edge_mouths(outline: Polygon, channels: tuple[Channel, ...]) -> tuple[Polygo
     return tuple(c.port for c in channels if not outline.covers(c.port))
 
 
-def _tube_zones(design: Design, channels: tuple[Channel, ...], moat: Polygon) -> BaseGeometry:
-    """What every adhesive layer loses round the ports: every face's tube zones, two zones less
-    than :data:`ZONE_MERGE_WEBS` least webs apart cut as one with the hull of the pair (the web
-    between them goes, and no narrow neck of cut is left), past the outline only as far as the
-    moat."""
+def _tube_zones(design: Design, channels: tuple[Channel, ...], moat: Polygon, glued: BaseGeometry) -> BaseGeometry:
+    """What every adhesive layer (``glued`` before the zones) loses round the ports: every face's
+    tube zones, two zones less than :data:`ZONE_MERGE_WEBS` least webs apart cut as one with the
+    hull of the pair (the web between them goes, and no narrow neck of cut is left), and the
+    slivers they leave (:func:`_zone_slivers`), past the outline only as far as the moat."""
     zones = [c.tube_zone for c in channels if c.tube_zone is not None]
     webs = [design.material_of(layer).rules.min_web_mm for layer in design.layers if layer.role == "adhesive"]
     if not zones or not webs:
         return Polygon()
     left, right = shapely.STRtree(zones).query(zones, predicate="dwithin", distance=ZONE_MERGE_WEBS * max(webs))
     hulls = [shapely.union(zones[i], zones[j]).convex_hull for i, j in zip(left, right, strict=True) if i < j]
-    return shapely.union_all(zones + hulls).intersection(moat)
+    cut = shapely.union_all(zones + hulls)
+    return shapely.union(cut, _zone_slivers(cut, glued, max(webs))).intersection(moat)
+
+
+def _zone_slivers(zones: BaseGeometry, glued: BaseGeometry, web_mm: float) -> BaseGeometry:
+    """The adhesive the zones leave narrower than :data:`ZONE_SLIVER_WEBS` least webs beside
+    them (a wedge at a corner where one face's mouths stand on one edge and the other's on the
+    next): what an opening of the rest by that width loses, in the pieces that touch a zone."""
+    rest = glued.difference(zones)
+    half = ZONE_SLIVER_WEBS * web_mm / 2.0
+    eroded = rest.buffer(-half, join_style="mitre", mitre_limit=MITRE_LIMIT)
+    opened = eroded.buffer(half, join_style="mitre", mitre_limit=MITRE_LIMIT)
+    thin = [p for p in polygons(rest.difference(opened))
+            if p.area > ZONE_SLIVER_AREA_MM2 and shapely.dwithin(p, zones, ZONE_SLIVER_TOUCH_MM)]
+    return shapely.union_all(thin) if thin else Polygon()
 
 
 def mouth_room(design: Design, outline: Polygon, channels: tuple[Channel, ...]) -> BaseGeometry:

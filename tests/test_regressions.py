@@ -15,7 +15,8 @@ from shapely.geometry import Polygon
 
 from invariants import check_laminate, folds, lane_crossings
 from laminate.bridges import bridge_tabs
-from laminate.geometry import build_laminate, polygons
+from laminate.examples import chain_data
+from laminate.geometry import ZONE_MERGE_WEBS, bottom_windows, build_laminate, polygons
 from laminate.rules import run_rules
 from laminate.spec import design_from_data
 
@@ -264,3 +265,32 @@ def test_a_gap_beside_a_slanted_edge_runs_out_past_the_outline_at_both_ends():
     assert len(beyond) == 2, "the gap does not run out past the outline at both ends"
     for piece in beyond:  # each runs on 2 mm past the outline, the gap's full width
         assert piece.area == pytest.approx(joint.spec.gap_mm * (joint.spec.gap_mm + 1.0), rel=0.05)
+
+
+def test_adhesive_left_at_a_corner_between_two_faces_tube_zones_is_cut_with_them():
+    """The top face's mouths on the base's end, the bottom's on its side (a 46 x 38 mm base, 2.4 mm
+    tubes). Every adhesive layer is cut away under both faces' tube zones; the old cut left a
+    wedge of adhesive between the last zones at the corner, and min_web failed it: 0.36 mm where
+    0.5 is needed. The wedge now goes with the zones, and nothing more than slivers does."""
+    data = chain_data(4)
+    data["ports"] = {"tube_od_mm": 2.4, "face_clearance_mm": 1.5}
+    data["linkage"]["chain"]["base"].update(length_mm=46, width_mm=38)
+    lam = _build(data)
+    each = [c.tube_zone for c in lam.channels if c.tube_zone is not None]
+    zones = shapely.union_all(each)
+    adhesives = [layer for layer in lam.design.layers if layer.role == "adhesive"]
+    merge = ZONE_MERGE_WEBS * max(lam.design.material_of(layer).rules.min_web_mm for layer in adhesives)  # cut as one
+    hulls = shapely.union_all([a.union(b).convex_hull for a in each for b in each if a is not b and a.distance(b) < merge])
+    faces = {c.face for c in lam.channels}
+    assert faces == {"top", "bottom"}
+    for layer in adhesives:
+        kept = lam.material[layer.name]
+        assert kept.intersection(zones).area < 1e-9, f"{layer.name}: adhesive under a tube zone"
+        corner = shapely.Point(lam.linkage.outline.bounds[0], lam.linkage.outline.bounds[1])
+        assert kept.distance(corner) > 0.5, f"{layer.name}: adhesive left in the corner beside the zones"
+    # away from the zones every adhesive layer keeps what it kept before: the cut stays local
+    interiors = shapely.union_all([layout.pouch_interior for layout in lam.layouts.values()])
+    links = shapely.union_all([link.polygon for link in lam.linkage.links])
+    far = links.difference(interiors).difference(zones.union(hulls).buffer(1.0)).difference(bottom_windows(lam.layouts))
+    for layer in adhesives:
+        assert far.difference(lam.material[layer.name]).area < 1e-6, f"{layer.name} lost adhesive away from the zones"
