@@ -5,7 +5,9 @@ The rigid layer's moat frees the part from the frame all round; each link keeps
 link's own outline, square to it, from a little inside the link to a little into the frame, and
 only where it really joins the two: its far end must lie in the frame (beyond the moat), and it
 keeps clear of every gap and of every inside corner of the outline, where the moat of the other
-edge would cut it free or leave it hanging on a sliver, and of the ports' mouths (a tube goes in
+edge would cut it free or leave it hanging on a sliver, and of every corner of the moat's own
+edge (where another edge's moat meets this one's, a tab's far end would keep a tooth of moat
+thinner than a web), and of the ports' mouths (a tube goes in
 there once the release has cut the tab). Among the places that qualify, the first
 tab goes in the middle of the link's longest qualifying stretch and each next one as far as
 possible from those already placed. The ``bridges`` rule then checks, on the cut rigid sheet,
@@ -67,16 +69,27 @@ def moat_outer(design: Design, outline: Polygon) -> Polygon:
     return max((g for g in shapely.get_parts(moat) if isinstance(g, Polygon)), key=lambda g: g.area)
 
 
-def _concave_vertices(outline: Polygon) -> np.ndarray:
-    """The outline's inside corners, (n, 2)."""
-    ring = shapely.get_coordinates(shapely.geometry.polygon.orient(outline, 1.0).exterior)[:-1]
+def _turns(polygon: Polygon) -> tuple[np.ndarray, np.ndarray]:
+    """The exterior's vertices, (n, 2), counter-clockwise, and the turn at each, degrees (left +)."""
+    ring = shapely.get_coordinates(shapely.geometry.polygon.orient(polygon, 1.0).exterior)[:-1]
     prev = np.roll(ring, 1, axis=0)
     nxt = np.roll(ring, -1, axis=0)
     a, b = ring - prev, nxt - ring
     cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     dot = (a * b).sum(axis=1)
-    turn = np.degrees(np.arctan2(cross, dot))
+    return ring, np.degrees(np.arctan2(cross, dot))
+
+
+def _concave_vertices(outline: Polygon) -> np.ndarray:
+    """The outline's inside corners, (n, 2)."""
+    ring, turn = _turns(outline)
     return ring[turn < -CONCAVE_DEG]  # a counter-clockwise ring turns right at inside corners
+
+
+def _corners(polygon: Polygon) -> BaseGeometry:
+    """The exterior's corners, either way (round-off vertices on a straight edge turn less)."""
+    ring, turn = _turns(polygon)
+    return shapely.multipoints(ring[np.abs(turn) > CONCAVE_DEG])
 
 
 # At most this many places are tried on one straight stretch (evenly spread).
@@ -89,6 +102,7 @@ class _Keep:
 
     clear: BaseGeometry
     moat_outer: BaseGeometry
+    moat_corners: BaseGeometry
 
 
 def _keep(design: Design, linkage: FlatLinkage, avoid: BaseGeometry | None = None) -> _Keep:
@@ -102,9 +116,10 @@ def _keep(design: Design, linkage: FlatLinkage, avoid: BaseGeometry | None = Non
     keep_clear += [Point(c).buffer(fixtures.moat_mm + half + web) for c in _concave_vertices(linkage.outline)]
     clear = shapely.union_all(keep_clear)
     moat = moat_outer(design, linkage.outline)
-    shapely.prepare(clear)
-    shapely.prepare(moat)
-    return _Keep(clear, moat)
+    corners = _corners(moat)
+    for geometry in (clear, moat, corners):
+        shapely.prepare(geometry)
+    return _Keep(clear, moat, corners)
 
 
 def bridge_candidates(
@@ -139,7 +154,10 @@ def bridge_candidates(
             rings = np.stack([mids + along * a + normal * b for a, b in corners], axis=1)
             rects = np.asarray(shapely.polygons(rings))  # one polygon per row of rings
             ends = shapely.linestrings(np.stack([rings[:, 3], rings[:, 2]], axis=1))
-            ok = np.asarray(~shapely.intersects(keep.clear, rects) & ~shapely.intersects(keep.moat_outer, ends))
+            # a corner of the moat's edge inside a tab leaves it a tooth or strip of moat thinner
+            # than a web at its far end (where another edge's moat meets this one's)
+            ok = np.asarray(~shapely.intersects(keep.clear, rects) & ~shapely.intersects(keep.moat_outer, ends)
+                            & ~shapely.intersects(keep.moat_corners, rects))
             out += [((stretch, k), r) for k, (r, good) in enumerate(zip(rects, ok, strict=True)) if good]
             stretch += 1
     return out

@@ -14,7 +14,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from invariants import check_laminate, folds, lane_crossings
-from laminate.bridges import bridge_tabs
+from laminate.bridges import bridge_tabs, moat_outer
 from laminate.examples import chain_data
 from laminate.geometry import ZONE_MERGE_WEBS, bottom_windows, build_laminate, polygons
 from laminate.rules import run_rules
@@ -294,3 +294,41 @@ def test_adhesive_left_at_a_corner_between_two_faces_tube_zones_is_cut_with_them
     far = links.difference(interiors).difference(zones.union(hulls).buffer(1.0)).difference(bottom_windows(lam.layouts))
     for layer in adhesives:
         assert far.difference(lam.material[layer.name]).area < 1e-6, f"{layer.name} lost adhesive away from the zones"
+
+
+def _generated_chain_9192() -> dict[str, Any]:
+    """``random_design_data(random.Random(9192), "chain")`` as it was drawn (a five-joint chain
+    bending left and right, 2.94 mm moat, 0.82 mm bridges)."""
+    def joint(name: str, gap: float, length: float, width: float, seal: float, **axis: float) -> dict[str, Any]:
+        return {"name": name, "gap_mm": gap,
+                "pouch": {"length_mm": length, "width_mm": width, "seal_margin_mm": seal}, **axis}
+
+    links = [
+        _link("link1", 53.28, joint("j1", 1.01, 10.69, 8.32, 1.19, axis_deg=68.42), width_mm=46.96),
+        _link("link2", 55.76, joint("j2", 0.79, 10.01, 8.29, 1.29, axis_deg=124.68), width_mm=47.16, heading_deg=11.0),
+        _link("link3", 85.8, joint("j3", 1.28, 11.8, 9.44, 1.98, axis_deg=63.98), width_mm=51.43, heading_deg=31.42),
+        _link("link4", 48.42, joint("j4", 1.98, 10.03, 9.23, 1.92), width_mm=47.79, heading_deg=36.42),
+        _link("link5", 50.78, joint("j5", 0.78, 10.11, 8.44, 1.35, axis_deg=117.5), width_mm=37.5, heading_deg=-28.61),
+    ]
+    data = _chain({"length_mm": 82.27, "width_mm": 58.57}, *links)
+    data.update(stack="thesis", channels={"width_mm": 1.13, "min_bond_mm": 1.03},
+                ports={"style": "edge", "tube_od_mm": 2.0, "pad_margin_mm": 0.94, "face_clearance_mm": 1.11,
+                       "barb_flange_mm": 3.15},
+                fixtures={"moat_mm": 2.94, "bridge_width_mm": 0.82, "frame_margin_mm": 11.93})
+    return data
+
+
+def test_no_bridge_ends_across_a_corner_of_the_moat():
+    """Generated chain seed 9192: link4's second bridge ended where the moat of the next link's
+    edge, across j4's gap, meets link4's own at a corner. The tab kept a 0.03 mm tooth of moat at
+    its far corner and the bridges rule failed it: "0.04 mm wide, 0.5 mm needed". Every link is
+    now held by two tabs, each a web wide all the way across the moat."""
+    lam = _build(_generated_chain_9192())
+    moat = moat_outer(lam.design, lam.linkage.outline)
+    corners = shapely.points(shapely.get_coordinates(moat.exterior))
+    held: dict[str, int] = {}
+    for bridge in lam.bridges:
+        assert not shapely.intersects(bridge, corners).any(), "a bridge straddles a corner of the moat's edge"
+        for link in lam.linkage.links:
+            held[link.name] = held.get(link.name, 0) + (bridge.intersection(link.polygon).area > 1e-9)
+    assert all(n == lam.design.fixtures.bridges_per_link for n in held.values()), held
