@@ -14,8 +14,9 @@ import shapely
 from shapely.geometry import Polygon
 
 from invariants import check_laminate, folds, lane_crossings
-from laminate.bridges import bridge_tabs
-from laminate.geometry import build_laminate, polygons
+from laminate.bridges import bridge_tabs, moat_outer
+from laminate.examples import chain_data
+from laminate.geometry import ZONE_MERGE_WEBS, bottom_windows, build_laminate, polygons
 from laminate.rules import run_rules
 from laminate.spec import design_from_data
 
@@ -264,3 +265,70 @@ def test_a_gap_beside_a_slanted_edge_runs_out_past_the_outline_at_both_ends():
     assert len(beyond) == 2, "the gap does not run out past the outline at both ends"
     for piece in beyond:  # each runs on 2 mm past the outline, the gap's full width
         assert piece.area == pytest.approx(joint.spec.gap_mm * (joint.spec.gap_mm + 1.0), rel=0.05)
+
+
+def test_adhesive_left_at_a_corner_between_two_faces_tube_zones_is_cut_with_them():
+    """The top face's mouths on the base's end, the bottom's on its side (a 46 x 38 mm base, 2.4 mm
+    tubes). Every adhesive layer is cut away under both faces' tube zones; the old cut left a
+    wedge of adhesive between the last zones at the corner, and min_web failed it: 0.36 mm where
+    0.5 is needed. The wedge now goes with the zones, and nothing more than slivers does."""
+    data = chain_data(4)
+    data["ports"] = {"tube_od_mm": 2.4, "face_clearance_mm": 1.5}
+    data["linkage"]["chain"]["base"].update(length_mm=46, width_mm=38)
+    lam = _build(data)
+    each = [c.tube_zone for c in lam.channels if c.tube_zone is not None]
+    zones = shapely.union_all(each)
+    adhesives = [layer for layer in lam.design.layers if layer.role == "adhesive"]
+    merge = ZONE_MERGE_WEBS * max(lam.design.material_of(layer).rules.min_web_mm for layer in adhesives)  # cut as one
+    hulls = shapely.union_all([a.union(b).convex_hull for a in each for b in each if a is not b and a.distance(b) < merge])
+    faces = {c.face for c in lam.channels}
+    assert faces == {"top", "bottom"}
+    for layer in adhesives:
+        kept = lam.material[layer.name]
+        assert kept.intersection(zones).area < 1e-9, f"{layer.name}: adhesive under a tube zone"
+        corner = shapely.Point(lam.linkage.outline.bounds[0], lam.linkage.outline.bounds[1])
+        assert kept.distance(corner) > 0.5, f"{layer.name}: adhesive left in the corner beside the zones"
+    # away from the zones every adhesive layer keeps what it kept before: the cut stays local
+    interiors = shapely.union_all([layout.pouch_interior for layout in lam.layouts.values()])
+    links = shapely.union_all([link.polygon for link in lam.linkage.links])
+    far = links.difference(interiors).difference(zones.union(hulls).buffer(1.0)).difference(bottom_windows(lam.layouts))
+    for layer in adhesives:
+        assert far.difference(lam.material[layer.name]).area < 1e-6, f"{layer.name} lost adhesive away from the zones"
+
+
+def _generated_chain_9192() -> dict[str, Any]:
+    """``random_design_data(random.Random(9192), "chain")`` as it was drawn (a five-joint chain
+    bending left and right, 2.94 mm moat, 0.82 mm bridges)."""
+    def joint(name: str, gap: float, length: float, width: float, seal: float, **axis: float) -> dict[str, Any]:
+        return {"name": name, "gap_mm": gap,
+                "pouch": {"length_mm": length, "width_mm": width, "seal_margin_mm": seal}, **axis}
+
+    links = [
+        _link("link1", 53.28, joint("j1", 1.01, 10.69, 8.32, 1.19, axis_deg=68.42), width_mm=46.96),
+        _link("link2", 55.76, joint("j2", 0.79, 10.01, 8.29, 1.29, axis_deg=124.68), width_mm=47.16, heading_deg=11.0),
+        _link("link3", 85.8, joint("j3", 1.28, 11.8, 9.44, 1.98, axis_deg=63.98), width_mm=51.43, heading_deg=31.42),
+        _link("link4", 48.42, joint("j4", 1.98, 10.03, 9.23, 1.92), width_mm=47.79, heading_deg=36.42),
+        _link("link5", 50.78, joint("j5", 0.78, 10.11, 8.44, 1.35, axis_deg=117.5), width_mm=37.5, heading_deg=-28.61),
+    ]
+    data = _chain({"length_mm": 82.27, "width_mm": 58.57}, *links)
+    data.update(stack="thesis", channels={"width_mm": 1.13, "min_bond_mm": 1.03},
+                ports={"style": "edge", "tube_od_mm": 2.0, "pad_margin_mm": 0.94, "face_clearance_mm": 1.11,
+                       "barb_flange_mm": 3.15},
+                fixtures={"moat_mm": 2.94, "bridge_width_mm": 0.82, "frame_margin_mm": 11.93})
+    return data
+
+
+def test_no_bridge_ends_across_a_corner_of_the_moat():
+    """Generated chain seed 9192: link4's second bridge ended where the moat of the next link's
+    edge, across j4's gap, meets link4's own at a corner. The tab kept a 0.03 mm tooth of moat at
+    its far corner and the bridges rule failed it: "0.04 mm wide, 0.5 mm needed". Every link is
+    now held by two tabs, each a web wide all the way across the moat."""
+    lam = _build(_generated_chain_9192())
+    moat = moat_outer(lam.design, lam.linkage.outline)
+    corners = shapely.points(shapely.get_coordinates(moat.exterior))
+    held: dict[str, int] = {}
+    for bridge in lam.bridges:
+        assert not shapely.intersects(bridge, corners).any(), "a bridge straddles a corner of the moat's edge"
+        for link in lam.linkage.links:
+            held[link.name] = held.get(link.name, 0) + (bridge.intersection(link.polygon).area > 1e-9)
+    assert all(n == lam.design.fixtures.bridges_per_link for n in held.values()), held
