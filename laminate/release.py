@@ -26,6 +26,7 @@ from shapely.geometry import LinearRing, LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import substring
 
+from laminate.joint_layout import bond_weld_mm
 from laminate.kerf import grow_kept
 from laminate.spec import Design
 from laminate.stack import LaserSetting, Layer, ReleaseProcess, bridge_cut_setting, film_cut_setting
@@ -151,8 +152,7 @@ def mouth_gap_zone(design: Design, mouth: Polygon) -> Polygon:
     """Where the film cut may not run near an edge mouth (drawn between its weld centre lines):
     the mouth out to its welds' outer edges, then ``mouth_clearance_mm`` of clear film, then the
     half of the film cut's own melt that reaches past the end of its path, mm."""
-    weld = max(design.material_of(layer).weld_width_mm("bond") for layer in _layers(design, "pouch"))
-    reach = weld / 2.0 + design.fixtures.release.mouth_clearance_mm + release_weld_width_mm(design) / 2.0
+    reach = bond_weld_mm(design) / 2.0 + design.fixtures.release.mouth_clearance_mm + release_weld_width_mm(design) / 2.0
     return mouth.buffer(reach, join_style="mitre")
 
 
