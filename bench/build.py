@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the design generators (test support)
 
 import itertools
 import math
@@ -39,15 +40,16 @@ import subprocess
 import yaml
 from processes import bytecode_env
 
-from laminate.channels import route_channels
-from laminate.cli.common import without_cycle_collection
-from laminate.examples import chain_data
-from laminate.geometry import build_laminate, build_layers
-from laminate.joint_regions import build_regions
-from laminate.lanes import plan_lanes
-from laminate.linkage import build_linkage
-from laminate.pipeline import BuildContext, write_outputs
-from laminate.spec import design_from_data
+from design_examples import chain_data
+from laminate.app.cli.common import without_cycle_collection
+from laminate.app.pipeline import BuildContext, write_outputs
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.layout.lanes.lanes import plan_lanes
+from laminate.layout.layers.assemble import build_layers
+from laminate.layout.linkage.links import build_linkage
+from laminate.layout.regions.joint_regions import build_regions
+from laminate.layout.routes.channels import route_channels
 
 STAGES = ("linkage", "regions", "lanes", "routes", "layers")
 

@@ -18,12 +18,13 @@ from pathlib import Path
 from typing import TypeVar
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the design generators (test support)
 
+from design_examples import chain_design
 from kinematics.robot.chain import build_chain
 from kinematics.robot.kinematics import sample_workspace, solve_ik, tip_position
 from kinematics.robot.urdf import write_urdf
-from laminate.examples import chain_design
-from laminate.geometry import build_laminate
+from laminate.layout.build import build_laminate
 
 JOINT_COUNTS = (3, 20, 100)
 REPEATS = 3

@@ -17,11 +17,12 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the design generators (test support)
 
+from design_examples import chain_data, tree_data, varied_chain_data
 from kinematics.jobs.chain_job import ChainJob, ChainTaskName, run_chain_job
-from laminate.examples import chain_data, tree_data, varied_chain_data
-from laminate.geometry import build_laminate
-from laminate.spec import Design, design_from_data, load_design
+from laminate.design.spec import Design, design_from_data, load_design
+from laminate.layout.build import build_laminate
 
 ROOT = Path(__file__).resolve().parents[1]
 

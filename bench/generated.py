@@ -21,13 +21,15 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the design generators (test support)
 
-from laminate.errors import DesignError
-from laminate.geometry import Laminate, build_laminate
-from laminate.joint_report import joints_report
-from laminate.random_designs import FAMILIES, random_design_data
+from laminate.app.joint_report import joints_report
+from laminate.design.errors import DesignError
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.paths import Laminate
 from laminate.rules import run_rules
-from laminate.spec import design_from_data
+from random_designs import FAMILIES, random_design_data
 
 
 def tree_kind(data: dict, laminate: Laminate | None) -> str:
@@ -62,7 +64,7 @@ def check_one(seed: int, build: bool) -> tuple[str, str, str, str]:
     if failed:
         return family, "rules", "; ".join(f"{r.rule}: {r.message} ({r.where})" for r in failed), kind
     if build:
-        from laminate.pipeline import BuildContext, write_outputs
+        from laminate.app.pipeline import BuildContext, write_outputs
 
         with tempfile.TemporaryDirectory() as folder:
             write_outputs(BuildContext(laminate), Path(folder))

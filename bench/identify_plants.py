@@ -23,7 +23,7 @@ from kinematics.bench.plant_file import PlantFile
 from kinematics.bench.sim_bench import off_plant, run_program_simulated
 from kinematics.bench.staging import PROBE_SCALES, measure_probe, scaled
 from kinematics.bench.virtual_plant import truth_of
-from laminate.spec import load_design
+from laminate.design.spec import load_design
 
 REPO = Path(__file__).resolve().parents[1]
 PLANTS = (("single_joint", 1.4, 15.0), ("single_joint", 0.6, -15.0), ("single_joint", 1.4, -15.0),

@@ -38,8 +38,8 @@ def run(design: str, volts: tuple[float, float], gravity: tuple[float, float, fl
     from kinematics.robot.chain import build_chain
     from kinematics.sim.chain import ChainSimConfig, simulate_chain
     from kinematics.sim.design_plant import chain_model
-    from laminate.geometry import build_laminate
-    from laminate.spec import load_design
+    from laminate.design.spec import load_design
+    from laminate.layout.build import build_laminate
 
     laminate = build_laminate(load_design(DESIGNS / f"{design}.yaml"))
     model = chain_model(laminate, build_chain(laminate))
@@ -52,8 +52,8 @@ def run(design: str, volts: tuple[float, float], gravity: tuple[float, float, fl
 
 def main() -> None:
     from kinematics.robot.chain import build_chain
-    from laminate.geometry import build_laminate
-    from laminate.spec import load_design
+    from laminate.design.spec import load_design
+    from laminate.layout.build import build_laminate
 
     for name, design, volts, gravity in CASES:
         q = run(design, volts, gravity)

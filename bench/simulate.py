@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the design generators (test support)
 
 if TYPE_CHECKING:
     from kinematics.control.controllers import JointController
@@ -110,8 +111,8 @@ def _chain_bench(laminate) -> dict[str, float]:
 
 def bench_chain_3dof() -> dict[str, float]:
     """The shipped 3-DOF manipulator."""
-    from laminate.geometry import build_laminate
-    from laminate.spec import load_design
+    from laminate.design.spec import load_design
+    from laminate.layout.build import build_laminate
 
     root = Path(__file__).resolve().parents[1]
     return _chain_bench(build_laminate(load_design(root / "designs" / "manipulator_3dof.yaml")))
@@ -119,8 +120,8 @@ def bench_chain_3dof() -> dict[str, float]:
 
 def bench_chain_20() -> dict[str, float]:
     """A generated 20-joint chain."""
-    from laminate.examples import chain_design
-    from laminate.geometry import build_laminate
+    from design_examples import chain_design
+    from laminate.layout.build import build_laminate
 
     return _chain_bench(build_laminate(chain_design(20)))
 

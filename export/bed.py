@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from laminate.geometry import RELEASE_LAYER, Laminate, barb_hole_layers
-from laminate.registration import FIXTURE_LAYER
-from laminate.spec import Design
-from laminate.stack import Layer
+from laminate.design.spec import Design
+from laminate.design.stack import Layer
+from laminate.layout.layers.paths import RELEASE_LAYER, Laminate, barb_hole_layers
+from laminate.layout.layers.registration import FIXTURE_LAYER
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,13 @@
 """The fabrication sheet's test-coupon section: what ``cut/coupon.dxf`` holds, how to cut it, how
-to measure each piece and which YAML key each measurement sets (see :mod:`laminate.coupon`)."""
+to measure each piece and which YAML key each measurement sets (see :mod:`laminate.layout.coupon`)."""
 
 from __future__ import annotations
 
 from export.files import COUPON_FILE
 from export.pens import LIGHTBURN_LAYER, PROCESS_PENS
 from export.settings import RELEASE_PROCESSES, SettingRow, coupon_rows
-from laminate.coupon import (
+from laminate.design.stack import CALIBRATE, PathProcess
+from laminate.layout.coupon import (
     KERF_SQUARE_MM,
     RUNG_LENGTH_MM,
     TEST_JOINT_PREFIX,
@@ -16,8 +17,7 @@ from laminate.coupon import (
     build_coupon,
     film_cut_stop_mm,
 )
-from laminate.geometry import RELEASE_LAYER, Laminate
-from laminate.stack import CALIBRATE, PathProcess
+from laminate.layout.layers.paths import RELEASE_LAYER, Laminate
 
 
 def _pens(layer: str, processes: list[PathProcess]) -> str:

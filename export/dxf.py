@@ -30,11 +30,11 @@ from shapely.geometry import LineString
 
 from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN, Pen
-from laminate.coupon import build_coupon
-from laminate.geometry import Circle, Laminate, rings
-from laminate.geometry import Path as LaserPath
-from laminate.provenance import stamp
-from laminate.registration import REGISTRATION_LAYER, registration_frame
+from laminate.design.provenance import stamp
+from laminate.layout.coupon import build_coupon
+from laminate.layout.layers.paths import Circle, Laminate, rings
+from laminate.layout.layers.paths import Path as LaserPath
+from laminate.layout.layers.registration import REGISTRATION_LAYER, registration_frame
 
 DXF_VERSION = "R2010"
 INSUNITS_MM = 4
@@ -58,7 +58,7 @@ def _new_document(laminate: Laminate, what: str) -> Drawing:
     doc.header["$INSUNITS"] = INSUNITS_MM
     doc.header["$MEASUREMENT"] = 1
     meta = doc.ezdxf_metadata()
-    for key, value in {**stamp(laminate), "contents": what}.items():
+    for key, value in {**stamp(laminate.design), "contents": what}.items():
         meta[f"LAMINATE_{key.upper()}"] = value
     return doc
 
@@ -216,7 +216,7 @@ def mirrored_paths(laminate: Laminate, paths: Iterable[LaserPath]) -> list[Laser
 
 
 def write_coupon(laminate: Laminate, folder: Path) -> None:
-    """``coupon.dxf``: the test coupon (see :mod:`laminate.coupon`), each stock's pieces on DXF
+    """``coupon.dxf``: the test coupon (see :mod:`laminate.layout.coupon`), each stock's pieces on DXF
     layers ``<stock>_<process>``, the test joint's on ``joint_<layer>_<process>``. It is cut
     from scraps before anything else and has no registration frame (the test joint registers on
     its own small fixture)."""

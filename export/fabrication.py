@@ -17,12 +17,14 @@ from export.pens import LIGHTBURN_LAYER, REGISTRATION_PEN
 from export.ports_sheet import ports_section
 from export.settings import setting_rows
 from export.steps import steps
-from laminate.geometry import RELEASE_LAYER, Laminate, edge_mouths
-from laminate.geometry import Path as LaserPath
-from laminate.provenance import stamp_line
-from laminate.registration import REGISTRATION_FRAME_MARGIN_MM, REGISTRATION_LAYER, registration_frame
-from laminate.release import film_cut_gaps, release_weld_width_mm
-from laminate.stack import TABLE_1_LASER, TABLE_1_LENS
+from laminate.design.provenance import stamp_line
+from laminate.design.release_settings import release_weld_width_mm
+from laminate.design.stack import TABLE_1_LASER, TABLE_1_LENS
+from laminate.layout.layers.assemble import edge_mouths
+from laminate.layout.layers.paths import RELEASE_LAYER, Laminate
+from laminate.layout.layers.paths import Path as LaserPath
+from laminate.layout.layers.registration import REGISTRATION_FRAME_MARGIN_MM, REGISTRATION_LAYER, registration_frame
+from laminate.layout.layers.release import film_cut_gaps
 
 
 def _order_notes(laminate: Laminate) -> list[str]:
@@ -153,7 +155,7 @@ def _compensation_notes(laminate: Laminate) -> list[str]:
 
 def fabrication_text(laminate: Laminate) -> str:
     design = laminate.design
-    lines = [f"# Fabrication sheet: {design.name}", "", f"_{stamp_line(laminate)}_", "", "## Jobs, in order", ""]
+    lines = [f"# Fabrication sheet: {design.name}", "", f"_{stamp_line(laminate.design)}_", "", "## Jobs, in order", ""]
     lines += job_table(laminate)
     lines += _order_notes(laminate) + _registration_notes(laminate) + [""] + coupon_section(laminate)
     if design.description:

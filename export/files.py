@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from laminate.geometry import BARB_HOLES, RELEASE_LAYER, Laminate, barb_hole_layers
-from laminate.registration import FIXTURE_LAYER
+from laminate.layout.layers.paths import BARB_HOLES, RELEASE_LAYER, Laminate, barb_hole_layers
+from laminate.layout.layers.registration import FIXTURE_LAYER
 
 RELEASE_FILE = "release.dxf"
 COUPON_FILE = "coupon.dxf"

@@ -15,9 +15,9 @@ from export.bed import Bed, bed_of
 from export.files import VIEW_FILE, cut_files
 from export.pens import LIGHTBURN_LAYER
 from export.settings import SettingRow, setting_rows
-from laminate.geometry import RELEASE_LAYER, Laminate, barb_hole_layers, face_of_layer
-from laminate.registration import FIXTURE_LAYER
-from laminate.stack import DERIVED, TABLE_1
+from laminate.design.stack import DERIVED, TABLE_1
+from laminate.layout.layers.paths import RELEASE_LAYER, Laminate, barb_hole_layers, face_of_layer
+from laminate.layout.layers.registration import FIXTURE_LAYER
 
 LASER = "PLS6MW"
 LENS = "2.0 in lens"

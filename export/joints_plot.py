@@ -25,6 +25,7 @@ import numpy as np
 from drawing.axes import Axes, LegendEntry, draw_legend, legend_size, padded
 from drawing.canvas import Canvas, Stroke
 from drawing.colours import viridis
+from laminate.design.spec import Design
 from laminate.joint_physics import (
     FLAT_CLAMP_CONTRACTION,
     NMM_PER_NM,
@@ -36,12 +37,11 @@ from laminate.joint_physics import (
     joint_torque_curve,
     stiffness_coefficient_m3,
 )
-from laminate.spec import Design
 
 JOINTS_PNG = "joints.png"
 
 if TYPE_CHECKING:
-    from laminate.geometry import Laminate
+    from laminate.layout.layers.paths import Laminate
 
 PRESSURE_FRACTIONS = (0.25, 0.5, 0.75, 1.0)
 """Pressures drawn, as fractions of the joint's rated pressure."""
@@ -182,6 +182,6 @@ def write_joints_png(design: Design, path: Path, footer: str | None = None,
 
 def write_joints_plot(laminate: Laminate, folder: Path, sustained_kpa: Mapping[str, float] | None = None) -> None:
     """Build step: ``OUT/joints.png``."""
-    from laminate.provenance import stamp_line
+    from laminate.design.provenance import stamp_line
 
-    write_joints_png(laminate.design, Path(folder) / JOINTS_PNG, footer=stamp_line(laminate), sustained_kpa=sustained_kpa)
+    write_joints_png(laminate.design, Path(folder) / JOINTS_PNG, footer=stamp_line(laminate.design), sustained_kpa=sustained_kpa)

@@ -7,8 +7,8 @@ import hashlib
 import json
 from pathlib import Path
 
-from laminate.geometry import Laminate
-from laminate.provenance import stamp
+from laminate.design.provenance import stamp
+from laminate.layout.layers.paths import Laminate
 
 MANIFEST_NAME = "manifest.json"
 
@@ -24,5 +24,5 @@ def file_hashes(folder: Path) -> dict[str, str]:
 
 
 def write_manifest(laminate: Laminate, out: Path) -> None:
-    document = {**stamp(laminate), "kind": "build", "files": file_hashes(out)}
+    document = {**stamp(laminate.design), "kind": "build", "files": file_hashes(out)}
     (out / MANIFEST_NAME).write_text(json.dumps(document, indent=2, sort_keys=True) + "\n", encoding="utf-8")

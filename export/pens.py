@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from laminate.stack import PathProcess
+from laminate.design.stack import PathProcess
 
 
 @dataclass(frozen=True)

@@ -9,8 +9,8 @@ import math
 import shapely
 
 from export.files import barb_hole_file_name
-from laminate.channels import Channel
-from laminate.geometry import Laminate, barb_hole_layers
+from laminate.layout.layers.paths import Laminate, barb_hole_layers
+from laminate.layout.routes.channels import Channel
 
 
 def _edge_words(channel: Channel) -> str:

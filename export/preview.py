@@ -12,9 +12,9 @@ import numpy as np
 
 from drawing.axes import Axes, LegendEntry, draw_legend, equal_aspect, legend_size
 from drawing.canvas import Canvas, Stroke
-from laminate.geometry import RELEASE_LAYER, Circle, Laminate, barb_hole_layers
-from laminate.geometry import Path as LaserPath
-from laminate.registration import FIXTURE_LAYER
+from laminate.layout.layers.paths import RELEASE_LAYER, Circle, Laminate, barb_hole_layers
+from laminate.layout.layers.paths import Path as LaserPath
+from laminate.layout.layers.registration import FIXTURE_LAYER
 
 # Line styles per process, px of the 1500 px wide picture: solid cuts, dashed cut-and-bond,
 # dotted marks, a wide bridge cut.

@@ -6,8 +6,8 @@ material's top above the laser bed: plate, backing and material, :mod:`export.be
 compensated for, the weld width the design rules assumed (bond processes and the release film
 cut), and where the values come from. The registration layer never fires and has no row. The
 test coupon's rows come last, one per stock and process, then its test joint's (see
-:mod:`laminate.coupon`). Every setting is its material's at the thickness of the layer it cuts
-(:func:`laminate.stack.at_thickness`).
+:mod:`laminate.layout.coupon`). Every setting is its material's at the thickness of the layer it cuts
+(:func:`laminate.design.stack.at_thickness`).
 """
 
 from __future__ import annotations
@@ -21,15 +21,23 @@ from pathlib import Path
 from export.bed import bed_of, coupon_bed
 from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS
-from laminate.coupon import TEST_JOINT_PREFIX, build_coupon
-from laminate.geometry import RELEASE_LAYER, Laminate, barb_hole_layers
-from laminate.ports import barb_hole_setting
-from laminate.provenance import stamp
-from laminate.registration import FIXTURE_LAYER
-from laminate.release import BRIDGE_CUT, FILM_CUT, release_settings, release_weld_width_mm
-from laminate.spec import Design
-from laminate.stack import BOND_PROCESSES, LaserSetting, PathProcess, Process, ReleaseProcess, at_thickness, film_cut_setting
-from laminate.yamlio import FieldPath
+from laminate.design.provenance import stamp
+from laminate.design.release_settings import BRIDGE_CUT, FILM_CUT, release_settings, release_weld_width_mm
+from laminate.design.spec import Design
+from laminate.design.stack import (
+    BOND_PROCESSES,
+    LaserSetting,
+    PathProcess,
+    Process,
+    ReleaseProcess,
+    at_thickness,
+    film_cut_setting,
+)
+from laminate.design.yamlio import FieldPath
+from laminate.layout.coupon import TEST_JOINT_PREFIX, build_coupon
+from laminate.layout.lanes.ports import barb_hole_setting
+from laminate.layout.layers.paths import RELEASE_LAYER, Laminate, barb_hole_layers
+from laminate.layout.layers.registration import FIXTURE_LAYER
 
 
 @dataclass(frozen=True)
@@ -185,5 +193,5 @@ def write_settings(laminate: Laminate, out: Path) -> None:
         "focus_height_mm": "mm; the material's top above the laser bed (fixture plate + backing + material): the "
                            "thickness to enter where the laser focuses by thickness",
     }
-    document = {"stamp": stamp(laminate), "units": units, "settings": [asdict(r) for r in rows]}
+    document = {"stamp": stamp(laminate.design), "units": units, "settings": [asdict(r) for r in rows]}
     (folder / "cut_settings.json").write_text(json.dumps(document, indent=2, sort_keys=True) + "\n", encoding="utf-8")

@@ -14,10 +14,12 @@ from shapely.geometry import LineString
 from export.bed import BACKING_OF_ROLE, CARD, PAPER
 from export.files import FIXTURE_FILE, RELEASE_FILE, cut_files
 from export.ports_sheet import barb_step
-from laminate.geometry import RELEASE_LAYER, Laminate, edge_mouths
-from laminate.registration import BARB_STEM_CLEARANCE_MM, FIXTURE_LAYER
-from laminate.release import film_cut_gaps, release_weld_width_mm
-from laminate.stack import Layer
+from laminate.design.release_settings import release_weld_width_mm
+from laminate.design.stack import Layer
+from laminate.layout.layers.assemble import edge_mouths
+from laminate.layout.layers.paths import RELEASE_LAYER, Laminate
+from laminate.layout.layers.registration import BARB_STEM_CLEARANCE_MM, FIXTURE_LAYER
+from laminate.layout.layers.release import film_cut_gaps
 
 # Thesis 1.1: the two TPU plies are weakly bonded in a heat press before the laser bonds them.
 HEAT_PRESS = "77 C for 120 s (HobbyLite heat press, thesis 1.1)"

@@ -1,6 +1,6 @@
 """``python -m laminate``: the command line, as the ``laminate`` console script runs it."""
 
-from laminate.cli import main
+from laminate.app.cli import main
 
 if __name__ == "__main__":
     main()

@@ -15,10 +15,11 @@ from typing import Any
 import pytest
 from typer.testing import CliRunner
 
-from laminate.cli import app
-from laminate.examples import chain_design
-from laminate.geometry import Laminate, build_laminate
-from laminate.spec import Design, design_from_data, load_design
+from design_examples import chain_design
+from laminate.app.cli import app
+from laminate.design.spec import Design, design_from_data, load_design
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.paths import Laminate
 
 REPO = Path(__file__).resolve().parents[1]
 DESIGNS = REPO / "designs"

@@ -13,7 +13,7 @@ import yaml
 from typer.testing import CliRunner
 
 from conftest import DESIGNS, REPO
-from laminate.cli import app
+from laminate.app.cli import app
 
 SINGLE = (DESIGNS / "single_joint.yaml").read_text()
 MANIPULATOR = (DESIGNS / "manipulator_3dof.yaml").read_text()

@@ -12,6 +12,7 @@ import yaml
 
 from bench_support import laminate
 from conftest import DESIGNS
+from design_examples import chain_data, hardware_data
 from kinematics.bench.conditioning import conditioning_of
 from kinematics.bench.experiment import DURATION_S, identification_program
 from kinematics.bench.firmata_device import StandardFirmata
@@ -21,10 +22,9 @@ from kinematics.bench.plant_file import PlantFile
 from kinematics.bench.program import read_program
 from kinematics.bench.runner import Command, Limits, run_loop
 from kinematics.bench.virtual_plant import VirtualPlant, truth_of
-from laminate.design_edit import patched_text, write_identified
-from laminate.errors import DesignError
-from laminate.examples import chain_data, hardware_data
-from laminate.spec import design_from_data, load_design
+from laminate.app.design_edit import patched_text, write_identified
+from laminate.design.errors import DesignError
+from laminate.design.spec import design_from_data, load_design
 
 SINGLE = DESIGNS / "single_joint.yaml"
 

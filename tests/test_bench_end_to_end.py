@@ -22,7 +22,7 @@ from bench_support import LAMINATE, Emulator, Pace, laminate, measure_pace, pump
 from conftest import DESIGNS, REPO
 from kinematics.bench.experiment import DURATION_S
 from kinematics.bench.tasks import LEAD_IN_S
-from laminate.spec import load_design
+from laminate.design.spec import load_design
 
 TASK_S = 8.0  # the sine's length after the lead-in, s
 

@@ -18,10 +18,10 @@ from typer.testing import CliRunner
 
 from conftest import DESIGNS, REPO, SHIPPED
 from laminate import __version__
-from laminate.cli import app
-from laminate.geometry import build_laminate
-from laminate.registration import FIXTURE_LAYER
-from laminate.spec import load_design
+from laminate.app.cli import app
+from laminate.design.spec import load_design
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.registration import FIXTURE_LAYER
 
 runner = CliRunner()
 
@@ -120,7 +120,7 @@ def test_previews_and_fabrication_sheet_read_back(name, shipped_builds):
 def test_batch_commands_switch_the_cycle_collector_off_and_back_on():
     import gc
 
-    from laminate.cli.common import without_cycle_collection
+    from laminate.app.cli.common import without_cycle_collection
 
     assert gc.isenabled()
     with without_cycle_collection():
@@ -254,8 +254,8 @@ def test_failed_build_leaves_an_existing_output_untouched(tmp_path, failure, shi
 @pytest.mark.parametrize("error", [RuntimeError, "design"])
 def test_a_step_failing_after_others_wrote_files_leaves_the_old_output(tmp_path, monkeypatch, error, shipped_builds):
     """Fault injection: after the cut files are written, a step writes a file and then fails."""
-    import laminate.pipeline as pipeline
-    from laminate.errors import DesignError, Problem
+    import laminate.app.pipeline as pipeline
+    from laminate.design.errors import DesignError, Problem
 
     target = tmp_path / "out"
     source = DESIGNS / "single_joint.yaml"
@@ -300,9 +300,9 @@ def test_the_build_context_makes_each_shared_piece_once_and_steps_write_the_same
     """Each step reads the context and writes only its own files: run in reverse order, on a fresh
     context, they give the same bytes; the chain, meshes and rule results are made once."""
     from export.manifest import write_manifest
-    from laminate.geometry import build_laminate
-    from laminate.pipeline import BuildContext, build_steps, write_outputs
-    from laminate.spec import load_design
+    from laminate.app.pipeline import BuildContext, build_steps, write_outputs
+    from laminate.design.spec import load_design
+    from laminate.layout.build import build_laminate
 
     laminate = build_laminate(load_design(DESIGNS / "manipulator_3dof.yaml"))
     (tmp_path / "forward").mkdir()

@@ -24,9 +24,10 @@ from kinematics.robot.kinematics import (
     solve_ik,
     tip_position,
 )
-from laminate.geometry import build_laminate, polygons
+from laminate.design.spec import design_from_data, load_design
 from laminate.joint_physics import lumped_parameters
-from laminate.spec import design_from_data, load_design
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.paths import polygons
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 POUCH = {"length_mm": 8, "width_mm": 9}

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from design_examples import chain_design
 from kinematics.control.bank import CHAIN_HIERARCHICAL_GAINS, make_controller_bank
 from kinematics.control.controllers import HierarchicalController, pressure_pid_gains_for
 from kinematics.control.estimation import bayes_estimate, estimator_params_for
@@ -29,9 +30,8 @@ from kinematics.sim.chain import ChainSimConfig, simulate_chain
 from kinematics.sim.chain_tasks import circle_task, points_task, sine_task, step_task, via_task
 from kinematics.sim.design_plant import chain_model, thesis_channels
 from kinematics.sim.errors import TaskError
-from laminate.examples import chain_design
-from laminate.geometry import build_laminate
-from laminate.spec import load_design
+from laminate.design.spec import load_design
+from laminate.layout.build import build_laminate
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 
@@ -206,8 +206,8 @@ def test_bank_of_one_runs_the_single_joint_law(theta_des, k_des):
 
 
 def test_default_circle_fits_an_oblique_chain_and_a_single_joint_refuses_one():
-    from laminate.examples import chain_data
-    from laminate.spec import design_from_data
+    from design_examples import chain_data
+    from laminate.design.spec import design_from_data
 
     data = chain_data(3)
     links = data["linkage"]["chain"]["links"]

@@ -11,13 +11,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from laminate.cli import app
-from laminate.errors import DesignError
-from laminate.examples import chain_data
-from laminate.geometry import build_laminate
-from laminate.release import release_weld_width_mm
+from design_examples import chain_data
+from laminate.app.cli import app
+from laminate.design.errors import DesignError
+from laminate.design.release_settings import release_weld_width_mm
+from laminate.design.spec import Design, design_from_data
+from laminate.layout.build import build_laminate
 from laminate.rules import run_rules
-from laminate.spec import Design, design_from_data
 
 WELD_RULES = ("min_channel_width", "channel_clearance", "release_clearance", "min_bond")
 SIZES_MM = st.integers(20, 250).map(lambda hundredths: hundredths / 100.0)

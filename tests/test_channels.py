@@ -17,15 +17,16 @@ from shapely import affinity
 from shapely.geometry import Polygon
 
 from conftest import DESIGNS, laminate_for
+from design_examples import chain_data, chain_design
 from invariants import check_routing, lane_crossings, lines_of, systems
-from laminate.errors import DesignError
-from laminate.examples import chain_data, chain_design
-from laminate.geometry import Laminate, build_laminate, face_of_layer, rings
-from laminate.joint_regions import build_regions
-from laminate.lanes import far_joints, lane_orders
-from laminate.port_shapes import glyphs
-from laminate.ports import FACE_LETTERS, LABEL_GAP_MM
-from laminate.spec import design_from_data
+from laminate.design.errors import DesignError
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.layout.lanes.lanes import far_joints, lane_orders
+from laminate.layout.lanes.ports import FACE_LETTERS, LABEL_GAP_MM
+from laminate.layout.layers.paths import Laminate, face_of_layer, rings
+from laminate.layout.regions.joint_regions import build_regions
+from laminate.layout.routes.port_shapes import glyphs
 
 TOL_MM = 1e-6
 

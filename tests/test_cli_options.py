@@ -14,7 +14,7 @@ from rich.console import Console
 from typer.testing import CliRunner
 
 from conftest import DESIGNS, REPO
-from laminate.cli import app
+from laminate.app.cli import app
 
 runner = CliRunner()
 _COMMAND = typer.main.get_command(app)
@@ -88,7 +88,7 @@ def test_every_quantity_names_its_unit():
 
 
 def test_design_joint_help_shows_the_librarys_defaults():
-    from laminate.cli.design_joint import MAX_LENGTH_HELP, SEAL_MARGIN_HELP
+    from laminate.app.cli.design_joint import MAX_LENGTH_HELP, SEAL_MARGIN_HELP
     from laminate.joint_physics import DEFAULT_MAX_POUCH_LENGTH_MM, DEFAULT_SEAL_MARGIN_MM
 
     assert f"(default {DEFAULT_MAX_POUCH_LENGTH_MM:g})" in MAX_LENGTH_HELP
@@ -105,7 +105,7 @@ def test_design_joint_help_shows_the_librarys_defaults():
 
 
 def check_output(path, *args: str) -> list[str]:
-    from laminate.cli import common
+    from laminate.app.cli import common
 
     console = Console(width=80, record=True, file=open("/dev/null", "w"))  # noqa: SIM115
     saved, common.console = common.console, console
@@ -119,7 +119,7 @@ def check_output(path, *args: str) -> list[str]:
 
 @pytest.mark.parametrize("name", ["single_joint", "manipulator_3dof", "chain_8"])
 def test_check_prints_one_line_per_joint_and_rule_in_80_columns(name, tmp_path):
-    from laminate.examples import chain_data
+    from design_examples import chain_data
 
     if name.startswith("chain_"):
         path = tmp_path / f"{name}.yaml"

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from laminate.cli import app
+from laminate.app.cli import app
 
 REPO = Path(__file__).resolve().parents[1]
 SINGLE = REPO / "designs" / "single_joint.yaml"

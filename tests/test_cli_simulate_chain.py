@@ -16,7 +16,7 @@ import pytest
 import umsgpack
 from typer.testing import CliRunner
 
-from laminate.cli import app
+from laminate.app.cli import app
 from test_viewer import _chromium, _descendants, _laminate_pixels, _listening, _screenshot
 
 REPO = Path(__file__).resolve().parents[1]

@@ -27,11 +27,12 @@ from export.fabrication import fabrication_text
 from export.files import COUPON_FILE, RELEASE_FILE
 from export.settings import file_rows, write_settings
 from invariants import check_laminate
-from laminate.coupon import BOND_SPACINGS_MM, KERF_SQUARE_MM, TEST_JOINT_PREFIX, Coupon, build_coupon, coupon_stocks
-from laminate.geometry import RELEASE_LAYER, Laminate, build_laminate
-from laminate.random_designs import random_design_data
-from laminate.spec import Design, design_from_data, load_design
-from laminate.stack import PathProcess, film_cut_setting
+from laminate.design.spec import Design, design_from_data, load_design
+from laminate.design.stack import PathProcess, film_cut_setting
+from laminate.layout.build import build_laminate
+from laminate.layout.coupon import BOND_SPACINGS_MM, KERF_SQUARE_MM, TEST_JOINT_PREFIX, Coupon, build_coupon, coupon_stocks
+from laminate.layout.layers.paths import RELEASE_LAYER, Laminate
+from random_designs import random_design_data
 
 CORE_0P4 = Path(__file__).parent / "designs" / "core_0p4mm.yaml"
 SEALING: tuple[PathProcess, ...] = ("bond", "cut_bond", "film_cut")

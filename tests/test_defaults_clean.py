@@ -11,11 +11,11 @@ import yaml
 from typer.testing import CliRunner
 
 from conftest import DESIGNS, SHIPPED
-from laminate.cli import app
-from laminate.examples import chain_data, tree_data
-from laminate.geometry import build_laminate
+from design_examples import chain_data, tree_data
+from laminate.app.cli import app
+from laminate.design.spec import Ports, design_from_data
+from laminate.layout.build import build_laminate
 from laminate.rules import WARN_FRACTION, run_rules
-from laminate.spec import Ports, design_from_data
 
 # A count, not a size: each link has exactly the bridges it asks for (fixtures.bridges_per_link).
 COUNT_RULES = {"bridges"}

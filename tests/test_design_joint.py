@@ -10,7 +10,9 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from laminate.cli import app
+from laminate.app.cli import app
+from laminate.design.spec import ChainJoint, design_from_data
+from laminate.design.stack import THESIS_LAYERS
 from laminate.joint_physics import (
     MIN_POUCH_INTERIOR_MM,
     JointTargets,
@@ -19,8 +21,6 @@ from laminate.joint_physics import (
     pouch_torque_nm,
     propose_joint,
 )
-from laminate.spec import ChainJoint, design_from_data
-from laminate.stack import THESIS_LAYERS
 
 MM = 1e-3
 KPA = 1e3
@@ -188,7 +188,7 @@ def test_cli_gap_collision_names_the_gap_and_warns_below_the_minimum():
 
 
 def test_pin_hinge_ceiling_is_computed_from_the_pouch_model():
-    from laminate.cli.joint_proposal import pin_hinge_stroke_ceiling_rad
+    from laminate.app.cli.joint_proposal import pin_hinge_stroke_ceiling_rad
 
     assert pin_hinge_stroke_ceiling_rad() == pytest.approx(2 * math.acos(2 / math.pi), abs=1e-9)
     result = run("--angle-range", "110", "--torque", "5", "--pressure", "35", "--max-width", "15")

@@ -17,9 +17,9 @@ from shapely.geometry import LineString, Point, Polygon
 from conftest import SHIPPED, laminate_for
 from export.files import COUPON_FILE
 from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN
-from laminate.geometry import RELEASE_LAYER, Circle
-from laminate.registration import FIXTURE_LAYER, REGISTRATION_LAYER
-from laminate.stack import PathProcess
+from laminate.design.stack import PathProcess
+from laminate.layout.layers.paths import RELEASE_LAYER, Circle
+from laminate.layout.layers.registration import FIXTURE_LAYER, REGISTRATION_LAYER
 
 INSUNITS_MM = 4  # DXF $INSUNITS code for millimetres
 COORD_TOL_MM = 1e-5  # the files round coordinates to 1e-6 mm

@@ -27,10 +27,11 @@ from export.dxf import write_cut_files
 from export.fabrication import write_fabrication_sheet
 from export.settings import write_settings
 from invariants import closed_film_cut
-from laminate.errors import DesignError
-from laminate.geometry import Laminate, build_laminate, face_of_layer
-from laminate.random_designs import random_design_data
-from laminate.spec import design_from_data
+from laminate.design.errors import DesignError
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.paths import Laminate, face_of_layer
+from random_designs import random_design_data
 
 TOL_MM = 1e-5
 SEALING = ("film_cut", "cut_bond", "bond")
@@ -346,7 +347,8 @@ def test_the_fr4_marks_where_each_sensors_leads_leave_toward_its_parent_link(key
 def test_the_film_cut_and_its_gaps_make_the_whole_outline_wherever_a_mouth_stands(at):
     """The film cut's pieces and its gaps tile the outline exactly, the gaps only round the
     mouths, wherever they stand on it (the ring's start and its corners included)."""
-    from laminate.release import FILM_CUT, film_cut_gaps, film_cut_lines, mouth_gap_zone, release_kerfs_mm
+    from laminate.design.release_settings import FILM_CUT, release_kerfs_mm
+    from laminate.layout.layers.release import film_cut_gaps, film_cut_lines, mouth_gap_zone
 
     design = build_laminate(design_from_data(_data("single_joint"))).design
     outline = shapely.box(0.0, 0.0, 40.0, 30.0)

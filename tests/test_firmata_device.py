@@ -14,7 +14,7 @@ from kinematics.bench.firmata_device import (
     START_SYSEX,
     StandardFirmata,
 )
-from laminate.hardware import BOARDS
+from laminate.design.hardware import BOARDS
 
 MEGA = BOARDS["arduino_mega"]
 

@@ -20,10 +20,10 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from invariants import check_laminate
-from laminate.cli import app
-from laminate.geometry import build_laminate
-from laminate.random_designs import random_design_data
-from laminate.spec import design_from_data
+from laminate.app.cli import app
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
+from random_designs import random_design_data
 
 # Examples per family; LAMINATE_GENERATED_EXAMPLES=500 runs a thorough search.
 EXAMPLES_PER_FAMILY = int(os.environ.get("LAMINATE_GENERATED_EXAMPLES", "30"))

@@ -24,9 +24,10 @@ from conftest import (
     laminate_for,
 )
 from invariants import closed_film_cut
-from laminate.geometry import RELEASE_LAYER, Circle, Laminate, build_laminate, face_of_layer
-from laminate.registration import FIXTURE_LAYER
-from laminate.spec import design_from_data
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.paths import RELEASE_LAYER, Circle, Laminate, face_of_layer
+from laminate.layout.layers.registration import FIXTURE_LAYER
 
 LENGTH_TOL_MM = 1e-6
 AREA_TOL_MM2 = 1e-6

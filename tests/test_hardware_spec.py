@@ -10,9 +10,9 @@ import pytest
 import yaml
 
 from conftest import REPO
-from laminate.errors import DesignError
-from laminate.hardware import BOARDS, Hardware
-from laminate.spec import design_from_data, load_design
+from laminate.design.errors import DesignError
+from laminate.design.hardware import BOARDS, Hardware
+from laminate.design.spec import design_from_data, load_design
 
 SINGLE = REPO / "designs/single_joint.yaml"
 THREE = REPO / "designs/manipulator_3dof.yaml"

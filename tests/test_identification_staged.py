@@ -18,7 +18,7 @@ from kinematics.bench.program import read_program
 from kinematics.bench.sim_bench import off_plant, run_program_simulated
 from kinematics.bench.staging import PROBE_SCALES
 from kinematics.bench.virtual_plant import truth_of
-from laminate.spec import load_design
+from laminate.design.spec import load_design
 
 
 def test_the_simulated_bench_runs_the_loop_to_the_programs_end_and_logs_every_frame():

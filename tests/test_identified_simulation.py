@@ -19,16 +19,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
+from design_examples import chain_data, control_chain_data, tree_data
 from kinematics.plant.pump import TABLE2_PUMP, dc_gain_psi_per_v, modes
 from kinematics.plant.sensors import DEFAULT_SENSORS, dominant_fit, measurement_variances
 from kinematics.robot.chain import build_chain
 from kinematics.sim.design_plant import pumps_of, sensors_of, with_identified_inertia
-from laminate.cli import app
-from laminate.design_edit import write_identified
-from laminate.examples import chain_data, control_chain_data, tree_data
-from laminate.geometry import build_laminate
-from laminate.identified import Identified, IdentifiedPump, IdentifiedSensors
-from laminate.spec import design_from_data, load_design
+from laminate.app.cli import app
+from laminate.app.design_edit import write_identified
+from laminate.design.identified import Identified, IdentifiedPump, IdentifiedSensors
+from laminate.design.spec import design_from_data, load_design
+from laminate.layout.build import build_laminate
 
 REPO = Path(__file__).resolve().parents[1]
 SINGLE = REPO / "designs" / "single_joint.yaml"

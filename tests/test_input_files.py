@@ -13,8 +13,8 @@ import pytest
 from typer.testing import CliRunner
 
 from conftest import DESIGNS
-from laminate.cli import app
-from laminate.yamlio import MAX_DESIGN_BYTES
+from laminate.app.cli import app
+from laminate.design.yamlio import MAX_DESIGN_BYTES
 
 runner = CliRunner()
 

@@ -17,8 +17,11 @@ from scipy.integrate import quad
 from typer.testing import CliRunner
 
 from export.joints_plot import PANEL_SIZE_PX, pressure_colours, write_joints_png
-from laminate.cli import app
-from laminate.errors import DesignError
+from laminate.app.cli import app
+from laminate.app.joint_report import joints_report, joints_table
+from laminate.design.errors import DesignError
+from laminate.design.spec import design_from_data, load_design
+from laminate.design.stack import THESIS_LAYERS, Layer
 from laminate.joint_physics import (
     DEFAULT_DAMPING_NMS_PER_RAD_PSI,
     FLAT_CLAMP_CONTRACTION,
@@ -40,9 +43,6 @@ from laminate.joint_physics import (
     pouch_volume_m3,
     volume_at_m3,
 )
-from laminate.joint_report import joints_report, joints_table
-from laminate.spec import design_from_data, load_design
-from laminate.stack import THESIS_LAYERS, Layer
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 
@@ -457,7 +457,7 @@ def test_joints_png_is_deterministic_with_a_panel_per_joint_design(tmp_path):
 
 
 def test_check_reports_joints_in_json_and_table():
-    from laminate.pumps import sustained_pressures_kpa
+    from laminate.pneumatics.pumps import sustained_pressures_kpa
 
     runner = CliRunner()
     path = DESIGNS / "manipulator_3dof.yaml"

@@ -11,8 +11,8 @@ import trimesh
 from kinematics.robot.chain import build_chain
 from kinematics.robot.inertia import layer_heights_m, stack_faces_m
 from kinematics.robot.meshes import link_meshes
-from laminate.geometry import build_laminate
-from laminate.spec import load_design
+from laminate.design.spec import load_design
+from laminate.layout.build import build_laminate
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 

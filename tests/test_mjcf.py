@@ -24,10 +24,10 @@ from kinematics.robot.mjcf import write_mjcf
 from kinematics.robot.urdf import write_robot
 from kinematics.sim.design_plant import chain_model
 from kinematics.sim.robot_dynamics import robot_dynamics
-from laminate.cli import app
-from laminate.geometry import build_laminate
-from laminate.random_designs import random_design_data
-from laminate.spec import load_design
+from laminate.app.cli import app
+from laminate.design.spec import load_design
+from laminate.layout.build import build_laminate
+from random_designs import random_design_data
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 SHIPPED = ("manipulator_3dof", "single_joint")

@@ -18,6 +18,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
+from design_examples import chain_data, control_chain_data
 from kinematics.control.bank import make_controller_bank
 from kinematics.control.design import PRESSURE_PHASE_MARGIN_DEG, design_pressure_loop
 from kinematics.control.estimation import estimator_params_for
@@ -31,10 +32,9 @@ from kinematics.sim.chain import ChainSimConfig, controller_bank, simulate_chain
 from kinematics.sim.chain_tasks import circle_task, points_task, sine_task, step_task
 from kinematics.sim.design_plant import chain_model, thesis_channels
 from kinematics.sim.errors import InfeasiblePath, TaskError
-from laminate.cli import app
-from laminate.examples import chain_data, control_chain_data
-from laminate.geometry import build_laminate
-from laminate.spec import design_from_data, load_design
+from laminate.app.cli import app
+from laminate.design.spec import design_from_data, load_design
+from laminate.layout.build import build_laminate
 
 REPO = Path(__file__).resolve().parents[1]
 ARM = REPO / "designs" / "manipulator_3dof.yaml"

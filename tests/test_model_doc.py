@@ -68,7 +68,7 @@ def test_sections_cited_inside_the_model_exist():
 def test_what_check_prints_cites_the_repository_copy():
     from typer.testing import CliRunner
 
-    from laminate.cli import app
+    from laminate.app.cli import app
 
     for args in (["check", str(REPO / "designs" / "single_joint.yaml")],
                  ["check", "--verbose", str(REPO / "designs" / "single_joint.yaml")]):

@@ -2,7 +2,7 @@
 anything else is refused (exit 2) naming what is there, ``--force`` writes beside it; every path
 form works or fails cleanly, and nothing is left beside the target, even on Ctrl-C.
 
-Most cases run :func:`laminate.cli.output.output_folder` with a small writer (fast); each command
+Most cases run :func:`laminate.app.cli.output.output_folder` with a small writer (fast); each command
 that writes a folder (build, simulate, reproduce) is also run end to end.
 """
 
@@ -24,9 +24,9 @@ import typer
 from typer.testing import CliRunner
 
 from conftest import DESIGNS, REPO
-from laminate.cli import app
-from laminate.cli.output import MANIFEST_NAME, STAGING_MARKER, STAGING_PREFIX, output_folder, write_manifest
-from laminate.spec import load_design
+from laminate.app.cli import app
+from laminate.app.cli.output import MANIFEST_NAME, STAGING_MARKER, STAGING_PREFIX, output_folder, write_manifest
+from laminate.design.spec import load_design
 
 runner = CliRunner()
 SINGLE = DESIGNS / "single_joint.yaml"

@@ -14,11 +14,11 @@ from conftest import DESIGNS, GEOMETRY_KEYS, laminate_for
 from kinematics.plant.pump import TABLE2_PUMP
 from kinematics.sim.design_plant import design_joint_plant
 from kinematics.sim.joint_tasks import JointTask, run_joint_task
-from laminate.geometry import build_laminate
-from laminate.pneumatics import ATMOSPHERIC_PRESSURE_PA, duct_resistance_ns_per_m5, pouch_channels
-from laminate.random_designs import random_design
-from laminate.spec import design_from_data
-from laminate.yamlio import load_yaml
+from laminate.design.spec import design_from_data
+from laminate.design.yamlio import load_yaml
+from laminate.layout.build import build_laminate
+from laminate.pneumatics.flow import ATMOSPHERIC_PRESSURE_PA, duct_resistance_ns_per_m5, pouch_channels
+from random_designs import random_design
 
 
 def _single_joint(base_length_mm: float, identified: bool = False) -> dict:

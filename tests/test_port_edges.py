@@ -16,12 +16,13 @@ import pytest
 import shapely
 from shapely.geometry import LineString, Polygon, box
 
+from design_examples import chain_data
 from invariants import check_laminate
-from laminate.errors import DesignError
-from laminate.examples import chain_data
-from laminate.geometry import Laminate, build_laminate
-from laminate.random_designs import random_tree
-from laminate.spec import design_from_data
+from laminate.design.errors import DesignError
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.paths import Laminate
+from random_designs import random_tree
 from test_ports import _mouths, _written, check_edge_ports
 
 # Arms of the hubs below: (side, from, to) along the side, mm; each arm 40 mm long, one joint

@@ -23,9 +23,10 @@ from export.fabrication import fabrication_text
 from export.files import RELEASE_FILE, barb_hole_file_name
 from export.settings import write_settings
 from invariants import closed_film_cut
-from laminate.geometry import Laminate, build_laminate, face_of_layer
-from laminate.random_designs import random_design_data
-from laminate.spec import design_from_data
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.paths import Laminate, face_of_layer
+from random_designs import random_design_data
 
 TOL_MM = 1e-5
 
@@ -192,7 +193,7 @@ def test_a_barb_design_builds_every_output(tmp_path):
     """``laminate build`` writes every output of a barb design, its barb-hole files included."""
     from typer.testing import CliRunner
 
-    from laminate.cli import app
+    from laminate.app.cli import app
 
     path = tmp_path / "barb.yaml"
     path.write_text(yaml.safe_dump(_design("single_joint", style="barb"), sort_keys=False))

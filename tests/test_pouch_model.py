@@ -24,7 +24,7 @@ from kinematics.plant.pouch import (
     spring_torque,
     stiffness_angle_feedforward,
 )
-from laminate.spec import load_design
+from laminate.design.spec import load_design
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 

@@ -10,14 +10,14 @@ import yaml
 from typer.testing import CliRunner
 
 from conftest import DESIGNS
+from design_examples import control_chain_data
 from kinematics.robot.chain import build_chain
 from kinematics.sim.design_plant import chain_model
-from laminate.cli import app
-from laminate.examples import control_chain_data
-from laminate.geometry import build_laminate
+from laminate.app.cli import app
+from laminate.design.spec import design_from_data
 from laminate.joint_physics.units import KPA_PER_PSI
-from laminate.pumps import sustained_pressures_kpa
-from laminate.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.pneumatics.pumps import sustained_pressures_kpa
 
 runner = CliRunner()
 
@@ -60,7 +60,7 @@ def test_the_pressure_check_shows_is_the_one_the_simulator_plans_with(tmp_path):
 
 def test_checks_pump_numbers_are_the_pump_models():
     from kinematics.plant.pump import TABLE2_PUMP, V_MAX_V, dc_gain_psi_per_v
-    from laminate.pumps import DEFAULT_PUMP_GAIN_PSI_PER_V, SUPPLY_V
+    from laminate.pneumatics.pumps import DEFAULT_PUMP_GAIN_PSI_PER_V, SUPPLY_V
 
     assert pytest.approx(dc_gain_psi_per_v(TABLE2_PUMP), rel=1e-12) == DEFAULT_PUMP_GAIN_PSI_PER_V
     assert SUPPLY_V == V_MAX_V

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import yaml
 
-from laminate.geometry import build_laminate
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
 from laminate.rules import run_rules
-from laminate.spec import design_from_data
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

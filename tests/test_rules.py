@@ -20,14 +20,16 @@ from shapely import affinity
 from typer.testing import CliRunner
 
 from invariants import lines_of
-from laminate.channels import route_channels
-from laminate.cli import app
-from laminate.geometry import Circle, Laminate, build_laminate, build_layers, face_of_layer
-from laminate.joint_regions import build_regions
-from laminate.lanes import plan_lanes
-from laminate.linkage import build_linkage
+from laminate.app.cli import app
+from laminate.design.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.layout.lanes.lanes import plan_lanes
+from laminate.layout.layers.assemble import build_layers
+from laminate.layout.layers.paths import Circle, Laminate, face_of_layer
+from laminate.layout.linkage.links import build_linkage
+from laminate.layout.regions.joint_regions import build_regions
+from laminate.layout.routes.channels import route_channels
 from laminate.rules import RULES, narrowest_widths, run_rules
-from laminate.spec import design_from_data
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 

@@ -10,9 +10,9 @@ import yaml
 from typer.testing import CliRunner
 
 from conftest import DESIGNS, SHIPPED
-from laminate.cli import app
-from laminate.cli.schema import schema_text
-from laminate.examples import chain_data
+from design_examples import chain_data
+from laminate.app.cli import app
+from laminate.app.cli.schema import schema_text
 
 SCHEMA_FILE = DESIGNS / "schema.json"
 

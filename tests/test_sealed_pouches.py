@@ -19,10 +19,11 @@ from shapely.geometry import Polygon
 from conftest import SHIPPED, laminate_for
 from export.dxf import write_cut_files
 from export.settings import write_settings
-from laminate.geometry import Laminate, build_laminate, face_of_layer
+from laminate.design.spec import design_from_data
 from laminate.joint_physics import joint_geometry
-from laminate.random_designs import FAMILIES, random_design_data
-from laminate.spec import design_from_data
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.paths import Laminate, face_of_layer
+from random_designs import FAMILIES, random_design_data
 
 AREA_TOL = 0.01  # the 1 %
 # Opening radius that parts a pouch from its channel (passages here are at most 1.1 mm) and

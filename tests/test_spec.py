@@ -9,11 +9,11 @@ import yaml
 from pydantic import ValidationError
 
 from conftest import DESIGNS, SHIPPED
-from laminate.errors import DesignError
-from laminate.examples import chain_data
-from laminate.spec import ALIGNMENT_HOLE_DIAMETER_MM, MaterialPatch, design_from_data, load_design, merge_materials
-from laminate.stack import BUILTIN_MATERIALS, PRESETS, Process
-from laminate.yamlio import format_loc, line_of, load_yaml
+from design_examples import chain_data
+from laminate.design.errors import DesignError
+from laminate.design.spec import ALIGNMENT_HOLE_DIAMETER_MM, MaterialPatch, design_from_data, load_design, merge_materials
+from laminate.design.stack import BUILTIN_MATERIALS, PRESETS, Process
+from laminate.design.yamlio import format_loc, line_of, load_yaml
 
 
 def raw(name: str) -> dict:

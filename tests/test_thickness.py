@@ -19,10 +19,8 @@ from hypothesis import strategies as st
 from conftest import DESIGNS
 from export.fabrication import fabrication_text
 from export.settings import file_rows, write_settings
-from laminate.geometry import build_laminate
-from laminate.random_designs import random_design_data
-from laminate.spec import design_from_data, load_design
-from laminate.stack import (
+from laminate.design.spec import design_from_data, load_design
+from laminate.design.stack import (
     BUILTIN_MATERIALS,
     CUT_DEPTH_PER_PASS,
     FR4_THICKNESS_MM,
@@ -35,6 +33,8 @@ from laminate.stack import (
     Process,
     at_thickness,
 )
+from laminate.layout.build import build_laminate
+from random_designs import random_design_data
 
 CORE_0P4 = Path(__file__).parent / "designs" / "core_0p4mm.yaml"
 TABLE_1_ROWS = {  # thesis Table 1: (material, process) -> power %, speed %, PPI, read from the thesis

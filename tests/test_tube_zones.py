@@ -25,9 +25,9 @@ from shapely.geometry.base import BaseGeometry
 from conftest import DESIGNS, SHIPPED, design_for
 from export.dxf import write_cut_files
 from export.settings import write_settings
-from laminate.geometry import build_laminate
-from laminate.random_designs import FAMILIES, random_design_data
-from laminate.spec import Design, design_from_data
+from laminate.design.spec import Design, design_from_data
+from laminate.layout.build import build_laminate
+from random_designs import FAMILIES, random_design_data
 
 SKEWED_DEPTH = 0.7  # cos 45 deg, rounded down
 TOL_MM = 1e-3  # the files round coordinates to 1e-6 mm; kerf offsets are mitred

@@ -14,8 +14,8 @@ import yourdfpy
 from kinematics.robot.chain import build_chain
 from kinematics.robot.inertia import link_solids
 from kinematics.robot.urdf import fmt, write_robot
-from laminate.geometry import build_laminate
-from laminate.spec import load_design
+from laminate.design.spec import load_design
+from laminate.layout.build import build_laminate
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 
@@ -112,7 +112,7 @@ def test_float_format_round_trips():
 
 
 def test_a_tree_keeps_its_joint_order_through_the_urdf(tmp_path):
-    from laminate.spec import design_from_data
+    from laminate.design.spec import design_from_data
 
     pouch = {"length_mm": 8, "width_mm": 9}
 

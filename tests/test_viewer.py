@@ -23,8 +23,8 @@ from PIL import Image
 from kinematics.robot.chain import build_chain
 from kinematics.robot.kinematics import link_placements
 from kinematics.view.viewer import frames_per_sweep, standalone_html, write_viewer_html
-from laminate.geometry import build_laminate
-from laminate.spec import load_design
+from laminate.design.spec import load_design
+from laminate.layout.build import build_laminate
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIGN = ROOT / "designs" / "manipulator_3dof.yaml"
@@ -327,7 +327,7 @@ def test_live_viewer_cleans_up_on_ctrl_c():
 def test_view_of_a_missing_design_exits_2(tmp_path):
     from typer.testing import CliRunner
 
-    from laminate.cli import app
+    from laminate.app.cli import app
 
     result = CliRunner().invoke(app, ["view", str(tmp_path / "nope.yaml"), "--seconds", "0"])
     assert result.exit_code == 2

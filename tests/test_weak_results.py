@@ -19,9 +19,9 @@ from kinematics.robot.chain import build_chain
 from kinematics.sim.design_plant import chain_model
 from kinematics.sim.errors import TaskError
 from kinematics.sim.weak_results import amplitude, task_frequency_hz
-from laminate.cli import app
-from laminate.geometry import build_laminate
-from laminate.spec import load_design
+from laminate.app.cli import app
+from laminate.design.spec import load_design
+from laminate.layout.build import build_laminate
 
 runner = CliRunner()
 ARM = DESIGNS / "manipulator_3dof.yaml"

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from laminate.hardware import ADC_FULL_SCALE_COUNTS, Hardware, analog_channel
+from laminate.design.hardware import ADC_FULL_SCALE_COUNTS, Hardware, analog_channel
 
 ADC_BINS = ADC_FULL_SCALE_COUNTS + 1
 

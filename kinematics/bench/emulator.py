@@ -39,7 +39,7 @@ import numpy as np
 from kinematics.bench.conditioning import Conditioning
 from kinematics.bench.firmata_device import StandardFirmata
 from kinematics.bench.virtual_plant import PLANT_DT_S, VirtualPlant
-from laminate.hardware import BITS_PER_BYTE_ON_WIRE, BoardPins
+from laminate.design.hardware import BITS_PER_BYTE_ON_WIRE, BoardPins
 
 # The board's start after a reset: the bootloader's wait for an upload, then setup(). A real
 # Mega also blinks its version for ~2 s (Firmata.begin); 1 s keeps tests short and stays inside

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from laminate.hardware import BoardPins
+from laminate.design.hardware import BoardPins
 
 # Message types and sysex commands (FirmataConstants.h)
 ANALOG_MESSAGE = 0xE0

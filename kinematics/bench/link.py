@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from laminate.hardware import ADC_FULL_SCALE_COUNTS, Hardware
+from laminate.design.hardware import ADC_FULL_SCALE_COUNTS, Hardware
 
 # pyFirmata2's layout names for our boards
 LAYOUTS = {"arduino_mega": "arduino_mega", "arduino_uno": "arduino"}

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from laminate.errors import DesignError, Problem
+from laminate.design.errors import DesignError, Problem
 
 
 def columns(names: tuple[str, ...], has_reference: tuple[bool, ...]) -> list[str]:

@@ -16,9 +16,9 @@ from kinematics.plant.pouch import JointParams
 from kinematics.plant.sensors import DualSensorParams
 from kinematics.robot.chain import Chain, build_chain
 from kinematics.sim.design_plant import PumpPair, chain_model, design_joint_params
-from laminate.geometry import build_laminate
-from laminate.hardware import Hardware
-from laminate.spec import Design
+from laminate.design.hardware import Hardware
+from laminate.design.spec import Design
+from laminate.layout.build import build_laminate
 
 
 @dataclass(frozen=True)

@@ -14,11 +14,11 @@ from pathlib import Path
 
 from pydantic import Field, ValidationError
 
-from laminate.errors import DesignError, Problem
-from laminate.identified import IdentifiedJoint
-from laminate.spec import validation_problems
-from laminate.stack import Strict
-from laminate.yamlio import load_yaml
+from laminate.design.errors import DesignError, Problem
+from laminate.design.identified import IdentifiedJoint
+from laminate.design.spec import validation_problems
+from laminate.design.stack import Strict
+from laminate.design.yamlio import load_yaml
 
 
 class PumpTruth(Strict):

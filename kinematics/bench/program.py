@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from laminate.errors import DesignError, Problem
+from laminate.design.errors import DesignError, Problem
 
 STAMP = "# laminate experiment"
 

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from laminate.hardware import ANALOG_MESSAGE_BYTES, BITS_PER_BYTE_ON_WIRE, Hardware
+from laminate.design.hardware import ANALOG_MESSAGE_BYTES, BITS_PER_BYTE_ON_WIRE, Hardware
 
 PWM_MESSAGE_BYTES = 3  # an analog message per pump pin
 

@@ -36,8 +36,8 @@ from kinematics.sim.errors import TaskError
 from kinematics.sim.feasibility import check_feasible, path_demand
 from kinematics.sim.weak_results import chain_warnings
 from kinematics.view.viewer import FPS
-from laminate.geometry import Laminate
 from laminate.joint_physics.units import KPA_PER_PSI
+from laminate.layout.layers.paths import Laminate
 
 ChainTaskName = Literal["step", "sine", "circle", "points", "via"]
 SIMULATION_HTML = "simulation.html"

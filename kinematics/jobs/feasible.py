@@ -20,7 +20,7 @@ from kinematics.robot.chain import build_chain
 from kinematics.sim.design_plant import chain_model
 from kinematics.sim.errors import TaskError
 from kinematics.sim.joint_tasks import JointTask, Plant, check_task
-from laminate.geometry import Laminate
+from laminate.layout.layers.paths import Laminate
 
 # Bisection steps: the bracket shrinks to 2^-14 of the refused value, well under DIGITS' rounding.
 BISECTION_STEPS = 14

@@ -17,7 +17,7 @@ from kinematics.jobs.trajectory_csv import ROW_PERIOD_S, TRAJECTORY_CSV, joint_c
 from kinematics.sim.joint_tasks import JointTask, Plant, plant_params, run_joint_task
 from kinematics.sim.weak_results import joint_warnings
 from kinematics.view import joint_plots
-from laminate.spec import Design, JointBase
+from laminate.design.spec import Design, JointBase
 
 
 def run_joint_job(design: Design, joint: JointBase, plant: Plant, task: JointTask, out_dir: Path,

@@ -26,7 +26,7 @@ import scipy.linalg
 
 from kinematics.plant.compiled import kernel
 from kinematics.plant.constants import V_MAX_V as V_MAX_V  # 12 V supply (thesis 2.2, 5.2)
-from laminate.pumps import sustained_pressure_of_gains_psi
+from laminate.pneumatics.pumps import sustained_pressure_of_gains_psi
 
 V_MIN_V = 0.0  # pump supply floor, V (thesis 5.2: V_in in [0, 12] V)
 

@@ -2,7 +2,7 @@
 
 A pouch-motor laminate is kinematically a tree of rigid links joined by revolute joints whose axes
 lie in the fabrication plane (thesis section 1.3, Fig. 1 c-f and Fig. 4 c). :func:`build_chain`
-turns the flat linkage of :func:`laminate.geometry.build_laminate` into that tree:
+turns the flat linkage of :func:`laminate.layout.build.build_laminate` into that tree:
 
 - **World frame = fabrication frame**, SI: x, y are the design's plane axes and origin (mm -> m),
   z points up out of the top face, and z = 0 is the mid-plane of the rigid (FR4) layer. The base
@@ -36,9 +36,9 @@ import numpy as np
 import pinocchio as pin
 
 from kinematics.robot.inertia import M_PER_MM, Solid, link_inertias
-from laminate.geometry import Laminate
 from laminate.joint_physics import analyse_joint
-from laminate.linkage import FlatJoint
+from laminate.layout.layers.paths import Laminate
+from laminate.layout.linkage.links import FlatJoint
 
 END_EFFECTOR_FRAME = "end_effector"
 # No source gives a joint speed limit, but URDF requires one. The fastest task in the thesis is a

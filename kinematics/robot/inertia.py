@@ -31,9 +31,9 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
-from laminate.geometry import Laminate, polygons
-from laminate.linkage import FlatJoint
-from laminate.spec import Design
+from laminate.design.spec import Design
+from laminate.layout.layers.paths import Laminate, polygons
+from laminate.layout.linkage.links import FlatJoint
 
 M_PER_MM = 1e-3
 

@@ -50,8 +50,8 @@ from kinematics.robot.chain import Chain
 from kinematics.robot.joint_dynamics import JointDynamics, Pouch, RobotDynamics
 from kinematics.robot.meshes import LinkMesh
 from kinematics.robot.urdf import MESH_DIR, ROBOT_DIR, fmt, link_colours, quoteattr, rgba
-from laminate.geometry import Laminate
-from laminate.provenance import stamp_line
+from laminate.design.provenance import stamp_line
+from laminate.layout.layers.paths import Laminate
 
 MJCF_NAME = "robot.xml"
 # MuJoCo's smallest constraint impedance (mjMINIMP): the soft limit is then the penalty stop to
@@ -194,7 +194,7 @@ def write_mjcf(laminate: Laminate, folder: Path, chain: Chain, meshes: dict[str,
     path = Path(folder) / ROBOT_DIR / MJCF_NAME
     path.parent.mkdir(parents=True, exist_ok=True)
     bodies = {link: tuple(p for p in pieces if p.role != "lens") for link, pieces in meshes.items()}
-    comment = (f"{stamp_line(laminate)}; SI units, world = fabrication frame (z = 0 at the rigid layer's mid-plane); "
+    comment = (f"{stamp_line(laminate.design)}; SI units, world = fabrication frame (z = 0 at the rigid layer's mid-plane); "
                "actuator controls are pouch pressures in psi")
     path.write_text(mjcf_text(chain, link_colours(bodies), dynamics, comment), encoding="utf-8")
     return path

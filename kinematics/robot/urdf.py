@@ -24,8 +24,8 @@ import pinocchio as pin
 from kinematics.robot.chain import Chain, build_chain
 from kinematics.robot.joint_dynamics import RobotDynamics
 from kinematics.robot.meshes import LinkMesh, link_body_mesh, link_meshes
-from laminate.geometry import Laminate
-from laminate.provenance import stamp_line
+from laminate.design.provenance import stamp_line
+from laminate.layout.layers.paths import Laminate
 
 ROBOT_DIR = "robot"
 URDF_NAME = "robot.urdf"
@@ -153,7 +153,7 @@ def write_urdf(laminate: Laminate, chain: Chain, folder: Path, meshes: dict[str,
     for link, pieces in bodies.items():
         (folder / MESH_DIR / f"{link}.stl").write_bytes(link_body_mesh(pieces).stl_bytes())
     path = folder / URDF_NAME
-    comment = f"{stamp_line(laminate)}; SI units, world = fabrication frame (z = 0 at the rigid layer's mid-plane)"
+    comment = f"{stamp_line(laminate.design)}; SI units, world = fabrication frame (z = 0 at the rigid layer's mid-plane)"
     path.write_text(urdf_text(chain, link_colours(bodies), comment, dynamics), encoding="utf-8")
     return path
 

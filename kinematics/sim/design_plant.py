@@ -1,5 +1,5 @@
 """A design's joints as the simulators and the bench model them: the one place where a joint's
-``identified:`` block (:mod:`laminate.identified`) becomes simulator parameters. ``laminate
+``identified:`` block (:mod:`laminate.design.identified`) becomes simulator parameters. ``laminate
 simulate`` (single joint and chain), ``laminate emulate`` and ``laminate run`` all read it here.
 
 Per joint, each value from the block where it gives one, else the fallback:
@@ -7,7 +7,7 @@ Per joint, each value from the block where it gives one, else the fallback:
 - ``c_k``, ``c_b``, the angle limits: ``c_k0_nm_per_rad_psi`` ... ``theta_max_deg``, else the pouch
   geometry and Table 2's damping (:func:`laminate.joint_physics.lumped_parameters`);
 - the two pump-channels (top, bottom): ``pump`` (:func:`pumps_of`), else Table 2's pump; each
-  channel's ``R_f`` and ``C_f`` from the layout (:mod:`laminate.pneumatics`), or Table 2's for a
+  channel's ``R_f`` and ``C_f`` from the layout (:mod:`laminate.pneumatics.flow.flow.flow`), or Table 2's for a
   joint with an ``identified:`` block, the thesis's identified case (:func:`joint_pumps`);
 - the simulated sensors: ``sensors`` (:func:`sensors_of`), else :data:`DEFAULT_SENSORS`;
 - the estimator's lines and variances: ``sensors`` (:func:`estimator_of`), else matched to the
@@ -38,10 +38,11 @@ from kinematics.plant.sensors import DEFAULT_SENSORS, DualSensorParams, SensorPa
 from kinematics.robot.chain import Chain, build_chain
 from kinematics.sim.joint_tasks import Plant
 from kinematics.sim.placement import ChainStrength
-from laminate.geometry import Laminate, build_laminate
+from laminate.design.spec import Design
 from laminate.joint_physics import lumped_parameters
-from laminate.pneumatics import PouchChannel, pouch_channels
-from laminate.spec import Design
+from laminate.layout.build import build_laminate
+from laminate.layout.layers.paths import Laminate
+from laminate.pneumatics.flow import PouchChannel, pouch_channels
 
 PumpPair = tuple[PumpChannelParams, PumpChannelParams]
 """a joint's (top, bottom) pump-channels"""

@@ -1,7 +1,7 @@
 """Tasks a simulated robot cannot do, said as data: which parameter, which value, what limit.
 
 The library words these without command-line flags; ``laminate simulate`` maps each ``parameter``
-to its flag (:mod:`laminate.cli.simulate`).
+to its flag (:mod:`laminate.app.cli.simulate`).
 """
 
 from __future__ import annotations

@@ -20,8 +20,8 @@ from kinematics.plant.constants import (
 from kinematics.robot.chain import Chain, build_chain
 from kinematics.robot.joint_dynamics import JointDynamics, Pouch, RobotDynamics
 from kinematics.sim.defaults import CONTROL_PERIOD_S
-from laminate.geometry import Laminate
 from laminate.joint_physics import lumped_parameters
+from laminate.layout.layers.paths import Laminate
 
 
 def pump_gains_psi_per_v(identified: object) -> tuple[float, float]:

@@ -53,8 +53,8 @@ from kinematics.view.scene import (
     set_transform,
     viewer_script,
 )
-from laminate.geometry import Laminate
-from laminate.provenance import stamp_line
+from laminate.design.provenance import stamp_line
+from laminate.layout.layers.paths import Laminate
 
 LOOPBACK = "127.0.0.1"
 VIEWER_HTML = "viewer.html"
@@ -283,7 +283,7 @@ def standalone_html(laminate: Laminate, chain: Chain | None = None, motion: np.n
     blobs = ",\n".join(f'"{base64.b64encode(_packed(c)).decode("ascii")}"' for c in commands)
     title = title or f"{laminate.design.name} - laminate viewer"
     return f"""<!DOCTYPE html>
-<!-- {stamp_line(laminate).replace("--", "- -")} -->
+<!-- {stamp_line(laminate.design).replace("--", "- -")} -->
 <html>
 <head>
 <meta charset="utf-8">

@@ -19,8 +19,8 @@ from drawing.canvas import Canvas, Stroke
 from drawing.colours import viridis
 from kinematics.robot.chain import Chain, build_chain
 from kinematics.robot.kinematics import sample_workspace, tip_position
-from laminate.geometry import Laminate
-from laminate.provenance import stamp_line
+from laminate.design.provenance import stamp_line
+from laminate.layout.layers.paths import Laminate
 
 WORKSPACE_PNG = "workspace.png"
 # Enough points that the reachable region reads as a solid cloud for 1-3 joints and still
@@ -84,7 +84,7 @@ def workspace_canvas(laminate: Laminate, chain: Chain | None = None) -> Canvas:
     ) + (" ..." if len(chain.joints) > 6 else "")
     canvas.text(width / 2.0, 20.0, f"{laminate.design.name}: reachable end-effector positions, {WORKSPACE_SAMPLES} "
                 f"configurations within the joint limits ({limits})", SUPTITLE_PX, anchor="middle")
-    canvas.text(width - 8.0, height - 8.0, stamp_line(laminate), NOTE_PX, "#666666", anchor="end")
+    canvas.text(width - 8.0, height - 8.0, stamp_line(laminate.design), NOTE_PX, "#666666", anchor="end")
     return canvas
 
 

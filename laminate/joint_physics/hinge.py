@@ -27,8 +27,8 @@ from laminate.joint_physics.pouch import dsinc, half_angle_for_ratio, pouch_volu
 from laminate.joint_physics.units import M_PER_MM
 
 if TYPE_CHECKING:
-    from laminate.spec import JointModel
-    from laminate.stack import Layer
+    from laminate.design.spec import JointModel
+    from laminate.design.stack import Layer
 
 HingeAxis = Literal["opposite_pouch", "rigid_midplane"]
 DEFAULT_HINGE_AXIS: HingeAxis = "opposite_pouch"

@@ -8,16 +8,16 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
+from laminate.design.spec import JointBase, Pouch
 from laminate.joint_physics.hinge import PouchGeometry
 from laminate.joint_physics.limits import LimitName, angle_limits
 from laminate.joint_physics.torque import pouch_torque_nm
 from laminate.joint_physics.units import M_PER_MM
-from laminate.spec import JointBase, Pouch
 
 if TYPE_CHECKING:
     import numpy as np
 
-    from laminate.spec import JointModel
+    from laminate.design.spec import JointModel
 
 DEFAULT_SEAL_MARGIN_MM: float = Pouch.model_fields["seal_margin_mm"].default
 """The spec's default bonded band around a pouch interior (``Pouch.seal_margin_mm``), mm."""

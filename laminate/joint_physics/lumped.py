@@ -15,7 +15,7 @@ from laminate.joint_physics.torque import blocked_torque_nm, peak_torque_nm, sti
 from laminate.joint_physics.units import M_PER_MM, PA_PER_KPA, PA_PER_PSI
 
 if TYPE_CHECKING:
-    from laminate.spec import Design, JointBase, JointModel
+    from laminate.design.spec import Design, JointBase, JointModel
 
 DEFAULT_DAMPING_NMS_PER_RAD_PSI = 1e-4
 """Pressure-to-damping when a joint has none identified: Table 2 of the thesis (``c_b0``, ``c_b1``,

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 
-from laminate.geometry import Laminate
+from laminate.layout.layers.paths import Laminate
 from laminate.rules import checks, ports, welds
 from laminate.rules.checks import RULES, WARN_FRACTION, RuleResult, _Context
 from laminate.rules.widths import narrowest_widths
@@ -49,7 +49,7 @@ assert len(_CHECKS) == len(RULES)
 
 def run_rules(laminate: Laminate) -> tuple[RuleResult, ...]:
     """Every rule of :data:`RULES`, in that order. Measured anew on each call: a build asks once,
-    through its context (:class:`laminate.pipeline.BuildContext`)."""
+    through its context (:class:`laminate.app.pipeline.BuildContext`)."""
     ctx = _Context(laminate)
     return tuple(check(ctx) for check in _CHECKS)
 

@@ -19,10 +19,10 @@ import shapely
 from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from laminate.bridges import links_held, moat_outer
-from laminate.geometry import Laminate, polygons
+from laminate.design.stack import Layer, MaterialRules
+from laminate.layout.layers.bridges import links_held, moat_outer
+from laminate.layout.layers.paths import Laminate, polygons
 from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot, width_resolution
-from laminate.stack import Layer, MaterialRules
 
 Status = Literal["pass", "warn", "fail"]
 

@@ -1,4 +1,4 @@
-"""Rules of the ports (see :mod:`laminate.ports`), measured on the built pouch layers:
+"""Rules of the ports (see :mod:`laminate.layout.lanes.ports`), measured on the built pouch layers:
 
 - ``mouth_width``: edge style. Each pouch's sealed region (pouch, channel, mouth) crosses the
   part outline, where it is cut open after the release, in one mouth whose open width there (the drawn
@@ -14,7 +14,7 @@
   or less.
 - ``plies_free_at_ports``: no adhesive layer holds either ply under any port's tube zone (an edge
   mouth's insertion depth by its width and welds, a barb pad and its weld:
-  :func:`laminate.port_shapes.tube_zone`), mm^2 of adhesive there, at most 0. Both plies free is
+  :func:`laminate.layout.routes.port_shapes.tube_zone`), mm^2 of adhesive there, at most 0. Both plies free is
   what ``mouth_width`` assumes: each ply then drapes half the tube's circumference, so a mouth
   laid flat pi OD / 2 wide (and its margin) takes the tube without stretching either.
 """

@@ -28,13 +28,13 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
-from laminate.channels import Channel
-from laminate.joint_layout import WINDOW_CLEARANCE_MM
-from laminate.release import release_weld_width_mm
+from laminate.design.release_settings import release_weld_width_mm
+from laminate.design.stack import Layer
+from laminate.layout.layers.seals import second_seal_lines
+from laminate.layout.regions.joint_layout import WINDOW_CLEARANCE_MM
+from laminate.layout.routes.channels import Channel
 from laminate.rules.checks import RULES, RuleResult, _Context, _Rule
 from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot, width_resolution
-from laminate.seals import second_seal_lines
-from laminate.stack import Layer
 
 # Slack for "on the port" when looking for a mouth's crossings with the outline, mm.
 _ON_TOL_MM = 1e-6

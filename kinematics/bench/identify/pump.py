@@ -22,7 +22,7 @@ from scipy.signal import cont2discrete, lfilter
 
 from kinematics.bench.identify.data import Segment
 from kinematics.bench.identify.stats import Estimate, rms, standard_errors
-from laminate.hardware import PWM_FULL_SCALE
+from laminate.design.hardware import PWM_FULL_SCALE
 
 PLATEAU_S = 1.5
 SETTLED_S = 0.5

@@ -1,0 +1,1 @@
+"""Stage 5: every layer's paths (cuts, welds, pads, bridges, release, registration), kerf-compensated."""
