@@ -9,6 +9,7 @@ import math
 import shapely
 
 from export.files import barb_hole_file_name
+from laminate.design.welds import bond_weld_mm
 from laminate.layout.layers.paths import Laminate, barb_hole_layers
 from laminate.layout.routes.channels import Channel
 
@@ -28,7 +29,7 @@ def ports_section(laminate: Laminate) -> list[str]:
     channels = sorted(laminate.channels, key=lambda c: (edges.index(_edge_words(c)), round(c.port_along_mm, 6), c.face))
     where = " and from ".join(edges)
     if ports.style == "edge":
-        weld = max(design.material_of(layer).weld_width_mm("bond") for layer in laminate.layers if layer.role == "pouch")
+        weld = bond_weld_mm(design)
         width = min(_crossing(laminate, c) for c in laminate.channels) - weld
         intro = [
             f"Every channel ends in a mouth on the edge of link `{design.port_link}` from {where}, opened by "

@@ -16,6 +16,7 @@ from export.files import FIXTURE_FILE, RELEASE_FILE, cut_files
 from export.ports_sheet import barb_step
 from laminate.design.release_settings import release_weld_width_mm
 from laminate.design.stack import Layer
+from laminate.design.welds import bond_weld_mm
 from laminate.layout.layers.assemble import edge_mouths
 from laminate.layout.layers.paths import RELEASE_LAYER, Laminate
 from laminate.layout.layers.registration import BARB_STEM_CLEARANCE_MM, FIXTURE_LAYER
@@ -179,7 +180,7 @@ def _release(laminate: Laminate) -> str:
 def _mouths(laminate: Laminate) -> str:
     design = laminate.design
     ports = design.ports
-    weld = max(design.material_of(s).weld_width_mm("bond") for s in design.layers if s.role == "pouch")
+    weld = bond_weld_mm(design)
     melt = release_weld_width_mm(design)
     clear = design.fixtures.release.mouth_clearance_mm
     reach = weld / 2.0 + clear + melt / 2.0

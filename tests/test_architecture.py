@@ -87,9 +87,9 @@ def test_no_module_imports_itself_through_others(graph):
 
 
 def test_the_cycle_check_sees_a_cycle_through_a_package(graph):
-    graph.add_import(importer="laminate.cli.build", imported="laminate.cli")  # what a command importing `app` did
+    graph.add_import(importer="laminate.app.cli.build", imported="laminate.app.cli")  # what a command importing `app` did
     try:
-        assert "laminate.cli -> laminate.cli.build -> laminate.cli" in _cycles(graph)
+        assert "laminate.app.cli -> laminate.app.cli.build -> laminate.app.cli" in _cycles(graph)
     finally:
-        graph.remove_import(importer="laminate.cli.build", imported="laminate.cli")
+        graph.remove_import(importer="laminate.app.cli.build", imported="laminate.app.cli")
     assert not _cycles(graph)

@@ -34,7 +34,8 @@ from shapely.geometry.base import BaseGeometry
 from laminate.design.errors import DesignError
 from laminate.design.spec import Design, JointBase
 from laminate.layout.lanes.port_groups import FanSearch, Run, other_fixes, side_at_distance
-from laminate.layout.lanes.ports import Fan, Refusal, no_room
+from laminate.layout.lanes.port_refusals import no_room
+from laminate.layout.lanes.ports import Fan, Refusal
 from laminate.layout.linkage.links import FlatLinkage
 from laminate.layout.regions.joint_layout import JointLayout, entry_t, lanes_band, place_pouch
 from laminate.layout.regions.joint_regions import JointRegion, JointRegions, RouteFrame

@@ -35,28 +35,12 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from laminate.design.errors import DesignError
 from laminate.design.spec import Design
-from laminate.design.stack import DERIVED, LaserSetting, Material
 from laminate.layout.lanes.port_edges import Edge, edges_behind
-from laminate.layout.linkage.links import Vec
+from laminate.layout.lanes.port_sizes import FACES, LABEL_GAP_MM, LABEL_HEIGHT_MM, PortSizes, port_sizes
+from laminate.layout.linkage.plane import Vec
 from laminate.layout.regions.joint_regions import JointRegions, full_height_intervals
 
-FACES = ("top", "bottom")
-FACE_LETTERS = {"top": "t", "bottom": "b"}
-# Port labels: seven-segment glyphs, mm. 2 mm tall strokes of 0.25 mm are legible by eye on TPU
-# and wide enough that the mark pass draws two distinct edges (a kerf is ~0.1 mm).
-LABEL_HEIGHT_MM = 2.0
-LABEL_GLYPH_WIDTH_MM = 1.0
-LABEL_STROKE_MM = 0.25
-LABEL_SPACING_MM = 0.4
-LABEL_GAP_MM = 0.5
-"""clear space between a port and its label, mm"""
-# Labels of neighbouring ports are kept this far apart across the row, mm.
-LABEL_CLEARANCE_MM = 0.5
-# A mouth widens from the channel at this half-angle, degrees: gentle enough that the weld
-# does not crease where the tube's end presses on it.
-FLARE_HALF_ANGLE_DEG = 30.0
 # A mouth edge may meet the edge its channels run along at this angle from square at most,
 # degrees, so the mouths cross it without one wall of a mouth far longer than the other.
 MOUTH_EDGE_SKEW_DEG = 45.0
@@ -65,84 +49,6 @@ FIT_TOL_MM = 1e-6
 
 _PortLines: TypeAlias = dict[str, dict[str, float]]
 """face -> channel -> mm"""
-
-
-def barb_hole_setting(material: Material) -> LaserSetting:
-    """The setting the barb holes are cut with, in one ply of a pouch film: the film's own
-    ``cut`` if it has one, else its ``cut_bond`` (on one ply there is nothing to bond)."""
-    if "cut" in material.laser:
-        return material.laser["cut"]
-    base = material.laser["cut_bond"]
-    return base.model_copy(update={
-        "bond_width_mm": None,
-        "source": f"{DERIVED} {base.source or 'the film cut_bond setting'}: one ply alone, nothing to bond (assumption)",
-    })
-
-
-def label_length_mm(text: str) -> float:
-    return len(text) * LABEL_GLYPH_WIDTH_MM + (len(text) - 1) * LABEL_SPACING_MM
-
-
-@dataclass(frozen=True)
-class PortSizes:
-    """What a port needs, from the design (mm)."""
-
-    style: str
-    pitch: float
-    """centre to centre of neighbouring ports of one face across the row"""
-    face_shift_v: float
-    """edge: how far across the bottom face's mouths stand from the top's"""
-    face_shift_u: float
-    """barb: how far along the bottom face's row stands behind the top's"""
-    mouth_open: float
-    """edge: the open width a mouth must give at the edge (pi OD / 2 + margin)"""
-    mouth_drawn: float
-    """edge: the mouth drawn between its weld centre lines (open width + one weld)"""
-    flare: float
-    """edge: the length over which the channel widens into its mouth"""
-    pad_radius: float
-    """barb: the pad (flange + margin)"""
-    hole_radius: float
-    """barb: the hole in the outer ply (the barb's stem)"""
-    label: float
-    """the longest label's length"""
-
-
-def port_sizes(design: Design, n_labels: int) -> PortSizes:
-    ports = design.ports
-    ch = design.channels
-    w, b = ch.width_mm, ch.min_bond_mm
-    weld = max(design.material_of(layer).weld_width_mm("bond") for layer in design.layers if layer.role == "pouch")
-    label = max(label_length_mm(f"{n_labels}{letter}") for letter in FACE_LETTERS.values())
-    between_labels = w + 2 * b + LABEL_HEIGHT_MM  # a label between two runs, a bond from each
-    if ports.style == "edge":
-        mouth_open = ports.mouth_open_mm
-        mouth = mouth_open + weld
-        # mouths alternate top, bottom: half a pitch apart, at least a tube and its clearance
-        least = max(mouth + b, between_labels, w + b)
-        pitch = _pitch(design, least, max(2.0 * ports.default_face_spacing_mm, least))
-        flare = max(mouth - w, 0.0) / 2.0 / math.tan(math.radians(FLARE_HALF_ANGLE_DEG))
-        return PortSizes("edge", pitch, pitch / 2.0, 0.0, mouth_open, mouth, flare, 0.0, 0.0, label)
-    pad = ports.barb_flange_mm / 2.0 + ports.pad_margin_mm
-    least = max(2.0 * pad + b, w + b, LABEL_HEIGHT_MM + LABEL_CLEARANCE_MM)
-    pitch = _pitch(design, least, least)
-    # the bottom row behind the top row's labels, no pad over another's place
-    shift = max(2.0 * pad + ports.face_clearance_mm, pad + LABEL_GAP_MM + label + b + pad)
-    return PortSizes("barb", pitch, 0.0, shift, 0.0, 0.0, 0.0, pad, ports.barb_od_mm / 2.0, label)
-
-
-def _pitch(design: Design, least: float, default: float) -> float:
-    """``ports.pitch_mm`` if set (refused below ``least``, what the welds and labels need),
-    else ``default``."""
-    asked = design.ports.pitch_mm
-    if asked is None:
-        return default
-    if asked < least - 1e-9:
-        raise design.error(
-            f"ports.pitch_mm {asked:g} is less than the {least:.2f} mm the ports of one face need between them "
-            "(each port, its welds and its label)", ("ports", "pitch_mm"),
-        )
-    return asked
 
 
 @dataclass(frozen=True)
@@ -456,75 +362,3 @@ def _barb_ports(sizes: PortSizes, frame: _FanFrame, port_v: _PortLines, runs_fro
     port_u = {face: dict.fromkeys(port_v[face], row + (sizes.face_shift_u if face == "bottom" else 0.0)) for face in FACES}
     end_u = row + sizes.face_shift_u + sizes.pad_radius + LABEL_GAP_MM + sizes.label
     return port_u, _rect(edge.near, u, v, low_u, end_u, 0.0, reach_v), end_u, edge.length, None
-
-
-def no_room(regions: JointRegions, refusals: list[Refusal], fixes: list[str]) -> DesignError:
-    """The refusal of ports that fit on no edge: what the first edge tried behind the first
-    joint misses (the length and width to add there), every edge tried with its length, and
-    ``fixes``, the other settings that would hold them."""
-    design = regions.design
-    link = regions.port_link
-    first = refusals[0]
-    n = len(first.channels)
-    edges = _tried_edges(refusals)
-    if first.nearest is None:
-        where = "no straight edge" if design.ports.style == "barb" else "no straight edge followed by another for the mouths"
-        head = f"link {link!r} has {where} behind joint {first.root!r} for its {n} port(s)"
-    else:
-        head = _shortfall(regions, first)
-    tried = "; ".join(f"{e.words()} behind joint {root!r}" for root, e in edges) or "none"
-    if design.ports.side_at_mm is not None:
-        tried += " (only the edge nearest ports.side_at_mm takes the mouths)"
-    return design.error(f"{head}; edges tried, on one edge or spread over several: {tried}; {_fix_words(fixes)}", ("linkage",))
-
-
-def _tried_edges(refusals: list[Refusal]) -> list[tuple[str, Edge]]:
-    """Every edge of the refusals, each once (behind the joint it was first walked back from)."""
-    seen: set[tuple[float, ...]] = set()
-    out = []
-    for refusal in refusals:
-        for e in refusal.edges:
-            key = tuple(round(float(c), 3) for c in (*e.near, *e.far))
-            if key not in seen:
-                seen.add(key)
-                out.append((refusal.root, e))
-    return out
-
-
-def _fix_words(fixes: list[str]) -> str:
-    if not fixes:
-        return "lengthen that edge by the length missing, or widen the link"
-    return "lengthen that edge by the length missing, or " + ", or ".join(fixes)
-
-
-def _shortfall(regions: JointRegions, refusal: Refusal) -> str:
-    """What the first edge that says so misses: the length along it and the width across it."""
-    design = regions.design
-    failure = refusal.nearest
-    assert failure is not None  # only called with a try that measured its shortfall
-    frame = regions.frame(refusal.root)
-    edge = failure.edge
-    short_v = max(0.0, failure.need_v - failure.have_v)
-    short_u = max(0.0, failure.need_u - failure.have_u)
-    if short_v > 0:
-        # widening the link moves its wall out by half the extra width; the joint's end of the
-        # edge slides along the axis with it, which can shorten the edge
-        u = edge.u
-        v = np.array((-u[1], u[0]))
-        a = np.asarray(frame.axis)
-        if abs(a @ v) > 1e-9:
-            short_u += max(0.0, -(short_v / 2.0) / float(a @ v) * float(a @ u))
-    near, far = edge.near, edge.far
-    what = ("the staircase, the mouths and their labels" if design.ports.style == "edge"
-            else "the staircase, the pads and their labels")
-    return (
-        f"link {regions.port_link!r} has no room for its {len(refusal.channels)} port(s) per face: on its edge from "
-        f"({near[0]:.1f}, {near[1]:.1f}) to ({far[0]:.1f}, {far[1]:.1f}) mm behind joint {refusal.root!r}, {what} need "
-        f"{failure.need_u:.2f} mm along the edge and {failure.need_v + design.channels.min_bond_mm:.2f} mm across it; "
-        f"{_up(short_u):.2f} mm of length and {_up(short_v):.2f} mm of width missing"
-    )
-
-
-def _up(value: float) -> float:
-    """``value`` rounded up to the 0.01 mm a message prints, so adding it is always enough."""
-    return math.ceil(value * 100.0 - 1e-9) / 100.0 if value > 0 else 0.0

@@ -15,7 +15,8 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design
 from laminate.design.stack import Layer, PathProcess
-from laminate.layout.linkage.links import FlatLinkage, Vec
+from laminate.layout.linkage.links import FlatLinkage
+from laminate.layout.linkage.plane import Vec
 from laminate.layout.regions.joint_layout import JointLayout
 from laminate.layout.routes.channels import Channel
 

@@ -29,8 +29,8 @@ from shapely.ops import substring
 from laminate.design.release_settings import BRIDGE_CUT, FILM_CUT, release_kerfs_mm, release_weld_width_mm
 from laminate.design.spec import Design
 from laminate.design.stack import ReleaseProcess
+from laminate.design.welds import bond_weld_mm
 from laminate.layout.layers.kerf import grow_kept
-from laminate.layout.regions.joint_layout import bond_weld_mm
 
 
 def _rings(region: BaseGeometry) -> list[LinearRing]:

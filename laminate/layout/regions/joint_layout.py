@@ -18,6 +18,7 @@ from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design, JointBase
+from laminate.design.welds import bond_weld_mm
 from laminate.layout.linkage.links import FlatJoint
 from laminate.layout.regions.joint_regions import (
     WINDOW_CLEARANCE_MM,
@@ -61,15 +62,6 @@ class JointLayout:
     @property
     def name(self) -> str:
         return self.joint.name
-
-
-def bond_weld_mm(design: Design, face: str | None = None) -> float:
-    """The widest weld the ``bond`` process makes in the pouch layers on ``face`` (top: above
-    the rigid layer, bottom: below; None: every pouch layer), mm."""
-    layers = design.layers
-    rigid = [layer.role for layer in layers].index("rigid")
-    side = layers if face is None else layers[:rigid] if face == "top" else layers[rigid + 1:]
-    return max(design.material_of(layer).weld_width_mm("bond") for layer in side if layer.role == "pouch")
 
 
 def bond_region(interior: Polygon, weld_mm: float) -> Polygon:

@@ -25,7 +25,8 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design, JointBase
-from laminate.layout.linkage.links import FlatJoint, FlatLinkage, Vec
+from laminate.layout.linkage.links import FlatJoint, FlatLinkage
+from laminate.layout.linkage.plane import Vec
 
 # Clearance round each sensor package in the pouch-layer window it drops into, mm: the package
 # is cut to 1 cm x 1 cm by hand (thesis 1.1.2), so allow for its tolerance.

@@ -30,8 +30,8 @@ from laminate.design.errors import round_up
 from laminate.design.release_settings import release_weld_width_mm
 from laminate.design.spec import Design
 from laminate.layout.lanes.lanes import LanePlan, bottom_t
-from laminate.layout.lanes.ports import FACES
-from laminate.layout.linkage.links import Vec
+from laminate.layout.lanes.port_sizes import FACES
+from laminate.layout.linkage.plane import Vec
 from laminate.layout.routes.port_shapes import (
     barb_hole,
     fan_path,

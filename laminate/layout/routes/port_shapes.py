@@ -15,18 +15,18 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design
-from laminate.layout.lanes.ports import (
+from laminate.design.welds import bond_weld_mm
+from laminate.layout.lanes.port_sizes import (
     FACE_LETTERS,
     LABEL_GAP_MM,
     LABEL_GLYPH_WIDTH_MM,
     LABEL_HEIGHT_MM,
     LABEL_SPACING_MM,
     LABEL_STROKE_MM,
-    Fan,
     label_length_mm,
 )
-from laminate.layout.linkage.links import Vec
-from laminate.layout.regions.joint_layout import bond_weld_mm
+from laminate.layout.lanes.ports import Fan
+from laminate.layout.linkage.plane import Vec
 
 # Segments per quarter turn of a pad's or a hole's circle.
 CIRCLE_SEGMENTS = 16
