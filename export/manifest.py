@@ -1,5 +1,5 @@
 """``manifest.json``: the tool version, the output's kind, the design's content hash, and every
-file's sha256 (the command line recognises a previous build by it, see ``laminate.cli.output``)."""
+file's sha256 (the command line recognises a previous build by it, see ``laminate.app.cli.output``)."""
 
 from __future__ import annotations
 

@@ -34,8 +34,8 @@ from laminate.design.stack import (
     film_cut_setting,
 )
 from laminate.design.yamlio import FieldPath
+from laminate.layout.base.port_sizes import barb_hole_setting
 from laminate.layout.coupon import TEST_JOINT_PREFIX, build_coupon
-from laminate.layout.lanes.port_sizes import barb_hole_setting
 from laminate.layout.layers.paths import RELEASE_LAYER, Laminate, barb_hole_layers
 from laminate.layout.layers.registration import FIXTURE_LAYER
 

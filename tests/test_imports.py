@@ -19,7 +19,7 @@ PROBE = (
     "import atexit, sys\n"
     "out = sys.argv.pop(1)\n"
     "atexit.register(lambda: open(out, 'w').write('\\n'.join(sorted(sys.modules))))\n"
-    "from laminate.cli import main\n"
+    "from laminate.app.cli import main\n"
     "sys.argv[0] = 'laminate'\n"
     "main()\n"
 )

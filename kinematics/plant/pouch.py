@@ -99,7 +99,7 @@ TABLE2_JOINT = JointParams(
 
 
 def joint_params_from_spec(joint: Any, defaults: JointParams = TABLE2_JOINT) -> JointParams:
-    """Joint parameters of a design joint (``laminate.spec`` joint object).
+    """Joint parameters of a design joint (``laminate.design.spec`` joint object).
 
     Each value the joint's ``identified`` block gives wins; every other value falls back to
     ``defaults`` (Table 2 and the stated limit assumption). ``sources`` records which is which.

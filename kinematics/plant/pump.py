@@ -121,7 +121,7 @@ def dc_gain_psi_per_v(p: PumpChannelParams) -> float:
 def sustained_pressure_psi(channels: tuple[PumpChannelParams, ...]) -> float:
     """The most pressure every one of ``channels`` sustains: the weakest DC gain at the 12 V
     supply, psi (a joint's p_max, both its pouches planned within it)."""
-    return sustained_pressure_of_gains_psi([dc_gain_psi_per_v(c) for c in channels])  # laminate.pumps: check's number
+    return sustained_pressure_of_gains_psi([dc_gain_psi_per_v(c) for c in channels])  # laminate.pneumatics.pumps: check's number
 
 
 def steady_state(p: PumpChannelParams, v_in_v: float) -> np.ndarray:

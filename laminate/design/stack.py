@@ -81,7 +81,7 @@ MIN_BOND_LAND_MM = 0.3
 MIN_CHANNEL_WIDTH_MM = 0.5
 # Clear film between a weld and the melt of the release cut along the part edge: the land of any
 # two welds plus 0.1 mm, as the stack sits on the pins for the release to within their 0.075 mm
-# clearance (ALIGNMENT_HOLE_DIAMETER_MM in laminate.spec) and the release may land that far off.
+# clearance (ALIGNMENT_HOLE_DIAMETER_MM in laminate.design.spec) and the release may land that far off.
 RELEASE_CLEARANCE_MM = 0.4
 # Material round an alignment hole, to the sheet edge or the moat: ~4 FR4 thicknesses keeps the
 # pin from tearing through when the layers are pressed down on the pins.

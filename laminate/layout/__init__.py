@@ -7,6 +7,6 @@
 5. :mod:`~laminate.layout.layers` - every layer's paths: cuts, welds, bridges, release, registration, kerf.
 
 :mod:`~laminate.layout.build` runs them in order (``build_laminate``); :mod:`~laminate.layout.coupon`
-lays out a test coupon through the same stages. :mod:`~laminate.layout.walls` holds the ring walks
+lays out a test coupon through the same stages. :mod:`~laminate.layout.base.walls` holds the ring walks
 and bands every stage uses. The import contract of ``pyproject.toml`` keeps the order.
 """

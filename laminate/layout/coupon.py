@@ -38,8 +38,8 @@ from shapely.geometry import LinearRing, LineString, Polygon
 
 from laminate.design.errors import DesignError
 from laminate.design.spec import Design, design_from_data
+from laminate.layout.base.port_sizes import port_sizes
 from laminate.layout.build import build_laminate
-from laminate.layout.lanes.port_sizes import port_sizes
 from laminate.layout.layers.paths import Circle, Laminate, Path, rings
 from laminate.layout.linkage.plane import Vec
 

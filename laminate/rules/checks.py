@@ -306,7 +306,7 @@ def _sensor_in_joint(ctx: _Context) -> RuleResult:
 
 
 def _bridges(ctx: _Context) -> RuleResult:
-    """Per link, how many of its bridges really join it to the frame (see laminate.bridges)."""
+    """Per link, how many of its bridges really join it to the frame (see laminate.layout.layers.bridges)."""
     rule = _Rule("bridges", RULES["bridges"], "", warn=False)
     web = ctx.rules_of(ctx.rigid).min_web_mm
     want = ctx.design.fixtures.bridges_per_link

@@ -30,8 +30,8 @@ from shapely.ops import nearest_points
 
 from laminate.design.release_settings import release_weld_width_mm
 from laminate.design.stack import Layer
+from laminate.layout.base.joint_sizes import WINDOW_CLEARANCE_MM
 from laminate.layout.layers.seals import second_seal_lines
-from laminate.layout.regions.joint_layout import WINDOW_CLEARANCE_MM
 from laminate.layout.routes.channels import Channel
 from laminate.rules.checks import RULES, RuleResult, _Context, _Rule
 from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot, width_resolution

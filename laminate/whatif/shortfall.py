@@ -18,10 +18,11 @@ from shapely.geometry.base import BaseGeometry
 from laminate.design.errors import DesignError, round_up
 from laminate.design.spec import Design, design_from_data
 from laminate.design.yamlio import FieldPath
+from laminate.layout.base.joint_sizes import group_mm, group_parts
+from laminate.layout.base.walls import cw_ring, ring_walk
+from laminate.layout.lanes.joint_layout import free_span, lanes_band
 from laminate.layout.linkage.links import build_linkage
-from laminate.layout.regions.joint_layout import free_span, group_mm, group_parts, lanes_band
 from laminate.layout.regions.joint_regions import JointRegions, build_regions
-from laminate.layout.walls import cw_ring, ring_walk
 
 BISECTION_STEPS = 16
 # Most widening tried, as a multiple of the shortfall along the axis (an axis 20 degrees from

@@ -18,7 +18,7 @@ against them) and, from just below its joint region outward, each earlier joint 
 it (so the later bundle passes below it, on the near side). Offsets are planned per branch:
 once a bundle peels off, those after it move back to the wall.
 
-The pouch at each joint then takes what the lanes leave (see :mod:`laminate.layout.regions.joint_layout`).
+The pouch at each joint then takes what the lanes leave (see :mod:`laminate.layout.lanes.joint_layout`).
 """
 
 from __future__ import annotations
@@ -32,14 +32,15 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.design.errors import DesignError
-from laminate.design.spec import Design, JointBase
+from laminate.design.spec import Design
+from laminate.layout.base.joint_sizes import bottom_t
+from laminate.layout.base.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to
+from laminate.layout.lanes.joint_layout import JointLayout, lanes_band, place_pouch
 from laminate.layout.lanes.port_groups import FanSearch, Run, other_fixes, side_at_distance
 from laminate.layout.lanes.port_refusals import no_room
 from laminate.layout.lanes.ports import Fan, Refusal
 from laminate.layout.linkage.links import FlatLinkage
-from laminate.layout.regions.joint_layout import JointLayout, entry_t, lanes_band, place_pouch
 from laminate.layout.regions.joint_regions import JointRegion, JointRegions, RouteFrame
-from laminate.layout.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to
 from laminate.whatif.shortfall import too_narrow
 
 # A lane within this of its straight line along the ports' edge still runs along it, mm (a
@@ -159,12 +160,6 @@ def near_cut(regions: JointRegions, joint: str) -> Polygon:
     t_low = bottom_t(design, frame.joint.spec, region.half_length_mm)
     gap = frame.joint.spec.gap_mm
     return frame.rect(c0 - 0.5, c1 + 0.5, t_low - design.channels.min_bond_mm, gap / 2.0 + 0.5)
-
-
-def bottom_t(design: Design, spec: JointBase, half_length: float) -> float:
-    """The lowest ``t`` of what a joint holds on its near side: its region, and its own channel's
-    run into the pouch from below (see :func:`entry_t`), mm."""
-    return min(-half_length, entry_t(design, spec) - design.channels.width_mm / 2.0)
 
 
 # --- the plan -------------------------------------------------------------------------------

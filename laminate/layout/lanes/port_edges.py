@@ -19,8 +19,8 @@ import shapely
 from shapely.geometry import LineString, Point
 from shapely.geometry.base import BaseGeometry
 
+from laminate.layout.base.walls import cw_ring
 from laminate.layout.regions.joint_regions import JointRegions
-from laminate.layout.walls import cw_ring
 
 # Edges within this angle are one straight edge, radians (the outline's vertices sit on a
 # 1e-9 mm grid, so a straight edge split at a vertex turns by far less).

@@ -28,7 +28,7 @@ from laminate.layout.layers.kerf import hole_radius
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
 
-# a laminate.geometry.Circle, not imported: geometry imports this module
+# a laminate.layout.layers.paths.Circle, not imported: assemble, which imports this module, makes them
 Hole = TypeVar("Hole", bound="DataclassInstance")
 
 FIXTURE_LAYER = "fixture"

@@ -11,7 +11,7 @@ from __future__ import annotations
 import shapely
 from shapely.geometry import LineString
 
-from laminate.layout.regions.joint_layout import JointLayout
+from laminate.layout.lanes.joint_layout import JointLayout
 from laminate.layout.routes.channels import Channel
 
 

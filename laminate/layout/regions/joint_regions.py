@@ -17,33 +17,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from laminate.design.spec import Design, JointBase
+from laminate.design.spec import Design
+from laminate.layout.base.frames import full_height_intervals
+from laminate.layout.base.joint_sizes import joint_half_length_mm
 from laminate.layout.linkage.links import FlatJoint, FlatLinkage
 from laminate.layout.linkage.plane import Vec
 
-# Clearance round each sensor package in the pouch-layer window it drops into, mm: the package
-# is cut to 1 cm x 1 cm by hand (thesis 1.1.2), so allow for its tolerance.
-WINDOW_CLEARANCE_MM = 0.5
 # How far along the axis past the chord a region's box reaches, beyond what the half-length's
 # slant needs, mm (so a slanted outline is cut by the box's sides nowhere near the chord).
 BOX_MARGIN_MM = 5.0
-# Closing applied to a union of pieces that share edges, so round-off cracks vanish, mm.
-CRACK_MM = 1e-7
-
-
-class LocalFrame(Protocol):
-    """A plane frame (``s``, ``t``) that draws rectangles in it and takes points into it."""
-
-    def rect(self, s0: float, s1: float, t0: float, t1: float) -> Polygon: ...
-
-    def locals(self, coords: np.ndarray) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -124,38 +112,6 @@ class JointRegions:
 
     def frame(self, joint: str) -> RouteFrame:
         return self.regions[joint].frame
-
-
-def joint_half_length_mm(design: Design, spec: JointBase) -> float:
-    """Half the extent across the gap of what a joint holds: pouch with seal, sensor window, mm."""
-    pouch = spec.pouch
-    sensor = design.sensor_of(spec)
-    window = sensor.length_mm / 2.0 + WINDOW_CLEARANCE_MM if sensor.faces else 0.0
-    return max(pouch.length_mm / 2.0 + pouch.seal_margin_mm, window)
-
-
-def full_height_intervals(frame: LocalFrame, shape: BaseGeometry, s0: float, s1: float, t0: float,
-                          t1: float) -> list[tuple[float, float]]:
-    """The intervals of ``s`` in [s0, s1] at which the whole segment from ``t0`` to ``t1`` lies in
-    ``shape``: the complement of the shadow along ``t`` of what the box lacks, mm. Exact but for
-    :data:`CRACK_MM` at the box's ends in ``t`` (where its edges would lie on the shape's own)."""
-    box = frame.rect(s0, s1, t0 + CRACK_MM, t1 - CRACK_MM)
-    # the shape grown by a crack's width, so a round-off spike of the difference along an edge
-    # the two share cannot throw a shadow across the whole box
-    missing = box.difference(shape.buffer(CRACK_MM, join_style="mitre"))
-    blocked = []
-    for part in getattr(missing, "geoms", [missing]):
-        if isinstance(part, Polygon) and part.area > 1e-12:
-            s = frame.locals(shapely.get_coordinates(part))[:, 0]
-            blocked.append((float(s.min()), float(s.max())))
-    free, at = [], s0
-    for lo, hi in sorted(blocked):
-        if lo > at:
-            free.append((at, lo))
-        at = max(at, hi)
-    if at < s1:
-        free.append((at, s1))
-    return free
 
 
 def route_frames(linkage: FlatLinkage, port_link: str) -> dict[str, RouteFrame]:

@@ -29,8 +29,10 @@ from shapely.ops import substring
 from laminate.design.errors import round_up
 from laminate.design.release_settings import release_weld_width_mm
 from laminate.design.spec import Design
-from laminate.layout.lanes.lanes import LanePlan, bottom_t
-from laminate.layout.lanes.port_sizes import FACES
+from laminate.layout.base.joint_sizes import bottom_t
+from laminate.layout.base.port_sizes import FACES
+from laminate.layout.base.walls import first_crossing
+from laminate.layout.lanes.lanes import LanePlan
 from laminate.layout.linkage.plane import Vec
 from laminate.layout.routes.port_shapes import (
     barb_hole,
@@ -43,7 +45,6 @@ from laminate.layout.routes.port_shapes import (
     tube_zone,
     turn_line,
 )
-from laminate.layout.walls import first_crossing
 
 # Slack when checking that channels and ports keep their edge bond, mm: the outline's vertices
 # sit on a 1e-9 mm grid, so directions along its edges are good to ~1e-8 over hundreds of mm.
@@ -153,7 +154,7 @@ def _between(curve: LineString, start: LineString | None, end: LineString | None
 
 def _entry(plan: LanePlan, name: str, lane: list[Vec]) -> list[Vec]:
     """The end of a channel's lane into its own pouch (see the module docstring)."""
-    from laminate.layout.regions.joint_layout import entry_t
+    from laminate.layout.base.joint_sizes import entry_t
 
     design = plan.design
     layout = plan.layouts[name]

@@ -16,7 +16,7 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design
 from laminate.design.welds import bond_weld_mm
-from laminate.layout.lanes.port_sizes import (
+from laminate.layout.base.port_sizes import (
     FACE_LETTERS,
     LABEL_GAP_MM,
     LABEL_GLYPH_WIDTH_MM,

@@ -17,17 +17,13 @@ from dataclasses import dataclass, field
 from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from laminate.design.spec import Design, JointBase
+from laminate.design.spec import Design
 from laminate.design.welds import bond_weld_mm
+from laminate.layout.base.frames import full_height_intervals
+from laminate.layout.base.joint_sizes import group_mm
+from laminate.layout.base.walls import band
 from laminate.layout.linkage.links import FlatJoint
-from laminate.layout.regions.joint_regions import (
-    WINDOW_CLEARANCE_MM,
-    JointRegion,
-    JointRegions,
-    RouteFrame,
-    full_height_intervals,
-)
-from laminate.layout.walls import band
+from laminate.layout.regions.joint_regions import JointRegion, JointRegions, RouteFrame
 
 # How much further than the lanes' band reaches the wall is kept round a joint, mm.
 NEAR_MARGIN_MM = 5.0
@@ -68,31 +64,6 @@ def bond_region(interior: Polygon, weld_mm: float) -> Polygon:
     """The region a seal path of weld width ``weld_mm`` is drawn round so that it seals exactly
     ``interior``: the weld is centred on its path, so the path runs half a weld outside, mm."""
     return interior.buffer(weld_mm / 2.0, join_style="mitre")
-
-
-def entry_t(design: Design, spec: JointBase) -> float:
-    """Routing ``t`` of the own channel's run into its pouch: a bond and half a channel width
-    below the pouch's seal path (half a weld outside the interior), so the run is bonded from
-    the interior it does not enter, mm."""
-    ch = design.channels
-    return -(spec.pouch.length_mm / 2.0 + bond_weld_mm(design) / 2.0 + ch.min_bond_mm + ch.width_mm / 2.0)
-
-
-def group_mm(design: Design, spec: JointBase) -> float:
-    """The pouch group's length along the axis, mm."""
-    pouch = spec.pouch
-    sensor = design.sensor_of(spec)
-    span = sensor.spacing_mm + sensor.width_mm + WINDOW_CLEARANCE_MM if sensor.faces else 0.0
-    return pouch.width_mm + 2 * pouch.seal_margin_mm + span
-
-
-def group_parts(design: Design, spec: JointBase) -> str:
-    pouch = spec.pouch
-    sensor = design.sensor_of(spec)
-    parts = [f"pouch {pouch.width_mm:g} + seals 2 x {pouch.seal_margin_mm:g}"]
-    if sensor.faces:
-        parts.append(f"sensor {sensor.width_mm:g} + spacing {sensor.spacing_mm:g} + window {WINDOW_CLEARANCE_MM:g}")
-    return " + ".join(parts)
 
 
 def lanes_band(design: Design, region: JointRegion, walk: LineString, n_lanes: int) -> BaseGeometry | None:
