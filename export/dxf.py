@@ -31,8 +31,9 @@ from shapely.geometry import LineString
 from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN, Pen
 from laminate.design.provenance import stamp
+from laminate.layout.base.shapes import rings
 from laminate.layout.coupon import build_coupon
-from laminate.layout.layers.paths import Circle, Laminate, rings
+from laminate.layout.layers.paths import Circle, Laminate
 from laminate.layout.layers.paths import Path as LaserPath
 from laminate.layout.layers.registration import REGISTRATION_LAYER, registration_frame
 

@@ -20,8 +20,9 @@ from shapely.geometry import LineString, Point, Polygon
 
 from laminate.layout.base.joint_sizes import WINDOW_CLEARANCE_MM
 from laminate.layout.base.port_sizes import FACES
+from laminate.layout.base.shapes import polygons
 from laminate.layout.layers.bridges import bridge_tabs
-from laminate.layout.layers.paths import Laminate, Path, face_of_layer, polygons
+from laminate.layout.layers.paths import Laminate, Path, face_of_layer
 from laminate.rules import narrowest_widths, run_rules
 
 TOL_MM = 1e-6

@@ -1,6 +1,7 @@
 """The house rules the code can check about itself: no import cycle between any two modules, no
-function over 100 lines and no module over 600 (GUIDE.md). The layers themselves are the
-import-linter contracts of pyproject.toml (``lint-imports``, run by ``make test``)."""
+function over 100 lines and no module over 600 (GUIDE.md), and in the layout (``laminate/layout``),
+no function over 60 lines and no module over 400. The layers themselves are the import-linter
+contracts of pyproject.toml (``lint-imports``, run by ``make test``)."""
 
 from __future__ import annotations
 
@@ -15,22 +16,26 @@ PACKAGES = ("laminate", "export", "kinematics", "drawing")
 CODE = PACKAGES + ("bench", "tests")
 MAX_FUNCTION_LINES = 100
 MAX_MODULE_LINES = 600
+# The layout's stages are read in order by a newcomer: tighter there (issue 23).
+LAYOUT = "laminate/layout/"
+MAX_LAYOUT_FUNCTION_LINES = 60
+MAX_LAYOUT_MODULE_LINES = 400
 # Files that still break a limit, each with the reason it is allowed for now. The lead shrinks
 # this list; an entry whose file keeps the limits fails the test, so it cannot go stale.
 TOO_LONG_FOR_NOW: dict[str, str] = {}
 
 
-def _broken(text: str) -> list[str]:
+def _broken(text: str, max_module: int = MAX_MODULE_LINES, max_function: int = MAX_FUNCTION_LINES) -> list[str]:
     """What a module's source breaks: its length, each function over the limit."""
     broken = []
     lines = len(text.splitlines())
-    if lines > MAX_MODULE_LINES:
+    if lines > max_module:
         broken.append(f"module of {lines} lines")
     for node in ast.walk(ast.parse(text)):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             assert node.end_lineno is not None  # ast.parse sets it
             length = node.end_lineno - node.lineno + 1
-            if length > MAX_FUNCTION_LINES:
+            if length > max_function:
                 broken.append(f"{node.name}() of {length} lines (line {node.lineno})")
     return broken
 
@@ -40,13 +45,15 @@ def _sizes() -> dict[str, list[str]]:
     out = {}
     for folder in CODE:
         for path in sorted((ROOT / folder).rglob("*.py")):
-            broken = _broken(path.read_text(encoding="utf-8"))
+            name = path.relative_to(ROOT).as_posix()
+            limits = (MAX_LAYOUT_MODULE_LINES, MAX_LAYOUT_FUNCTION_LINES) if name.startswith(LAYOUT) else ()
+            broken = _broken(path.read_text(encoding="utf-8"), *limits)
             if broken:
-                out[path.relative_to(ROOT).as_posix()] = broken
+                out[name] = broken
     return out
 
 
-def test_no_function_over_100_lines_and_no_module_over_600():
+def test_no_function_over_100_lines_and_no_module_over_600_nor_over_60_and_400_in_the_layout():
     sizes = _sizes()
     new = {path: what for path, what in sizes.items() if path not in TOO_LONG_FOR_NOW}
     assert not new, f"over the limits: {new}"
@@ -60,6 +67,10 @@ def test_the_size_check_sees_long_functions_and_modules():
         f"long() of {MAX_FUNCTION_LINES + 1} lines (line 2)"]
     assert _broken("def short():\n    pass\n") == []
     assert _broken("x = 1\n" * (MAX_MODULE_LINES + 1)) == [f"module of {MAX_MODULE_LINES + 1} lines"]
+    layout_body = "\n".join(f"    x{i} = {i}" for i in range(MAX_LAYOUT_FUNCTION_LINES))
+    assert _broken(f"def f():\n{layout_body}\n", MAX_LAYOUT_MODULE_LINES, MAX_LAYOUT_FUNCTION_LINES) == [
+        f"f() of {MAX_LAYOUT_FUNCTION_LINES + 1} lines (line 1)"]
+    assert _broken(f"def f():\n{layout_body}\n") == []
 
 
 @pytest.fixture(scope="module")

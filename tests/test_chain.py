@@ -26,8 +26,8 @@ from kinematics.robot.kinematics import (
 )
 from laminate.design.spec import design_from_data, load_design
 from laminate.joint_physics import lumped_parameters
+from laminate.layout.base.shapes import polygons
 from laminate.layout.build import build_laminate
-from laminate.layout.layers.paths import polygons
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 POUCH = {"length_mm": 8, "width_mm": 9}

@@ -22,9 +22,10 @@ from invariants import check_routing, lane_crossings, lines_of, systems
 from laminate.design.errors import DesignError
 from laminate.design.spec import design_from_data
 from laminate.layout.base.port_sizes import FACE_LETTERS, LABEL_GAP_MM
+from laminate.layout.base.shapes import rings
 from laminate.layout.build import build_laminate
 from laminate.layout.lanes.lanes import far_joints, lane_orders
-from laminate.layout.layers.paths import Laminate, face_of_layer, rings
+from laminate.layout.layers.paths import Laminate, face_of_layer
 from laminate.layout.regions.joint_regions import build_regions
 from laminate.layout.routes.port_shapes import glyphs
 

@@ -15,10 +15,11 @@ from shapely.geometry.base import BaseGeometry
 
 from invariants import closed_film_cut
 from laminate.design.spec import design_from_data
+from laminate.layout.base.shapes import rings
 from laminate.layout.build import build_laminate
 from laminate.layout.coupon import TEST_JOINT_PREFIX, build_coupon
 from laminate.layout.layers.kerf import grow_kept, hole_radius, shrink_removed
-from laminate.layout.layers.paths import RELEASE_LAYER, Circle, Laminate, rings
+from laminate.layout.layers.paths import RELEASE_LAYER, Circle, Laminate
 
 DESIGNS = Path(__file__).resolve().parents[1] / "designs"
 KERFS_MM = {"fr4": 0.2, "tpu": 0.08, "silicone_adhesive": 0.16}

@@ -16,10 +16,10 @@ from shapely.geometry import Polygon
 from design_examples import chain_data
 from invariants import check_laminate, folds, lane_crossings
 from laminate.design.spec import design_from_data
+from laminate.layout.base.shapes import polygons
 from laminate.layout.build import build_laminate
 from laminate.layout.layers.assemble import ZONE_MERGE_WEBS, bottom_windows
 from laminate.layout.layers.bridges import bridge_tabs, moat_outer
-from laminate.layout.layers.paths import polygons
 from laminate.rules import run_rules
 
 

@@ -32,7 +32,8 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design
-from laminate.layout.layers.paths import Laminate, polygons
+from laminate.layout.base.shapes import polygons
+from laminate.layout.layers.paths import Laminate
 from laminate.layout.linkage.links import FlatJoint
 
 M_PER_MM = 1e-3

@@ -25,7 +25,8 @@ from shapely.geometry import Polygon
 
 from kinematics.robot.chain import Chain
 from kinematics.robot.inertia import M_PER_MM, Solid, link_solids, stack_faces_m
-from laminate.layout.layers.paths import Laminate, polygons
+from laminate.layout.base.shapes import polygons
+from laminate.layout.layers.paths import Laminate
 
 # The pouch "lens": a slightly inflated pouch for display. A real pouch rounds up to about
 # length/pi at full inflation (Niiyama 2015); a tenth of its length reads as "a pouch" without

@@ -20,8 +20,9 @@ from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.design.stack import Layer, MaterialRules
+from laminate.layout.base.shapes import polygons
 from laminate.layout.layers.bridges import links_held, moat_outer
-from laminate.layout.layers.paths import Laminate, polygons
+from laminate.layout.layers.paths import Laminate
 from laminate.rules.widths import WIDTH_CAP_FACTOR, narrowest_widths, thin_spot, width_resolution
 
 Status = Literal["pass", "warn", "fail"]

@@ -10,7 +10,7 @@ import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 
-from laminate.layout.layers.paths import polygons
+from laminate.layout.base.shapes import polygons
 
 # Widths are resolved by bisection up to this many times the limit; wider features report the cap.
 WIDTH_CAP_FACTOR = 10.0

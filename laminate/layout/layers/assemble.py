@@ -43,10 +43,11 @@ from laminate.design.release_settings import FILM_CUT, release_kerfs_mm
 from laminate.design.spec import Design
 from laminate.design.stack import Layer, PathProcess
 from laminate.layout.base.joint_sizes import WINDOW_CLEARANCE_MM
+from laminate.layout.base.shapes import polygons, rings
 from laminate.layout.lanes.joint_layout import JointLayout
 from laminate.layout.layers.bridges import moat_outer, place_bridges
 from laminate.layout.layers.kerf import MITRE_LIMIT, grow_kept, hole_radius, shrink_removed
-from laminate.layout.layers.paths import RELEASE_LAYER, Circle, Laminate, Path, barb_hole_layer, face_of, polygons, rings
+from laminate.layout.layers.paths import RELEASE_LAYER, Circle, Laminate, Path, barb_hole_layer, face_of
 from laminate.layout.layers.registration import FIXTURE_LAYER, fixture_kerf_mm, fixture_paths
 from laminate.layout.layers.release import release_paths
 from laminate.layout.layers.seals import second_seal_lines
