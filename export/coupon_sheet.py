@@ -62,7 +62,7 @@ def _joint_rows(laminate: Laminate, coupon: Coupon, block: CouponBlock) -> list[
     design = laminate.design
     ports = design.ports
     joint = coupon.test_joint
-    release = [r for r in coupon_rows(laminate) if r.layer == TEST_JOINT_PREFIX + RELEASE_LAYER]
+    release = [r for r in coupon_rows(laminate, coupon) if r.layer == TEST_JOINT_PREFIX + RELEASE_LAYER]
     passes = ", ".join(f"{r.process} {r.passes} pass{'' if r.passes == 1 else 'es'}" for r in release)
     pens = _pens(TEST_JOINT_PREFIX + RELEASE_LAYER, [p for p in RELEASE_PROCESSES if any(r.process == p for r in release)])
     first, second = (j.name for j in joint.linkage.joints[:2])
@@ -107,9 +107,10 @@ def _derived_notes(rows: list[SettingRow]) -> list[str]:
     return lines
 
 
-def coupon_section(laminate: Laminate) -> list[str]:
+def coupon_section(laminate: Laminate, coupon: Coupon | None = None) -> list[str]:
+    """The fabrication sheet's section on the test coupon (``coupon``: the design's, if already built)."""
     design = laminate.design
-    coupon = build_coupon(design)
+    coupon = coupon or build_coupon(design)
     lines = [
         "## Test coupon (after the fixture, before the part's sheets)",
         "",
@@ -139,4 +140,4 @@ def coupon_section(laminate: Laminate) -> list[str]:
             )
             continue
         lines += _film_rows(laminate, coupon, block)
-    return lines + _derived_notes(coupon_rows(laminate)) + [""]
+    return lines + _derived_notes(coupon_rows(laminate, coupon)) + [""]

@@ -32,7 +32,7 @@ from export.files import COUPON_FILE, cut_files
 from export.pens import PROCESS_ORDER, PROCESS_PENS, REGISTRATION_PEN, Pen
 from laminate.design.provenance import stamp
 from laminate.layout.base.shapes import rings
-from laminate.layout.coupon import build_coupon
+from laminate.layout.coupon import Coupon, build_coupon
 from laminate.layout.layers.paths import Circle, Laminate
 from laminate.layout.layers.paths import Path as LaserPath
 from laminate.layout.layers.registration import REGISTRATION_LAYER, registration_frame
@@ -216,21 +216,22 @@ def mirrored_paths(laminate: Laminate, paths: Iterable[LaserPath]) -> list[Laser
     return out
 
 
-def write_coupon(laminate: Laminate, folder: Path) -> None:
+def write_coupon(laminate: Laminate, folder: Path, coupon: Coupon | None = None) -> None:
     """``coupon.dxf``: the test coupon (see :mod:`laminate.layout.coupon`), each stock's pieces on DXF
     layers ``<stock>_<process>``, the test joint's on ``joint_<layer>_<process>``. It is cut
     from scraps before anything else and has no registration frame (the test joint registers on
     its own small fixture)."""
     doc = _new_document(laminate, "test coupon: kerf squares, bond and channel ladders, a test joint of the stack")
-    add_paths(doc, build_coupon(laminate.design).paths, lambda p: f"{p.layer}_{p.process}")
+    add_paths(doc, (coupon or build_coupon(laminate.design)).paths, lambda p: f"{p.layer}_{p.process}")
     _save(doc, folder / COUPON_FILE)
 
 
-def write_cut_files(laminate: Laminate, out: Path) -> None:
-    """Write every file of :func:`cut_files` into ``out/cut``, and the test coupon."""
+def write_cut_files(laminate: Laminate, out: Path, coupon: Coupon | None = None) -> None:
+    """Write every file of :func:`cut_files` into ``out/cut``, and the test coupon (``coupon``: the
+    design's, if already built)."""
     folder = out / "cut"
     folder.mkdir(parents=True, exist_ok=True)
-    write_coupon(laminate, folder)
+    write_coupon(laminate, folder, coupon)
     prepared = _Prepared()
     for file in cut_files(laminate):
         doc = _new_document(laminate, file.contents)

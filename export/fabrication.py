@@ -20,6 +20,7 @@ from export.steps import steps
 from laminate.design.provenance import stamp_line
 from laminate.design.release_settings import release_weld_width_mm
 from laminate.design.stack import TABLE_1_LASER, TABLE_1_LENS
+from laminate.layout.coupon import Coupon
 from laminate.layout.layers.assemble import edge_mouths
 from laminate.layout.layers.paths import RELEASE_LAYER, Laminate
 from laminate.layout.layers.paths import Path as LaserPath
@@ -100,7 +101,7 @@ def _layers_table(laminate: Laminate) -> list[str]:
     return lines
 
 
-def _settings_table(laminate: Laminate) -> list[str]:
+def _settings_table(laminate: Laminate, coupon: Coupon | None) -> list[str]:
     lines = [
         "## Laser settings",
         "",
@@ -109,7 +110,7 @@ def _settings_table(laminate: Laminate) -> list[str]:
         "| file | process | pen | RGB | power % | speed % | PPI | passes | kerf mm | weld mm | source |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for row in setting_rows(laminate):
+    for row in setting_rows(laminate, coupon):
         weld = "-" if row.bond_width_mm is None else f"{row.bond_width_mm:g}"
         lines.append(
             f"| `{row.file}` | {row.process} | {row.colour} | {row.rgb} | {row.power_pct:g} | {row.speed_pct:g} | {row.ppi} "
@@ -153,18 +154,19 @@ def _compensation_notes(laminate: Laminate) -> list[str]:
     ]
 
 
-def fabrication_text(laminate: Laminate) -> str:
+def fabrication_text(laminate: Laminate, coupon: Coupon | None = None) -> str:
+    """The fabrication sheet (``coupon``: the design's test coupon, if already built)."""
     design = laminate.design
     lines = [f"# Fabrication sheet: {design.name}", "", f"_{stamp_line(laminate.design)}_", "", "## Jobs, in order", ""]
     lines += job_table(laminate)
-    lines += _order_notes(laminate) + _registration_notes(laminate) + [""] + coupon_section(laminate)
+    lines += _order_notes(laminate) + _registration_notes(laminate) + [""] + coupon_section(laminate, coupon)
     if design.description:
         lines += [design.description.strip(), ""]
-    lines += _layers_table(laminate) + _settings_table(laminate) + _compensation_notes(laminate)
+    lines += _layers_table(laminate) + _settings_table(laminate, coupon) + _compensation_notes(laminate)
     lines += steps(laminate) + ports_section(laminate)
     lines += ["", f"`cut/{VIEW_FILE}` holds every layer together, for viewing only."]
     return "\n".join(lines) + "\n"
 
 
-def write_fabrication_sheet(laminate: Laminate, out: Path) -> None:
-    (out / "fabrication.md").write_text(fabrication_text(laminate), encoding="utf-8")
+def write_fabrication_sheet(laminate: Laminate, out: Path, coupon: Coupon | None = None) -> None:
+    (out / "fabrication.md").write_text(fabrication_text(laminate, coupon), encoding="utf-8")

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from export.bed import Bed, bed_of
 from export.files import VIEW_FILE, cut_files
 from export.pens import LIGHTBURN_LAYER
-from export.settings import SettingRow, setting_rows
+from export.settings import SettingRow, file_rows
 from laminate.design.stack import DERIVED, TABLE_1
 from laminate.layout.layers.paths import RELEASE_LAYER, Laminate, barb_hole_layers, face_of_layer
 from laminate.layout.layers.registration import FIXTURE_LAYER
@@ -135,7 +135,7 @@ def _what(laminate: Laminate, layer: str) -> tuple[str, str, str]:
 
 def jobs(laminate: Laminate) -> list[Job]:
     """Every laser job of the build, in the order to run them."""
-    rows = setting_rows(laminate)
+    rows = file_rows(laminate)  # the part's files' rows (the coupon is not a job of the part)
     out = []
     for order, file in enumerate((f for f in cut_files(laminate) if f.layer is not None), start=1):
         mine = [row for row in rows if row.file == file.name]

@@ -35,7 +35,7 @@ from laminate.design.stack import (
 )
 from laminate.design.yamlio import FieldPath
 from laminate.layout.base.port_sizes import barb_hole_setting
-from laminate.layout.coupon import TEST_JOINT_PREFIX, build_coupon
+from laminate.layout.coupon import TEST_JOINT_PREFIX, Coupon, build_coupon
 from laminate.layout.layers.paths import RELEASE_LAYER, Laminate, barb_hole_layers
 from laminate.layout.layers.registration import FIXTURE_LAYER
 
@@ -86,10 +86,10 @@ def _material_rows(laminate: Laminate, file: str, layer: str, key: str, thicknes
     return rows
 
 
-def setting_rows(laminate: Laminate) -> list[SettingRow]:
+def setting_rows(laminate: Laminate, coupon: Coupon | None = None) -> list[SettingRow]:
     """Every (file, process) the build fires, with its settings, in job order, then the test
     coupon's. Raises DesignError when a material has no setting for a process its paths need."""
-    return file_rows(laminate) + coupon_rows(laminate)
+    return file_rows(laminate) + coupon_rows(laminate, coupon)
 
 
 def file_rows(laminate: Laminate) -> list[SettingRow]:
@@ -129,13 +129,13 @@ def file_rows(laminate: Laminate) -> list[SettingRow]:
     return rows
 
 
-def coupon_rows(laminate: Laminate) -> list[SettingRow]:
+def coupon_rows(laminate: Laminate, coupon: Coupon | None = None) -> list[SettingRow]:
     """The test coupon's rows: per stock block (``layer`` is the stock; its DXF layers are
     ``<stock>_<process>``) and process, each setting at the stock's thickness, not
     kerf-compensated (kerf 0); then the test joint's, exactly the rows its own files would
-    have, on layers ``joint_<layer>``."""
+    have, on layers ``joint_<layer>``. ``coupon``: the design's, if already built."""
     design = laminate.design
-    coupon = build_coupon(design)
+    coupon = coupon or build_coupon(design)
     library = design.material_library
     rows = []
     for stock in coupon.stocks:
@@ -176,8 +176,8 @@ def _row(file: str, layer: str, material: str, process: PathProcess, setting: La
     )
 
 
-def write_settings(laminate: Laminate, out: Path) -> None:
-    rows = setting_rows(laminate)
+def write_settings(laminate: Laminate, out: Path, coupon: Coupon | None = None) -> None:
+    rows = setting_rows(laminate, coupon)
     folder = out / "cut"
     folder.mkdir(parents=True, exist_ok=True)
     buffer = io.StringIO()

@@ -19,6 +19,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from laminate.layout.coupon import Coupon, build_coupon
 from laminate.layout.layers.paths import Laminate
 from laminate.rules import RuleResult, run_rules
 
@@ -38,6 +39,12 @@ class BuildContext:
     def rule_results(self) -> tuple[RuleResult, ...]:
         """Every design rule's result (:func:`laminate.rules.run_rules`)."""
         return run_rules(self.laminate)
+
+    @cached_property
+    def coupon(self) -> Coupon:
+        """The test coupon, test joint included (:func:`laminate.layout.coupon.build_coupon`): one
+        layout of its own, shared by the cut files, the settings and the fabrication sheet."""
+        return build_coupon(self.laminate.design)
 
     @cached_property
     def solids(self) -> dict[str, tuple[Solid, ...]]:
@@ -68,13 +75,13 @@ Step = Callable[[BuildContext, Path], None]
 def _cut_files(ctx: BuildContext, folder: Path) -> None:
     from export.dxf import write_cut_files
 
-    write_cut_files(ctx.laminate, folder)
+    write_cut_files(ctx.laminate, folder, ctx.coupon)
 
 
 def _laser_settings(ctx: BuildContext, folder: Path) -> None:
     from export.settings import write_settings
 
-    write_settings(ctx.laminate, folder)
+    write_settings(ctx.laminate, folder, ctx.coupon)
 
 
 def _previews(ctx: BuildContext, folder: Path) -> None:
@@ -86,7 +93,7 @@ def _previews(ctx: BuildContext, folder: Path) -> None:
 def _fabrication_sheet(ctx: BuildContext, folder: Path) -> None:
     from export.fabrication import write_fabrication_sheet
 
-    write_fabrication_sheet(ctx.laminate, folder)
+    write_fabrication_sheet(ctx.laminate, folder, ctx.coupon)
 
 
 def _robot_model(ctx: BuildContext, folder: Path) -> None:
