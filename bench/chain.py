@@ -2,7 +2,7 @@
 of 3, 20 and 100 joints, plus forward kinematics and IK on the result.
 
 Run: ``.venv/bin/python bench/chain.py``. The chains come from
-:func:`laminate.examples.chain_design` (straight chains, axes alternating across and oblique,
+``chain_design`` of tests/design_examples.py (straight chains, axes alternating across and oblique,
 links widened for the channel lanes and the base for the port pads). Geometry
 (``build_laminate``) is timed separately, since the chain starts from it.
 """

@@ -56,7 +56,7 @@ def run_once(args: tuple[str, ...], env: dict[str, str]) -> tuple[float, float]:
 
 def heaviest_imports(args: tuple[str, ...], env: dict[str, str], top: int = 10) -> list[tuple[int, str]]:
     """(us, package): import time spent in each top-level package's own modules, most first."""
-    code = "import sys; from laminate.cli import main; sys.argv = ['laminate', *sys.argv[1:]]; main()"
+    code = "import sys; from laminate.app.cli import main; sys.argv = ['laminate', *sys.argv[1:]]; main()"
     res = subprocess.run([sys.executable, "-X", "importtime", "-c", code, *args], cwd=REPO,
                          capture_output=True, text=True, check=False, env=env)
     totals: dict[str, int] = {}

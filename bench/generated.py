@@ -2,7 +2,7 @@
 
 Run: ``.venv/bin/python bench/generated.py [N] [--build] [--seed S] [--show K]``.
 
-Each design comes from :mod:`laminate.random_designs` with ``random.Random(seed + i)``, sized
+Each design comes from tests/random_designs.py with ``random.Random(seed + i)``, sized
 generously by the rule written there. "Pass" is what ``laminate check`` calls a pass: the
 geometry builds, every layer has its laser settings, the joint report is made, and no design
 rule fails. With ``--build`` every passing design is also built into a temporary folder (cut

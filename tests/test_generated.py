@@ -1,5 +1,5 @@
 """Generated designs: chains, hub-and-arm trees and polygon outlines drawn by Hypothesis through
-:mod:`laminate.random_designs` (each sized generously by the rule written there) pass
+random_designs.py (each sized generously by the rule written there) pass
 ``laminate check`` and keep every geometry invariant of :mod:`invariants`.
 
 The examples are derandomized (the same on every run, so ``make test`` is repeatable) and few

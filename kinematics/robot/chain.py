@@ -24,7 +24,7 @@ turns the flat linkage of :func:`laminate.layout.build.build_laminate` into that
 - **Joint order** (``q``): depth first from the base, siblings by name, which is how Pinocchio's
   URDF parser numbers them; for a serial chain, the design's order.
 - **Frames**: one JOINT frame per joint, one BODY frame per link (named as in the design) and the
-  end-effector point ``end_effector``: ``laminate.linkage.end_effector`` on its link, on the
+  end-effector point ``end_effector``: ``laminate.layout.linkage.links.end_effector`` on its link, on the
   rigid layer's mid-plane.
 """
 

@@ -7,7 +7,7 @@ Per joint, each value from the block where it gives one, else the fallback:
 - ``c_k``, ``c_b``, the angle limits: ``c_k0_nm_per_rad_psi`` ... ``theta_max_deg``, else the pouch
   geometry and Table 2's damping (:func:`laminate.joint_physics.lumped_parameters`);
 - the two pump-channels (top, bottom): ``pump`` (:func:`pumps_of`), else Table 2's pump; each
-  channel's ``R_f`` and ``C_f`` from the layout (:mod:`laminate.pneumatics.flow.flow.flow.flow`), or Table 2's for a
+  channel's ``R_f`` and ``C_f`` from the layout (:mod:`laminate.pneumatics.flow.flow.flow.flow.flow.flow`), or Table 2's for a
   joint with an ``identified:`` block, the thesis's identified case (:func:`joint_pumps`);
 - the simulated sensors: ``sensors`` (:func:`sensors_of`), else :data:`DEFAULT_SENSORS`;
 - the estimator's lines and variances: ``sensors`` (:func:`estimator_of`), else matched to the
