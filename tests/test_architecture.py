@@ -104,3 +104,42 @@ def test_the_cycle_check_sees_a_cycle_through_a_package(graph):
     finally:
         graph.remove_import(importer="laminate.app.cli.build", imported="laminate.app.cli")
     assert not _cycles(graph)
+
+
+LAYOUT_STAGES = ("linkage", "regions", "lanes", "routes", "layers")
+
+
+def _stage_of(module: str) -> str | None:
+    """The layout stage a module of ``laminate.layout`` belongs to (None: base, build, coupon)."""
+    parts = module.split(".")
+    return parts[2] if len(parts) > 3 and parts[2] in LAYOUT_STAGES else None
+
+
+def _calls_into_earlier_stages() -> list[str]:
+    """Every name a stage imports from an earlier stage that is not a type (a class, read off the
+    imported module): a helper called back instead of the result handed on."""
+    import importlib
+
+    out = []
+    for path in sorted((ROOT / LAYOUT).rglob("*.py")):
+        module = ".".join(path.relative_to(ROOT).with_suffix("").parts)
+        stage = _stage_of(module)
+        if stage is None:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not (isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("laminate.layout.")):
+                continue
+            other = _stage_of(node.module)
+            if other is None or other == stage:
+                continue
+            source = importlib.import_module(node.module)
+            out += [f"{module} -> {node.module}.{a.name}" for a in node.names
+                    if not isinstance(getattr(source, a.name), type) and not a.name.isupper()]
+    return out
+
+
+def test_a_layout_stage_uses_an_earlier_stage_only_through_the_result_it_was_handed():
+    """From an earlier stage a stage imports its result's types (and named constants), never a
+    helper to call: what two stages share lives in laminate.layout.base, below both."""
+    calls = _calls_into_earlier_stages()
+    assert not calls, "stages calling back into earlier stages' helpers:\n" + "\n".join(calls)

@@ -22,6 +22,7 @@ from laminate.design.errors import DesignError
 from laminate.design.spec import design_from_data
 from laminate.layout.build import build_laminate
 from laminate.layout.layers.paths import Laminate
+from laminate.whatif.laid_out import laid_out
 from random_designs import random_tree
 from test_ports import _mouths, _written, check_edge_ports
 
@@ -97,9 +98,12 @@ def test_ports_that_fit_nowhere_list_every_edge_tried_and_what_would_hold_them()
     with their lengths and names barb pads, which then build."""
     data = _hub(60.0, 56.9, [("top", 11.4, 41.4), ("right", 20.0, 50.0), ("bottom", 20.0, 50.0)], joints_per_arm=2)
     with pytest.raises(DesignError) as refused:
-        build_laminate(design_from_data(data))
+        laid_out(design_from_data(data))
     text = str(refused.value)
     assert "link 'hub' has no room for its 6 port(s) per face" in text
+    with pytest.raises(DesignError) as bare:  # the layout alone refuses; the what-if names the fixes
+        build_laminate(design_from_data(data))
+    assert "`ports: {style: barb}`" not in str(bare.value) and str(bare.value).split("; edges tried")[0] in text
     assert "(0.0, 56.9) to (0.0, 0.0) mm (56.9 mm)" in text  # the free side, walked back
     tried = re.findall(r"\(([-0-9.]+), ([-0-9.]+)\) to \(([-0-9.]+), ([-0-9.]+)\) mm \(([0-9.]+) mm\)", text)
     assert len(tried) >= 6

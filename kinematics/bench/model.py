@@ -18,7 +18,7 @@ from kinematics.robot.chain import Chain, build_chain
 from kinematics.sim.design_plant import PumpPair, chain_model, design_joint_params
 from laminate.design.hardware import Hardware
 from laminate.design.spec import Design
-from laminate.layout.build import build_laminate
+from laminate.whatif.laid_out import laid_out
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,7 @@ def bench_model(design: Design) -> BenchModel:
     """The bench model of ``design``. Raises DesignError when it has no ``hardware:`` section."""
     if design.hardware is None:
         raise design.error("this command needs the design's hardware: section (board, wiring per joint); see the README's Bench")
-    laminate = build_laminate(design)
+    laminate = laid_out(design)
     model = chain_model(laminate, build_chain(laminate))
     chain, actuators = model.chain, model.actuators
     names = tuple(chain.joint_names)

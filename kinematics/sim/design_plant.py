@@ -40,9 +40,9 @@ from kinematics.sim.joint_tasks import Plant
 from kinematics.sim.placement import ChainStrength
 from laminate.design.spec import Design
 from laminate.joint_physics import lumped_parameters
-from laminate.layout.build import build_laminate
 from laminate.layout.layers.paths import Laminate
 from laminate.pneumatics.flow import PouchChannel, pouch_channels
+from laminate.whatif.laid_out import laid_out
 
 PumpPair = tuple[PumpChannelParams, PumpChannelParams]
 """a joint's (top, bottom) pump-channels"""
@@ -249,7 +249,7 @@ def single_joint_defaults(laminate: Laminate) -> JointParams:
 def design_joint_params(design: Design) -> JointParams:
     """The single-joint simulator's parameters for a one-joint design: its identified values,
     and the geometry's (:func:`single_joint_defaults`) for the rest. Raises DesignError."""
-    return joint_params_from_spec(design.joints[0], single_joint_defaults(build_laminate(design)))
+    return joint_params_from_spec(design.joints[0], single_joint_defaults(laid_out(design)))
 
 
 # The docs/model.md symbols an identified block sets: the pump's, and the sensors' by what sets them.
@@ -276,7 +276,7 @@ def design_joint_plant(design: Design) -> Plant:
                                      f"{where}.pump (A_p diagonal and mode, Table 2's R_m, L_m, K_t, K_v, channel)"))
     if _block(ident, "sensors") is not None:
         sources.update({symbol: f"{where}.sensors.{what}" for symbol, what in _SENSOR_SOURCES.items()})
-    laminate = build_laminate(design)
+    laminate = laid_out(design)
     channels = pouch_channels(laminate)
     pumps, channel_source = joint_pumps(channels, spec.name, ident)
     if channel_source == "geometry":

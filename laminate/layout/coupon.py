@@ -38,11 +38,11 @@ from shapely.geometry import LinearRing, LineString, Polygon
 
 from laminate.design.errors import DesignError
 from laminate.design.spec import Design, design_from_data
+from laminate.layout.base.frames import Vec
 from laminate.layout.base.port_sizes import port_sizes
 from laminate.layout.base.shapes import rings
 from laminate.layout.build import build_laminate
 from laminate.layout.layers.paths import Circle, Laminate, Path
-from laminate.layout.linkage.plane import Vec
 
 # A kerf square's nominal side, mm: long enough that calipers read it to 0.02 mm, small enough
 # for a scrap.

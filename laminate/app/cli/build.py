@@ -37,11 +37,11 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
     from laminate.app.cli.tables import rules_table
     from laminate.app.pipeline import BuildContext, build_steps, write_outputs
     from laminate.design.spec import load_design
-    from laminate.layout.build import build_laminate
+    from laminate.whatif.laid_out import laid_out
 
     with design_errors():
         design = load_design(design_file)
-        context = BuildContext(build_laminate(design))
+        context = BuildContext(laid_out(design))
         failed = [r for r in context.rule_results if r.status == "fail"]
         if failed:
             console.print(rules_table(failed, f"{design.name}: failed design rules", console.width))

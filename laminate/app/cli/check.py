@@ -54,13 +54,13 @@ def _check(design_file: Path, as_json: bool, verbose: bool) -> None:
     from laminate.app.cli.common import design_errors
     from laminate.app.joint_report import joints_report
     from laminate.design.spec import load_design
-    from laminate.layout.build import build_laminate
     from laminate.pneumatics.pumps import sustained_pressures_kpa
     from laminate.rules import run_rules
+    from laminate.whatif.laid_out import laid_out
 
     with design_errors():
         design = load_design(design_file)
-        laminate = build_laminate(design)
+        laminate = laid_out(design)
         setting_rows(laminate)  # a layer whose material lacks a laser setting it needs fails the build
         sustained = sustained_pressures_kpa(design)
         joints = joints_report(design, sustained)  # a pouch no longer than its gap is a located error

@@ -350,7 +350,7 @@ def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice,
     from kinematics.sim.errors import TaskError
     from laminate.app.cli.common import design_errors, fail
     from laminate.app.cli.output import output_folder, write_manifest
-    from laminate.layout.build import build_laminate
+    from laminate.whatif.laid_out import laid_out
 
     if feedback is not None and feedback.value == "deterministic":
         raise fail("--feedback deterministic is single-joint only; a chain's controllers see each joint's estimator "
@@ -382,7 +382,7 @@ def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice,
     except ValueError as err:
         raise fail(str(err)) from None
     with design_errors():
-        laminate = build_laminate(design)
+        laminate = laid_out(design)
     try:
         with output_folder(target, "simulation", force) as tmp:
             payload, run = run_chain_job(laminate, job, tmp, write_html=not view)

@@ -32,11 +32,11 @@ def view(
 
     from laminate.app.cli.common import console, design_errors
     from laminate.design.spec import load_design
-    from laminate.layout.build import build_laminate
+    from laminate.whatif.laid_out import laid_out
 
     with design_errors():
         design = load_design(design_file)
-        laminate = build_laminate(design)
+        laminate = laid_out(design)
         from kinematics.robot.chain import build_chain
 
         chain = build_chain(laminate)

@@ -1,5 +1,6 @@
-"""Local frames (``s`` along a joint's axis, ``t`` across it) and what they measure: the stretches
-of ``s`` over which a whole segment across lies in a shape."""
+"""Points of the fabrication plane (:data:`Vec`, mm), local frames (``s`` along a joint's axis,
+``t`` across it) and what they measure: the stretches of ``s`` over which a whole segment across
+lies in a shape."""
 
 from __future__ import annotations
 
@@ -9,6 +10,9 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
+
+Vec = tuple[float, float]
+"""a point (or a direction) of the fabrication plane, mm"""
 
 # Closing applied to a union of pieces that share edges, so round-off cracks vanish, mm.
 CRACK_MM = 1e-7

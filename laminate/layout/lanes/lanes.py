@@ -36,8 +36,8 @@ from laminate.design.spec import Design
 from laminate.layout.base.joint_sizes import bottom_t
 from laminate.layout.base.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to
 from laminate.layout.lanes.joint_layout import JointLayout, lanes_band, place_pouch
-from laminate.layout.lanes.port_groups import FanSearch, Run, other_fixes, side_at_distance
-from laminate.layout.lanes.port_refusals import no_room
+from laminate.layout.lanes.port_groups import FanSearch, Run, side_at_distance
+from laminate.layout.lanes.port_refusals import PortsRefused, no_room
 from laminate.layout.lanes.ports import Fan, Refusal
 from laminate.layout.linkage.links import FlatLinkage
 from laminate.layout.regions.joint_regions import JointRegion, JointRegions, RouteFrame
@@ -165,11 +165,11 @@ def near_cut(regions: JointRegions, joint: str) -> Polygon:
 # --- the plan -------------------------------------------------------------------------------
 
 
-def plan_lanes(regions: JointRegions, fixes: bool = True) -> LanePlan:
+def plan_lanes(regions: JointRegions) -> LanePlan:
     """Ports, corridors and pouch placements of every channel and joint: the ports in the
     fewest rows that fit, with the shortest channels (see :mod:`laminate.layout.lanes.port_groups`).
-    Raises DesignError (when the ports fit nowhere and ``fixes``, naming what else would
-    hold them)."""
+    Raises DesignError; :class:`PortsRefused` when the ports fit on no edge (what else would
+    hold them is the what-if's to say: :mod:`laminate.whatif.ports`)."""
     order = far_joints(regions)
     ring = cw_ring(regions.linkage.outline)
     roots = order[regions.port_link]
@@ -183,16 +183,7 @@ def plan_lanes(regions: JointRegions, fixes: bool = True) -> LanePlan:
         first = first or planned
     if first is not None:
         raise first
-    raise no_room(regions, search.refusals, other_fixes(regions, _plans) if fixes else [])
-
-
-def _plans(regions: JointRegions) -> bool:
-    """Whether the lane plan succeeds (the ports, corridors and pouches all fit)."""
-    try:
-        plan_lanes(regions, fixes=False)
-    except DesignError:
-        return False
-    return True
+    raise PortsRefused(regions, search.refusals)
 
 
 def fan_keep_out(regions: JointRegions, roots: tuple[str, ...]) -> BaseGeometry:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TypeAlias
 
@@ -25,7 +25,7 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.layout.lanes.port_edges import edges_behind
 from laminate.layout.lanes.ports import Fan, Refusal, fans_behind
-from laminate.layout.regions.joint_regions import JointRegions, build_regions
+from laminate.layout.regions.joint_regions import JointRegions
 
 
 @dataclass(frozen=True)
@@ -157,19 +157,3 @@ def _edge_key(fan: Fan) -> tuple[float, ...]:
     """Where a row's ports stand: its mouths' edge, or its pads' edge."""
     line = fan.mouth_edge if fan.mouth_edge is not None else LineString([fan.origin, fan.point(1.0, 0.0)])
     return tuple(round(float(c), 6) for xy in line.coords for c in xy)
-
-
-def other_fixes(regions: JointRegions, plans: Callable[[JointRegions], bool]) -> list[str]:
-    """What else lays the ports out, as a message names it (``plans``: whether the lane plan
-    succeeds): barb pads on this link, or the ports on another link (``ports.link``)."""
-    design = regions.design
-    fixes = []
-    if design.ports.style == "edge":
-        barb = design.model_copy(update={"ports": design.ports.model_copy(update={"style": "barb"})})
-        if plans(dataclasses.replace(regions, design=barb)):
-            fixes.append("use `ports: {style: barb}` (pads fit on this link)")
-    for link in regions.linkage.links:
-        if link.name != regions.port_link and plans(build_regions(design, regions.linkage, link.name)):
-            fixes.append(f"put the ports on link {link.name!r} (`ports: {{link: {link.name}}}`)")
-            break
-    return fixes

@@ -12,6 +12,18 @@ from laminate.layout.lanes.ports import Refusal
 from laminate.layout.regions.joint_regions import JointRegions
 
 
+class PortsRefused(DesignError):
+    """Ports that fit on no edge of the port link, with what they were tried on: a what-if above
+    the layout (:mod:`laminate.whatif.ports`) tries other settings on ``regions`` and names those
+    that would hold them."""
+
+    def __init__(self, regions: JointRegions, refusals: list[Refusal]) -> None:
+        self.regions = regions
+        self.refusals = refusals
+        error = no_room(regions, refusals, [])
+        super().__init__(error.problems, error.file)
+
+
 def no_room(regions: JointRegions, refusals: list[Refusal], fixes: list[str]) -> DesignError:
     """The refusal of ports that fit on no edge: what the first edge tried behind the first
     joint misses (the length and width to add there), every edge tried with its length, and

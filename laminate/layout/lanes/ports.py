@@ -36,10 +36,9 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design
-from laminate.layout.base.frames import full_height_intervals
+from laminate.layout.base.frames import Vec, full_height_intervals
 from laminate.layout.base.port_sizes import FACES, LABEL_GAP_MM, LABEL_HEIGHT_MM, PortSizes, port_sizes
 from laminate.layout.lanes.port_edges import Edge, edges_behind
-from laminate.layout.linkage.plane import Vec
 from laminate.layout.regions.joint_regions import JointRegions
 
 # A mouth edge may meet the edge its channels run along at this angle from square at most,

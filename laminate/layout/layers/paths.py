@@ -14,9 +14,9 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design
 from laminate.design.stack import Layer, PathProcess
+from laminate.layout.base.frames import Vec
 from laminate.layout.lanes.joint_layout import JointLayout
 from laminate.layout.linkage.links import FlatLinkage
-from laminate.layout.linkage.plane import Vec
 from laminate.layout.routes.channels import Channel
 
 RELEASE_LAYER = "release"

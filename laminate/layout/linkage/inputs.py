@@ -17,7 +17,8 @@ from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import ChainJoint, Design
-from laminate.layout.linkage.plane import AREA_TOLERANCE_MM2, SNAP_GRID_MM, AxisInput, Vec
+from laminate.layout.base.frames import Vec
+from laminate.layout.linkage.plane import AREA_TOLERANCE_MM2, SNAP_GRID_MM, AxisInput
 
 # Axes more oblique than this to an adjacent link make sliver links and gaps far wider than
 # designed along the link; 20 degrees keeps the gap's length along the link under 3x its width.

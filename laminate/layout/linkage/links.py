@@ -25,9 +25,10 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon
 
 from laminate.design.spec import Design, JointBase
+from laminate.layout.base.frames import Vec
 from laminate.layout.linkage.gaps import GAP_CORNER_SNAP_MM, check_gaps_apart, chord_of, gap_of
 from laminate.layout.linkage.inputs import chain_outline, outline_inputs
-from laminate.layout.linkage.plane import AREA_TOLERANCE_MM2, SNAP_MM, AxisInput, Vec
+from laminate.layout.linkage.plane import AREA_TOLERANCE_MM2, SNAP_MM, AxisInput
 
 # How far outside its link an end-effector point may lie (rounding in a hand-typed point), mm.
 END_EFFECTOR_TOLERANCE_MM = 1e-3

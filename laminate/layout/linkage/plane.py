@@ -1,13 +1,12 @@
-"""The plane the linkage is laid out in: points, the snap tolerances every stage of it shares,
-and a joint's axis line as either input form gives it."""
+"""The snap tolerances the linkage's modules share, and a joint's axis line as either input form
+gives it."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from laminate.design.spec import JointBase
-
-Vec = tuple[float, float]
+from laminate.layout.base.frames import Vec
 
 # Snap tolerances. The outline's vertices are put on this grid, mm: far below any laser's
 # resolution, far above float round-off on parts under a metre.

@@ -24,10 +24,9 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design
-from laminate.layout.base.frames import full_height_intervals
+from laminate.layout.base.frames import Vec, full_height_intervals
 from laminate.layout.base.joint_sizes import joint_half_length_mm
 from laminate.layout.linkage.links import FlatJoint, FlatLinkage
-from laminate.layout.linkage.plane import Vec
 
 # How far along the axis past the chord a region's box reaches, beyond what the half-length's
 # slant needs, mm (so a slanted outline is cut by the box's sides nowhere near the chord).

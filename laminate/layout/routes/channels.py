@@ -29,11 +29,11 @@ from shapely.ops import substring
 from laminate.design.errors import round_up
 from laminate.design.release_settings import release_weld_width_mm
 from laminate.design.spec import Design
+from laminate.layout.base.frames import Vec
 from laminate.layout.base.joint_sizes import bottom_t
 from laminate.layout.base.port_sizes import FACES
 from laminate.layout.base.walls import first_crossing
 from laminate.layout.lanes.lanes import LanePlan
-from laminate.layout.linkage.plane import Vec
 from laminate.layout.routes.port_shapes import (
     barb_hole,
     fan_path,

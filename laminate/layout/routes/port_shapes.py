@@ -16,6 +16,7 @@ from shapely.geometry.base import BaseGeometry
 
 from laminate.design.spec import Design
 from laminate.design.welds import bond_weld_mm
+from laminate.layout.base.frames import Vec
 from laminate.layout.base.port_sizes import (
     FACE_LETTERS,
     LABEL_GAP_MM,
@@ -26,7 +27,6 @@ from laminate.layout.base.port_sizes import (
     label_length_mm,
 )
 from laminate.layout.lanes.ports import Fan
-from laminate.layout.linkage.plane import Vec
 
 # Segments per quarter turn of a pad's or a hole's circle.
 CIRCLE_SEGMENTS = 16
