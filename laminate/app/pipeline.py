@@ -9,12 +9,14 @@ meshes (URDF, viewer). Each step is a function
 ``(context, folder) -> None`` that writes its own files into ``folder`` (a temporary folder the
 command line moves into place when every step has succeeded); the steps are independent and
 deterministic and run one after another, and the manifest is written last, over everything they
-wrote.
+wrote. The design rules may be running meanwhile on another thread (GEOS releases the GIL, the
+files are mostly Python): the context then waits for them only where a step reads them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import Future
 from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -32,13 +34,15 @@ if TYPE_CHECKING:  # the robot model is imported only by the steps that need it
 class BuildContext:
     """One design's laminate and what the build's steps share, each made once on first use."""
 
-    def __init__(self, laminate: Laminate) -> None:
+    def __init__(self, laminate: Laminate, rules: Future[tuple[RuleResult, ...]] | None = None) -> None:
+        """``rules``: the design rules already running (on another thread), if so."""
         self.laminate = laminate
+        self._rules = rules
 
     @cached_property
     def rule_results(self) -> tuple[RuleResult, ...]:
         """Every design rule's result (:func:`laminate.rules.run_rules`)."""
-        return run_rules(self.laminate)
+        return self._rules.result() if self._rules is not None else run_rules(self.laminate)
 
     @cached_property
     def coupon(self) -> Coupon:
@@ -128,15 +132,17 @@ def _joint_torques(ctx: BuildContext, folder: Path) -> None:
 def build_steps() -> list[tuple[str, Step]]:
     """The build's steps in order. Each imports its writer when it runs, so ``laminate check``
     and the other commands stay light."""
+    # the previews, the one step that needs the design rules, come last: a build that runs the
+    # rules on another thread (``laminate build``) writes every other file meanwhile
     return [
         ("cut files", _cut_files),
         ("laser settings", _laser_settings),
-        ("previews", _previews),
         ("fabrication sheet", _fabrication_sheet),
         ("robot model", _robot_model),
         ("viewer", _viewer),
         ("workspace", _workspace),
         ("joint torques", _joint_torques),
+        ("previews", _previews),
     ]
 
 

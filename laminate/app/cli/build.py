@@ -29,6 +29,8 @@ def build(
 
 
 def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors: bool) -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
     from rich.markup import escape
     from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn
 
@@ -37,22 +39,18 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
     from laminate.app.cli.tables import rules_table
     from laminate.app.pipeline import BuildContext, build_steps, write_outputs
     from laminate.design.spec import load_design
+    from laminate.rules import run_rules
     from laminate.whatif.laid_out import laid_out
 
     with design_errors():
         design = load_design(design_file)
-        context = BuildContext(laid_out(design))
-        failed = [r for r in context.rule_results if r.status == "fail"]
-        if failed:
-            console.print(rules_table(failed, f"{design.name}: failed design rules", console.width))
-            if not allow_drc_errors:
-                raise fail(
-                    f"{design_file}: {len(failed)} design rule(s) fail ({', '.join(r.rule for r in failed)}); "
-                    f"nothing written (use --allow-drc-errors to write the files anyway; "
-                    f"`laminate check --verbose {design_file}` gives the full text)"
-                )
-        target = output if output is not None else Path("out") / design.name
-        steps = build_steps()
+        laminate = laid_out(design)
+    target = output if output is not None else Path("out") / design.name
+    steps = build_steps()
+    # the design rules run beside the files (shapely releases the GIL); a build they fail is
+    # never committed: its staging folder is dropped, and the previous output, if any, stays
+    with ThreadPoolExecutor(max_workers=1) as pool, design_errors():
+        context = BuildContext(laminate, pool.submit(run_rules, laminate))
         with output_folder(target, "build", force) as tmp, Progress(
             SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), console=console, transient=True,
             auto_refresh=False,  # redrawn after each step: no refresh thread needed
@@ -65,4 +63,14 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
                 progress.refresh()
 
             write_outputs(context, tmp, advance)
+            failed = [r for r in context.rule_results if r.status == "fail"]
+            if failed:
+                progress.stop()
+                console.print(rules_table(failed, f"{design.name}: failed design rules", console.width))
+                if not allow_drc_errors:
+                    raise fail(
+                        f"{design_file}: {len(failed)} design rule(s) fail ({', '.join(r.rule for r in failed)}); "
+                        f"nothing written (use --allow-drc-errors to write the files anyway; "
+                        f"`laminate check --verbose {design_file}` gives the full text)"
+                    )
     console.print(f"built [bold]{escape(design.name)}[/] into {escape(str(target))}", highlight=False)
