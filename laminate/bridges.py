@@ -6,8 +6,9 @@ link's own outline, square to it, from a little inside the link to a little into
 only where it really joins the two: its far end must lie in the frame (beyond the moat), and it
 keeps clear of every gap and of every inside corner of the outline, where the moat of the other
 edge would cut it free or leave it hanging on a sliver, and of every corner of the moat's own
-edge (where another edge's moat meets this one's, a tab's far end would keep a tooth of moat
-thinner than a web), and of the ports' mouths (a tube goes in
+edge by the rigid layer's smallest cut feature (where another edge's moat meets this one's, a
+tab's far end would keep a tooth of moat thinner than a web, and a tab beside it a pocket of
+moat narrower than a cut), and of the ports' mouths (a tube goes in
 there once the release has cut the tab). Among the places that qualify, the first
 tab goes in the middle of the link's longest qualifying stretch and each next one as far as
 possible from those already placed. The ``bridges`` rule then checks, on the cut rigid sheet,
@@ -103,6 +104,8 @@ class _Keep:
     clear: BaseGeometry
     moat_outer: BaseGeometry
     moat_corners: BaseGeometry
+    corner_reach_mm: float
+    """how far a tab keeps from a corner of the moat's edge: the rigid layer's smallest cut feature"""
 
 
 def _keep(design: Design, linkage: FlatLinkage, avoid: BaseGeometry | None = None) -> _Keep:
@@ -119,7 +122,7 @@ def _keep(design: Design, linkage: FlatLinkage, avoid: BaseGeometry | None = Non
     corners = _corners(moat)
     for geometry in (clear, moat, corners):
         shapely.prepare(geometry)
-    return _Keep(clear, moat, corners)
+    return _Keep(clear, moat, corners, design.material_of(rigid).rules.min_cut_feature_mm)
 
 
 def bridge_candidates(
@@ -155,9 +158,10 @@ def bridge_candidates(
             rects = np.asarray(shapely.polygons(rings))  # one polygon per row of rings
             ends = shapely.linestrings(np.stack([rings[:, 3], rings[:, 2]], axis=1))
             # a corner of the moat's edge inside a tab leaves it a tooth or strip of moat thinner
-            # than a web at its far end (where another edge's moat meets this one's)
+            # than a web at its far end (where another edge's moat meets this one's); one just
+            # beside a tab leaves a pocket of moat between them narrower than a cut can be
             ok = np.asarray(~shapely.intersects(keep.clear, rects) & ~shapely.intersects(keep.moat_outer, ends)
-                            & ~shapely.intersects(keep.moat_corners, rects))
+                            & ~shapely.dwithin(keep.moat_corners, rects, keep.corner_reach_mm))
             out += [((stretch, k), r) for k, (r, good) in enumerate(zip(rects, ok, strict=True)) if good]
             stretch += 1
     return out

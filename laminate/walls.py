@@ -63,7 +63,43 @@ def offsets_of(walk: LineString, distances: list[float]) -> tuple[LineString, ..
     piece (where an offset breaks, its longest piece)."""
     curves = shapely.offset_curve(np.full(len(distances), walk, dtype=object), -np.asarray(distances, dtype=float),
                                   join_style="mitre", mitre_limit=MITRE_LIMIT)
-    return tuple(c if isinstance(c, LineString) else _one_piece(c) for c in curves)
+    pieces = (c if isinstance(c, LineString) else _one_piece(c) for c in curves)
+    return tuple(_exact_mitres(walk, c, d) for c, d in zip(pieces, distances, strict=True))
+
+
+# GEOS joins two offset segments at one of their ends, not at their mitre, where those ends lie
+# closer than this share of the distance (its OFFSET_SEGMENT_SEPARATION_FACTOR): at a turn of
+# the wall under about 1e-3 rad, on the outside of the turn.
+_GEOS_SEPARATION = 1e-3
+# An offset vertex is GEOS's end point of an offset segment within this, mm (it computes it as
+# the wall vertex plus the distance along the normal, good to round-off).
+_END_TOL_MM = 1e-9
+
+
+def _exact_mitres(walk: LineString, curve: LineString, distance: float) -> LineString:
+    """``curve`` with each vertex GEOS put at an offset segment's end (see :data:`_GEOS_SEPARATION`)
+    moved to its mitre, the point ``distance`` from both wall segments. At the end point it is
+    ``distance * (1 - cos(turn))`` nearer the other segment (2.4e-8 mm at 1.655 mm and a 0.01 deg
+    turn), so a channel laid a bond from the wall there came a hair inside its bond."""
+    wall = shapely.get_coordinates(walk)
+    if len(wall) < 3:
+        return curve
+    step = np.diff(wall, axis=0)
+    unit = step / np.linalg.norm(step, axis=1)[:, None]
+    normal = np.stack([unit[:, 1], -unit[:, 0]], axis=1)  # to the right, into the part
+    n0, n1 = normal[:-1], normal[1:]
+    cos = np.einsum("ij,ij->i", n0, n1)
+    small = (cos < 1.0) & (cos > np.cos(2.0 * _GEOS_SEPARATION))
+    if not small.any():
+        return curve
+    coords = shapely.get_coordinates(curve).copy()
+    for k in np.flatnonzero(small):
+        vertex = wall[k + 1]
+        mitre = vertex + distance * (n0[k] + n1[k]) / (1.0 + cos[k])
+        for end in (vertex + distance * n0[k], vertex + distance * n1[k]):
+            near = np.linalg.norm(coords - end, axis=1) <= _END_TOL_MM * max(1.0, distance)
+            coords[near] = mitre
+    return LineString(coords)
 
 
 def _one_piece(curve: BaseGeometry) -> LineString:
