@@ -187,7 +187,11 @@ def _entry(plan: LanePlan, name: str, lane: list[Vec]) -> list[Vec]:
         if parallel and t2 >= low and 0 < tq - t2 < w + design.channels.min_bond_mm:
             head = head[:-1]
             sq, tq = s2, t2
-    return head + [frame.to_plane(sq, tq), frame.to_plane(s_in, tq), frame.to_plane(s_in, max(tq, t_in))]
+    # a riser shorter than half a channel would end in a flat cap across the run below it, and
+    # GEOS's buffer cuts a notch into the channel there: such a riser goes half a channel up
+    rise = max(tq, t_in) - tq
+    t_end = tq + (max(rise, w / 2.0) if rise > POINT_TOL_MM else 0.0)
+    return head + [frame.to_plane(sq, tq), frame.to_plane(s_in, tq), frame.to_plane(s_in, t_end)]
 
 
 def channel_line(plan: LanePlan, name: str, face: str) -> tuple[LineString, float]:
