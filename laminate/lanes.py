@@ -39,7 +39,7 @@ from laminate.port_groups import FanSearch, Run, other_fixes, side_at_distance
 from laminate.ports import Fan, Refusal, no_room
 from laminate.shortfall import too_narrow
 from laminate.spec import Design, JointBase
-from laminate.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to
+from laminate.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to, without_shallow_corners
 
 # A lane within this of its straight line along the ports' edge still runs along it, mm (a
 # corner of the wall turning by a hair moves its offset curve's vertex by far less).
@@ -286,6 +286,7 @@ def _corridors(regions: JointRegions, order: dict[str, tuple[str, ...]], lanes: 
         # on past the joint's region, and along any step of the outline on its axis
         past = 2.0 * last.half_length_mm + WALL_PAST_MM + len(lanes[path[-1]]) * pitch + last.frame.joint.chord_length_mm
         walk = ring_walk(ring if walls is None else cw_ring(walls), start, _left_end(last.frame), past)
+        walk = without_shallow_corners(walk, len(bundle) * pitch)  # its farthest offset and its band
         offsets = [design.channels.min_bond_mm + design.channels.width_mm / 2.0 + k * pitch for k in range(len(bundle))]
         corridors.append(Corridor(link, tuple(path), bundle, walk, offsets_of(walk, offsets)))
         for name in bundle:

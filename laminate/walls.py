@@ -67,6 +67,34 @@ def offsets_of(walk: LineString, distances: list[float]) -> tuple[LineString, ..
     return tuple(_exact_mitres(walk, c, d) for c, d in zip(pieces, distances, strict=True))
 
 
+# GEOS simplifies a line by this share of the distance before it offsets or buffers it (its
+# buffer simplify factor): it drops each vertex where the line turns toward the offset side
+# (a corner of the part, for the right side) lying closer than that to its neighbours' chord.
+GEOS_SIMPLIFY = 0.01
+
+
+def without_shallow_corners(walk: LineString, reach_mm: float) -> LineString:
+    """``walk`` without the corners GEOS drops when it offsets or bands it by up to ``reach_mm``
+    (see :data:`GEOS_SIMPLIFY`), each cut off into the part: then offsets and bands at every
+    distance follow one wall. Left to GEOS, a step of the wall shorter than 1 % of a distance
+    is gone from the farther offsets and kept, with its mitre, in the nearer, which then reach
+    toward the farther (a 0.04 mm step left two channels 1.92 mm apart at a 2.2 mm pitch), and
+    a channel's buffer cuts the step its centre line took off the wall toward the edge."""
+    tol = GEOS_SIMPLIFY * reach_mm
+    coords = [tuple(c) for c in shapely.get_coordinates(walk)]
+    changed = True
+    while changed and len(coords) > 2:
+        changed = False
+        for k in range(1, len(coords) - 1):
+            (x0, y0), (x1, y1), (x2, y2) = coords[k - 1], coords[k], coords[k + 1]
+            turns_right = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) < 0.0
+            if turns_right and LineString([coords[k - 1], coords[k + 1]]).distance(Point(coords[k])) < tol:
+                del coords[k]
+                changed = True
+                break
+    return walk if len(coords) == len(walk.coords) else LineString(coords)
+
+
 # GEOS joins two offset segments at one of their ends, not at their mitre, where those ends lie
 # closer than this share of the distance (its OFFSET_SEGMENT_SEPARATION_FACTOR): at a turn of
 # the wall under about 1e-3 rad, on the outside of the turn.
