@@ -8,6 +8,7 @@ measures that spot. The wall helpers behind two of them are checked on small wal
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 from typing import Any
@@ -132,7 +133,7 @@ def test_offsets_past_a_short_step_are_one_wall_apart():
     clean = without_shallow_corners(wall, 5 * pitch)
     assert len(clean.coords) == 3  # the step's corner into the part is cut off
     curves = offsets_of(clean, distances)
-    for near, far in zip(curves, curves[1:], strict=False):
+    for near, far in itertools.pairwise(curves):
         assert near.distance(far) >= pitch - 1e-9
     for curve, d in zip(curves, distances, strict=True):
         assert curve.distance(wall) >= d - 1e-9
