@@ -74,12 +74,15 @@ GEOS_SIMPLIFY = 0.01
 
 
 def without_shallow_corners(walk: LineString, reach_mm: float) -> LineString:
-    """``walk`` without the corners GEOS drops when it offsets or bands it by up to ``reach_mm``
-    (see :data:`GEOS_SIMPLIFY`), each cut off into the part: then offsets and bands at every
-    distance follow one wall. Left to GEOS, a step of the wall shorter than 1 % of a distance
-    is gone from the farther offsets and kept, with its mitre, in the nearer, which then reach
-    toward the farther (a 0.04 mm step left two channels 1.92 mm apart at a 2.2 mm pitch), and
-    a channel's buffer cuts the step its centre line took off the wall toward the edge."""
+    """``walk`` without the corners at the ends of its steps GEOS drops when it offsets or bands
+    it by up to ``reach_mm`` (see :data:`GEOS_SIMPLIFY`; a corner beside a segment shorter than
+    that share of the reach, and as close to its neighbours' chord), each cut off into the part:
+    then offsets and bands at every distance follow one wall past each step. Left to GEOS, a
+    step shorter than 1 % of a distance is gone from the farther offsets and kept, with its
+    mitre, in the nearer, which then reach toward the farther (a 0.04 mm step left two channels
+    1.92 mm apart at a 2.2 mm pitch), and a channel's buffer cuts the step its centre line took
+    off the wall toward the edge. Shallow corners between long edges stay: the ports' rows
+    stand along those edges."""
     tol = GEOS_SIMPLIFY * reach_mm
     coords = [tuple(c) for c in shapely.get_coordinates(walk)]
     changed = True
@@ -88,7 +91,8 @@ def without_shallow_corners(walk: LineString, reach_mm: float) -> LineString:
         for k in range(1, len(coords) - 1):
             (x0, y0), (x1, y1), (x2, y2) = coords[k - 1], coords[k], coords[k + 1]
             turns_right = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0) < 0.0
-            if turns_right and LineString([coords[k - 1], coords[k + 1]]).distance(Point(coords[k])) < tol:
+            step = min(float(np.hypot(x1 - x0, y1 - y0)), float(np.hypot(x2 - x1, y2 - y1))) < tol
+            if turns_right and step and LineString([coords[k - 1], coords[k + 1]]).distance(Point(coords[k])) < tol:
                 del coords[k]
                 changed = True
                 break

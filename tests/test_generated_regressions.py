@@ -140,13 +140,16 @@ def test_offsets_past_a_short_step_are_one_wall_apart():
     assert band(clean, 5 * pitch).buffer(1e-9).covers(shapely.union_all(curves))
 
 
-def test_only_corners_closer_than_geos_drops_them_are_cut():
-    """A corner deeper than 1 % of the reach stays, and so does every corner turning away from
-    the part (cutting one would move the wall out of it)."""
-    deep = LineString([(0.0, 0.0), (10.0, 0.0), (10.0, -1.0), (20.0, -1.0)])  # a 1 mm step down
+def test_only_the_corners_of_steps_geos_drops_are_cut():
+    """A step deeper than 1 % of the reach stays, and so does a shallow corner between long edges
+    (the ports' rows stand along those); of a shallow step, the corner of the part goes (into
+    the part) and the other stays (cutting it would move the wall out of the part)."""
+    deep = LineString([(0.0, 0.0), (10.0, 0.0), (10.0, -1.0), (20.0, -1.0)])  # a 1 mm step down, the part below
     assert without_shallow_corners(deep, 50.0).equals(deep)
     assert len(without_shallow_corners(deep, 1.0 / GEOS_SIMPLIFY + 1.0).coords) == 3
-    dent = LineString([(0.0, 0.0), (10.0, -0.001), (20.0, 0.0)])  # a dent into the part (below, on the right)
-    assert without_shallow_corners(dent, 50.0).equals(dent)
-    peak = LineString([(0.0, 0.0), (10.0, 0.001), (20.0, 0.0)])  # a corner of the part, 1 um high
-    assert without_shallow_corners(peak, 50.0).equals(LineString([(0.0, 0.0), (20.0, 0.0)]))
+    long_corner = LineString([(0.0, 0.0), (10.0, 0.001), (20.0, 0.0)])
+    assert without_shallow_corners(long_corner, 50.0).equals(long_corner)
+    down = LineString([(0.0, 0.0), (10.0, 0.0), (10.0, -0.001), (20.0, -0.001)])  # its first corner the part's
+    assert without_shallow_corners(down, 50.0).equals(LineString([(0.0, 0.0), (10.0, -0.001), (20.0, -0.001)]))
+    up = LineString([(0.0, 0.0), (10.0, 0.0), (10.0, 0.001), (20.0, 0.001)])  # its second corner the part's
+    assert without_shallow_corners(up, 50.0).equals(LineString([(0.0, 0.0), (10.0, 0.0), (20.0, 0.001)]))
