@@ -34,7 +34,7 @@ from shapely.geometry.base import BaseGeometry
 from laminate.design.errors import DesignError
 from laminate.design.spec import Design
 from laminate.layout.base.joint_sizes import bottom_t
-from laminate.layout.base.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to
+from laminate.layout.base.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to, without_shallow_corners
 from laminate.layout.lanes.joint_layout import JointLayout, lanes_band, place_pouch
 from laminate.layout.lanes.port_groups import FanSearch, Run, side_at_distance
 from laminate.layout.lanes.port_refusals import PortsRefused, no_room
@@ -273,6 +273,7 @@ def _corridors(regions: JointRegions, order: dict[str, tuple[str, ...]], lanes: 
         # on past the joint's region, and along any step of the outline on its axis
         past = 2.0 * last.half_length_mm + WALL_PAST_MM + len(lanes[path[-1]]) * pitch + last.frame.joint.chord_length_mm
         walk = ring_walk(ring if walls is None else cw_ring(walls), start, _left_end(last.frame), past)
+        walk = without_shallow_corners(walk, len(bundle) * pitch)  # its farthest offset and its band
         offsets = [design.channels.min_bond_mm + design.channels.width_mm / 2.0 + k * pitch for k in range(len(bundle))]
         corridors.append(Corridor(link, tuple(path), bundle, walk, offsets_of(walk, offsets)))
         for name in bundle:
