@@ -18,6 +18,7 @@ from pydantic import Field, model_validator
 
 from laminate.errors import LocatedProblems
 from laminate.stack import Strict
+from laminate.suggest import did_you_mean
 
 BoardName = Literal["arduino_mega", "arduino_uno"]
 AnalogPin = str
@@ -255,7 +256,8 @@ def hardware_problems(hw: Hardware, joint_names: list[str]) -> list[tuple[str, t
     out: list[tuple[str, tuple[str | int, ...]]] = []
     for name in hw.joints:
         if name not in joint_names:
-            out.append((f"no joint {name!r} in the design; its joints are {', '.join(joint_names)}",
+            out.append((f"no joint {name!r} in the design{did_you_mean(name, joint_names)}; "
+                        f"its joints are {', '.join(joint_names)}",
                         ("hardware", "joints", name)))
     missing = [n for n in joint_names if n not in hw.joints]
     if missing:

@@ -34,6 +34,7 @@ from laminate.stack import (
     Process,
     Strict,
 )
+from laminate.suggest import did_you_mean, keys_at, values_at
 from laminate.yamlio import FieldPath, format_loc, line_of, load_yaml
 
 # Pinocchio names its world body "universe"; a link or joint called that would clash with it.
@@ -295,7 +296,8 @@ class Stack(Strict):
         if self.layers is not None and self.preset not in (None, "thesis"):
             raise ValueError("give either 'preset' or 'layers', not both")
         if self.layers is None and self.preset not in PRESETS:
-            raise ValueError(f"unknown preset {self.preset!r}; known: {', '.join(PRESETS)}")
+            raise ValueError(f"unknown preset {self.preset!r}{did_you_mean(self.preset, PRESETS)}; "
+                             f"known: {', '.join(PRESETS)}")
         return self
 
     def resolved(self) -> tuple[Layer, ...]:
@@ -350,7 +352,7 @@ class Design(Strict):
         for index, layer in enumerate(layers):
             if layer.material not in library:
                 problems.append((
-                    f"layer {layer.name!r}: unknown material {layer.material!r}; "
+                    f"layer {layer.name!r}: unknown material {layer.material!r}{did_you_mean(layer.material, library)}; "
                     f"known: {', '.join(sorted(library))}",
                     stack_loc + (index, "material") if self.stack.layers is not None else stack_loc,
                 ))
@@ -376,12 +378,14 @@ class Design(Strict):
         outline = self.linkage.outline
         if outline is not None and outline.base not in link_names:
             problems.append((
-                f"base link {outline.base!r} is not one of the links: {', '.join(link_names)}",
+                f"base link {outline.base!r} is not one of the links: {', '.join(link_names)}"
+                f"{did_you_mean(outline.base, link_names)}",
                 ("linkage", "outline", "base"),
             ))
         plate = self.fixtures.plate.material
         if plate not in library:
-            problems.append((f"unknown plate material {plate!r}; known: {', '.join(sorted(library))}",
+            problems.append((f"unknown plate material {plate!r}{did_you_mean(plate, library)}; "
+                             f"known: {', '.join(sorted(library))}",
                              ("fixtures", "plate", "material")))
         else:
             missing = [p for p in ("cut", "mark") if p not in library[plate].laser]
@@ -392,10 +396,12 @@ class Design(Strict):
                     ("fixtures", "plate", "material"),
                 ))
         if self.ports.link is not None and self.ports.link not in link_names:
-            problems.append((f"ports.link {self.ports.link!r} is not one of the links: {', '.join(link_names)}",
+            problems.append((f"ports.link {self.ports.link!r} is not one of the links: {', '.join(link_names)}"
+                             f"{did_you_mean(self.ports.link, link_names)}",
                              ("ports", "link")))
         if self.end_effector is not None and self.end_effector.link not in link_names:
-            problems.append((f"end_effector.link {self.end_effector.link!r} is not a link", ("end_effector", "link")))
+            problems.append((f"end_effector.link {self.end_effector.link!r} is not a link"
+                             f"{did_you_mean(self.end_effector.link, link_names)}", ("end_effector", "link")))
         if self.hardware is not None:
             problems += hardware_problems(self.hardware, [name for name, _ in self._joint_name_fields()])
         if problems:
@@ -521,7 +527,7 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
     try:
         design = Design.model_validate(data)
     except ValidationError as err:
-        raise DesignError(validation_problems(err, lines), file) from None
+        raise DesignError(validation_problems(err, lines, Design), file) from None
     design._lines = lines
     design._file = file
     canonical = json.dumps(design.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
@@ -533,9 +539,12 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
 _UNION_TAGS = {"str", "int", "float", "list", "dict", "tuple", "function-after", "function-before"}
 
 
-def validation_problems(err: ValidationError, lines: dict[FieldPath, int]) -> list[Problem]:
+def validation_problems(err: ValidationError, lines: dict[FieldPath, int],
+                        model: type[Strict] | None = None) -> list[Problem]:
     """pydantic's errors as located problems: field path, YAML line, a message without pydantic's
-    prefixes (also for other files validated the same way, e.g. ``laminate emulate --plant``)."""
+    prefixes (also for other files validated the same way, e.g. ``laminate emulate --plant``).
+    With the ``model`` validated, an unknown key or a value not among a field's choices says
+    which allowed one is closest ("did you mean")."""
     problems = []
     errors = err.errors()
     for e in errors:
@@ -552,6 +561,10 @@ def validation_problems(err: ValidationError, lines: dict[FieldPath, int]) -> li
             message = str(cause)  # without pydantic's "Value error, " prefix
         elif e["type"] == "extra_forbidden":
             message = f"unknown key {loc[-1]!r}" if loc else "unknown key"
+            if model is not None and loc:
+                message += did_you_mean(loc[-1], keys_at(model, e["loc"][:-1]))
+        elif e["type"] in ("literal_error", "enum") and model is not None:
+            message += did_you_mean(e["input"], values_at(model, e["loc"]))
         elif e["type"] == "missing":
             message = "required field is missing"
         problems.append(Problem(message, field=format_loc(loc), line=line_of(lines, loc)))

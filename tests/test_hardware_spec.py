@@ -77,7 +77,7 @@ def test_unknown_and_unwired_joints_and_unknown_keys():
     assert any("'j3' have no wiring" in e for e in errors)
     data = _data()
     data["hardware"]["baudrate"] = 9600
-    assert _errors(data) == ["hardware.baudrate: unknown key 'baudrate'"]
+    assert _errors(data) == ["hardware.baudrate: unknown key 'baudrate' (did you mean 'baud'?)"]
 
 
 def test_a_sampling_interval_the_link_cannot_carry_is_refused():

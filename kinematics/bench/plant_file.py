@@ -18,6 +18,7 @@ from laminate.errors import DesignError, Problem
 from laminate.identified import IdentifiedJoint
 from laminate.spec import validation_problems
 from laminate.stack import Strict
+from laminate.suggest import did_you_mean
 from laminate.yamlio import load_yaml
 
 
@@ -72,10 +73,11 @@ def load_plant(path: str | Path, joint_names: list[str]) -> PlantFile:
     try:
         plant = PlantFile.model_validate(data)
     except ValidationError as err:
-        raise DesignError(validation_problems(err, lines), file) from None
+        raise DesignError(validation_problems(err, lines, PlantFile), file) from None
     unknown = [n for n in plant.joints if n not in joint_names]
     if unknown:
-        problems = [Problem(f"no joint {n!r} in the design; its joints are {', '.join(joint_names)}", f"joints.{n}",
+        problems = [Problem(f"no joint {n!r} in the design{did_you_mean(n, joint_names)}; "
+                            f"its joints are {', '.join(joint_names)}", f"joints.{n}",
                             lines.get(("joints", n))) for n in unknown]
         raise DesignError(problems, file)
     return plant

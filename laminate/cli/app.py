@@ -8,7 +8,11 @@ from __future__ import annotations
 
 import typer
 
+from laminate.cli.usage import UsageErrorsGroup
+
 app = typer.Typer(
+    cls=UsageErrorsGroup,  # usage errors on one line, like design errors
+    suggest_commands=False,  # the group suggests its own
     name="laminate",
     help="Pouch-motor laminate linkages: YAML design -> cut files, robot model, simulation.",
     no_args_is_help=True,
