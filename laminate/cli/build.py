@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from laminate.cli.app import app
-from laminate.cli.options import FORCE_HELP, output_help
+from laminate.cli.options import FORCE_HELP, WIDTH_HELP, output_help
 
 
 @app.command()
@@ -20,19 +20,20 @@ def build(
         False, "--allow-drc-errors",
         help="write the files even when design rules fail (violations marked on the preview's DRC layer)",
     ),
+    width: int | None = typer.Option(None, "--width", metavar="N", min=40, help=WIDTH_HELP),
 ) -> None:
     """Build a design: DXF cut files, laser settings, previews, fabrication sheet, manifest."""
     from laminate.cli.common import without_cycle_collection
 
     with without_cycle_collection():  # its imports too
-        _build(design_file, output, force, allow_drc_errors)
+        _build(design_file, output, force, allow_drc_errors, width)
 
 
-def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors: bool) -> None:
+def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors: bool, width: int | None) -> None:
     from rich.markup import escape
     from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn
 
-    from laminate.cli.common import console, design_errors, fail
+    from laminate.cli.common import console, design_errors, fail, report_console
     from laminate.cli.output import output_folder
     from laminate.cli.tables import rules_table
     from laminate.geometry import build_laminate
@@ -44,7 +45,8 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
         context = BuildContext(build_laminate(design))
         failed = [r for r in context.rule_results if r.status == "fail"]
         if failed:
-            console.print(rules_table(failed, f"{design.name}: failed design rules", console.width))
+            errors = report_console(width, stderr=True)  # the error's detail, laid out like check's report
+            errors.print(rules_table(failed, f"{design.name}: failed design rules", errors.width))
             if not allow_drc_errors:
                 raise fail(
                     f"{design_file}: {len(failed)} design rule(s) fail ({', '.join(r.rule for r in failed)}); "
@@ -65,4 +67,4 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
                 progress.refresh()
 
             write_outputs(context, tmp, advance)
-    console.print(f"built [bold]{escape(design.name)}[/] into {escape(str(target))}", highlight=False)
+    report_console(width).print(f"built [bold]{escape(design.name)}[/] into {escape(str(target))}", highlight=False)

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 import typer
 
 from laminate.cli.app import app
+from laminate.cli.options import WIDTH_HELP
 
 if TYPE_CHECKING:
     from laminate.geometry import Laminate
@@ -35,19 +36,21 @@ def check(
     as_json: bool = typer.Option(False, "--json", help="print the report as JSON on stdout"),
     verbose: bool = typer.Option(False, "--verbose", "-v",
                                  help="every rule's and joint's full text (wraps), not one line each"),
+    width: int | None = typer.Option(None, "--width", metavar="N", min=40, help=WIDTH_HELP),
 ) -> None:
     """Validate a design and report on it; writes nothing. Exit 2 when the design is bad.
 
-    Prints one line per joint and per design rule, shortened to the terminal's width; --verbose
-    prints everything in full, --json the same numbers as JSON.
+    Prints the report on stdout, one line per joint and per design rule, shortened to the
+    terminal's width (not to a terminal: in full); --verbose prints everything in full, --json the
+    same numbers as JSON. Errors go to stderr.
     """
     from laminate.cli.common import without_cycle_collection
 
     with without_cycle_collection():  # its imports too
-        _check(design_file, as_json, verbose)
+        _check(design_file, as_json, verbose, width)
 
 
-def _check(design_file: Path, as_json: bool, verbose: bool) -> None:
+def _check(design_file: Path, as_json: bool, verbose: bool, width: int | None) -> None:
     import json
 
     from export.settings import setting_rows
@@ -75,18 +78,20 @@ def _check(design_file: Path, as_json: bool, verbose: bool) -> None:
     if as_json:
         typer.echo(json.dumps(report, indent=2, sort_keys=True))
     else:
-        _print_report(report, results, verbose)
+        _print_report(report, results, verbose, width)
     if not report["ok"]:
         raise typer.Exit(2)
 
 
-def _print_report(report: dict[str, Any], results: Any, verbose: bool) -> None:
+def _print_report(report: dict[str, Any], results: Any, verbose: bool, width: int | None) -> None:
     from rich.markup import escape
 
-    from laminate.cli.common import console
+    from laminate.cli.common import console as errors
+    from laminate.cli.common import report_console
     from laminate.cli.tables import joints_compact, rules_table, topology_table
 
     name, file = report["design"], escape(str(report["file"]))
+    console = report_console(width)
     if verbose:
         from laminate.joint_report import joints_table
         from laminate.spec import load_design
@@ -104,4 +109,4 @@ def _print_report(report: dict[str, Any], results: Any, verbose: bool) -> None:
         console.print(f"[green]ok[/]: {file} is a valid design", highlight=False)
     else:
         failed = ", ".join(r.rule for r in results if r.status == "fail")
-        console.print(f"[bold red]error:[/] {file} fails design rules: {failed}", highlight=False)
+        errors.print(f"[bold red]error:[/] {file} fails design rules: {failed}", highlight=False)

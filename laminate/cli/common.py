@@ -1,5 +1,5 @@
-"""Helpers shared by the command modules: the error console, exit code 2 for bad input, and
-the batch commands' garbage-collector setting."""
+"""Helpers shared by the command modules: the error console, the report console, exit code 2 for
+bad input, and the batch commands' garbage-collector setting."""
 
 from __future__ import annotations
 
@@ -11,8 +11,23 @@ import typer
 from rich.console import Console
 
 console = Console(stderr=True)
+"""Errors, warnings and progress: stderr."""
 
 EXIT_BAD_INPUT = 2
+
+PIPE_WIDTH = 10_000
+"""Columns a report is laid out in when it does not go to a terminal (a pipe, a file): wider than
+any table, so none is cut (rich would take 80)."""
+
+
+def report_console(width: int | None = None, stderr: bool = False) -> Console:
+    """Where a command's human report goes: stdout, so ``laminate check d.yaml | less`` shows it
+    (``stderr`` where ``--json`` or ``--yaml`` has stdout). ``width`` columns wide when given, else
+    the terminal's; not to a terminal, wide enough that no table is cut."""
+    out = Console(stderr=stderr, width=width)
+    if width is None and not out.is_terminal:
+        out = Console(stderr=stderr, width=PIPE_WIDTH)
+    return out
 
 
 def fail(message: str) -> typer.Exit:

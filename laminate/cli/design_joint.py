@@ -56,7 +56,7 @@ def design_joint(
     """  # noqa: E501 - typer keeps a docstring's line breaks in --help: one paragraph, one line
     import math
 
-    from laminate.cli.common import console, design_errors, fail
+    from laminate.cli.common import console, design_errors, fail, report_console
     from laminate.cli.joint_proposal import joint_block, print_proposal, yaml_text
     from laminate.joint_physics import (
         DEFAULT_MAX_POUCH_LENGTH_MM,
@@ -108,7 +108,7 @@ def design_joint(
     except ValueError as err:  # a bound the search should have respected: say so plainly
         raise fail(f"the proposal does not validate as a joint: {err}") from None
 
-    print_proposal(console, proposal)
+    print_proposal(report_console(stderr=as_yaml), proposal)  # stdout, unless the YAML has it
     if as_yaml:
         typer.echo(yaml_text(proposal, block), nl=False)
     if proposal.unmet:

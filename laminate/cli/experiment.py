@@ -39,7 +39,7 @@ def experiment(
     """Write a voltage program per pump (t_s, <joint>_v_top_v, <joint>_v_bottom_v, ...)."""
     from rich.markup import escape
 
-    from laminate.cli.common import console, design_errors, fail
+    from laminate.cli.common import console, design_errors, fail, report_console
     from laminate.spec import load_design
 
     if duration is not None and not (math.isfinite(duration) and 5.0 <= duration <= 3600.0):
@@ -75,13 +75,14 @@ def experiment(
     except OSError as err:
         tmp.unlink(missing_ok=True)
         raise fail(f"cannot write {target}: {err.strerror or err}") from None
-    console.print(f"[green]wrote[/] {escape(str(target))} ({program.t_s.size} rows, {seconds:g} s, "
+    report = report_console()
+    report.print(f"[green]wrote[/] {escape(str(target))} ({program.t_s.size} rows, {seconds:g} s, "
                   f"{len(model.names)} joint(s))", highlight=False)
     if kind is ExperimentKind.identify and probe is None:
         console.print("[yellow]warning:[/] not scaled to the robot: a robot unlike its design can swing past its limits "
                       "(run --kind probe first, then --probe LOG.csv)", highlight=False)
     for name, s in zip(model.names, scales or (), strict=False):
-        console.print(f"{name}: sweep ratio {s.sweep_ratio:.2g} up, {s.sweep_ratio_bottom:.2g} down, steps at "
+        report.print(f"{name}: sweep ratio {s.sweep_ratio:.2g} up, {s.sweep_ratio_bottom:.2g} down, steps at "
                       f"{s.step_scale:.0%}, chirp +-{s.chirp_amplitude:.0%} of the supply", highlight=False)
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import typer
 
 from laminate.cli.app import app
-from laminate.cli.options import FORCE_HELP, output_help
+from laminate.cli.options import FORCE_HELP, WIDTH_HELP, output_help
 
 
 @app.command()
@@ -25,12 +25,13 @@ def identify(
                                        help=output_help("identification", "out/<design>_identify")),
     force: bool = typer.Option(False, "--force", help=FORCE_HELP + "; with --write, also write the limits flagged "
                                                               "(extrapolated, or beyond the pouch geometry's stroke)"),
+    width: int | None = typer.Option(None, "--width", metavar="N", min=40, help=WIDTH_HELP),
 ) -> None:
     """Identify the sensor lines, c_k, c_b, angle limits, pump map and pump dynamics from logs."""
     from rich.markup import escape
     from rich.table import Table
 
-    from laminate.cli.common import console, design_errors, fail
+    from laminate.cli.common import console, design_errors, fail, report_console
     from laminate.cli.output import output_folder, write_manifest
     from laminate.spec import load_design
 
@@ -67,7 +68,7 @@ def identify(
     if as_json:
         typer.echo(json.dumps(payload, indent=2, sort_keys=True))
         return
-    _warn_coverage(console, payload)
+    _warn_coverage(console, payload)  # stderr
     table = Table(title=f"{design.name}: identified")
     for column in ("joint", "value", "fitted", "stderr"):
         table.add_column(column, justify="left" if column in ("joint", "value") else "right")
@@ -76,8 +77,9 @@ def identify(
             stderr = e["stderr"]
             shown = f"{stderr:.2g}" if stderr is not None and math.isfinite(stderr) else "-"
             table.add_row(name, key, f"{e['value']:.5g}", shown)
-    console.print(table)
-    console.print(f"[green]wrote[/] {escape(str(target))} ({', '.join(['identify.md', 'identify.json', *plots])})"
+    report = report_console(width)
+    report.print(table)
+    report.print(f"[green]wrote[/] {escape(str(target))} ({', '.join(['identify.md', 'identify.json', *plots])})"
                   + (f"; updated {escape(str(design_file))}" if write else ""), highlight=False)
 
 

@@ -10,3 +10,6 @@ def output_help(kind: str, default: str) -> str:
 
 FORCE_HELP = ("write into a non-empty folder beside what is there: adds this run's files, never deletes or "
               "overwrites a file laminate did not write")
+
+WIDTH_HELP = ("lay the report out N columns wide, shortening long cells (default: the terminal's width; to a "
+              "pipe or a file, as wide as its tables: nothing cut)")

@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from laminate.cli.app import app
-from laminate.cli.options import FORCE_HELP, output_help
+from laminate.cli.options import FORCE_HELP, WIDTH_HELP, output_help
 
 DEFAULT_DESIGN = Path("designs") / "single_joint.yaml"
 
@@ -28,6 +28,7 @@ def reproduce(
     design_file: Path | None = typer.Option(None, "--design", metavar="FILE",
                                                help="single-joint design (default designs/single_joint.yaml)"),
     quick: bool = typer.Option(False, "--quick", help="shorter runs and a coarser floor (for smoke tests)"),
+    width: int | None = typer.Option(None, "--width", metavar="N", min=40, help=WIDTH_HELP),
 ) -> None:
     """Rerun the thesis's single-joint experiments and write DIR/report.md.
 
@@ -41,7 +42,7 @@ def reproduce(
     from kinematics.studies.report import write_report
     from kinematics.studies.reproduce import run_reproduction
     from kinematics.studies.results import QUICK_SETTINGS, ReproduceSettings
-    from laminate.cli.common import console, design_errors, fail
+    from laminate.cli.common import console, design_errors, fail, report_console
     from laminate.cli.output import output_folder, write_manifest
     from laminate.spec import load_design
 
@@ -57,6 +58,7 @@ def reproduce(
             rep = run_reproduction(plant, settings)
         write_report(rep, tmp)
         write_manifest(tmp, "reproduction", design, f"laminate reproduce --design <{design.name}.yaml>")
+    console = report_console(width)  # the results on stdout; the spinner and errors were on stderr
     table = Table(title="Table 3 (thesis 5.4): RMS tracking error, constant stiffness 1 N m/rad")
     for col in ("frequency", "angle (rad) ours", "thesis", "stiffness (N m/rad) ours", "thesis", "preview angle (rad)"):
         table.add_column(col, justify="right")

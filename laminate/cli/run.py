@@ -69,7 +69,7 @@ def run(
     force: bool = typer.Option(False, "--force", help=FORCE_HELP),
 ) -> None:
     """Run the design on its bench: log every frame, measure the loop, stop safely."""
-    from laminate.cli.common import console, design_errors, fail
+    from laminate.cli.common import console, design_errors, fail, report_console
     from laminate.cli.output import output_folder, write_manifest
     from laminate.spec import load_design
 
@@ -112,7 +112,7 @@ def run(
         write_manifest(tmp, "bench", design, f"laminate run <{design.name}.yaml>")
     if as_json:
         typer.echo(json.dumps(payload, indent=2, sort_keys=True))
-    _report(console, payload, target)
+    _report(report_console(stderr=as_json), payload, target)  # stdout, unless the JSON has it
     if outcome.stop_reason is not None:
         zeroed = ("every pump was sent 0 V" if outcome.pumps_zeroed else
                   "the 0 V could not be sent: the board holds its last PWM; switch off the pump supply")
@@ -171,6 +171,8 @@ def _connect(device: str, model: BenchModel, reset_wait_s: float) -> BoardLink:
 def _report(console: Console, payload: dict, target: Path) -> None:
     from rich.markup import escape
 
+    from laminate.cli.common import console as errors
+
     timing = payload["timing"]
     rate = timing["loop_rate_hz"]
     lat = timing["host_latency_ms"]["median"]
@@ -182,5 +184,5 @@ def _report(console: Console, payload: dict, target: Path) -> None:
         parts.append(f"RMS error {math.degrees(tracking['rms_angle_error_rad']):.2f} deg")
     console.print(", ".join(p for p in parts if p), highlight=False)
     for warning in payload.get("warnings", []):
-        console.print(f"[yellow]warning:[/] {escape(warning['message'])}", highlight=False, soft_wrap=True)
+        errors.print(f"[yellow]warning:[/] {escape(warning['message'])}", highlight=False, soft_wrap=True)
     console.print(f"[green]wrote[/] {escape(str(target))}", highlight=False)

@@ -46,7 +46,7 @@ def schema(
 
     from rich.markup import escape
 
-    from laminate.cli.common import console, fail
+    from laminate.cli.common import fail, report_console
 
     if output.is_dir():
         raise fail(f"{output} is a folder; give the schema's file name, e.g. {output / 'schema.json'}")
@@ -68,4 +68,4 @@ def schema(
         if isinstance(err, OSError):
             raise fail(f"cannot write {output}: {err.strerror or err}") from None
         raise
-    console.print(f"wrote {escape(str(output))}", highlight=False)
+    report_console().print(f"wrote {escape(str(output))}", highlight=False)

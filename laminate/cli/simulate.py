@@ -20,7 +20,7 @@ import typer
 
 from kinematics.sim import defaults  # plain constants: costs nothing at start-up
 from laminate.cli.app import app
-from laminate.cli.options import FORCE_HELP, output_help
+from laminate.cli.options import FORCE_HELP, WIDTH_HELP, output_help
 
 if TYPE_CHECKING:  # the command's imports are lazy: start-up time
     from kinematics.sim.chain import ChainRun
@@ -178,8 +178,11 @@ def simulate(
     output: Path | None = typer.Option(None, "-o", "--output", metavar="DIR",
                                           help=output_help("simulation", "out/<design>_simulation")),
     force: bool = typer.Option(False, "--force", help=FORCE_HELP),
+    width: int | None = typer.Option(None, "--width", metavar="N", min=40, help=WIDTH_HELP),
 ) -> None:
-    """Simulate a design: pump-channels, pouches, sensors, estimators and controllers at 1 kHz."""
+    """Simulate a design: pump-channels, pouches, sensors, estimators and controllers at 1 kHz.
+
+    The metrics go to stdout (the JSON with --json), warnings and errors to stderr."""
     from laminate.cli.common import design_errors, fail
     from laminate.spec import load_design
 
@@ -224,7 +227,7 @@ def simulate(
     if as_json:
         typer.echo(json.dumps(payload, indent=2))
         return
-    _print_summary(design.name, payload, target)
+    _print_summary(design.name, payload, target, width)
 
 
 def _check_numbers(duration: float, freq: float | None, stiffness: float | None, amplitude: float | None,
@@ -253,14 +256,17 @@ def _check_steps(plant_substeps: int, trajectory_every: int) -> None:
         raise fail(f"--trajectory-every must be a whole number of control periods, 1 or more, got {trajectory_every}")
 
 
-def _print_summary(design_name: str, payload: dict, target: Path) -> None:
+def _print_summary(design_name: str, payload: dict, target: Path, width: int | None) -> None:
     """The metrics as a table (pressures in kPa with psi beside), where a tip task was put, and
-    each joint's loops."""
+    each joint's loops, on stdout (``width`` columns: :func:`~laminate.cli.common.report_console`);
+    the warnings on stderr."""
     from rich.markup import escape
     from rich.table import Table
 
-    from laminate.cli.common import console
+    from laminate.cli.common import console as errors
+    from laminate.cli.common import report_console
 
+    console = report_console(width)
     table = Table(title=f"{design_name}: {payload['controller']}, {payload['task']}")
     table.add_column("metric")
     table.add_column("value", justify="right")
@@ -288,7 +294,7 @@ def _print_summary(design_name: str, payload: dict, target: Path) -> None:
                           f"phase margin {r['phase_margin_deg']:.0f} deg, gain margin {r['gain_margin_db']:.1f} dB",
                           highlight=False)
     for warning in payload.get("warnings", []):
-        console.print(f"[yellow]warning:[/] {escape(warning['message'])}", highlight=False, soft_wrap=True)
+        errors.print(f"[yellow]warning:[/] {escape(warning['message'])}", highlight=False, soft_wrap=True)
     console.print(f"[green]wrote[/] {escape(str(target))}", highlight=False)
 
 

@@ -1,5 +1,6 @@
 """What ``laminate check`` (and a refused ``build``) print: one line per joint and per rule, cut
-to the terminal's width, or every word with ``--verbose``.
+to the terminal's width (or ``--width``; nothing cut when not to a terminal), or every word with
+``--verbose``.
 
 The numbers are those of ``laminate check --json``: the rule results' fields (rule, status, value,
 limit, where, message) and the ``joints`` entries of :mod:`laminate.joint_report`.
@@ -75,8 +76,8 @@ def _rules_verbose(results: Sequence[RuleResult], title: str) -> RenderableType:
         head = Text.assemble((r.rule, "bold"), "  ", (r.status, STATUS_STYLE[r.status]),
                              f"  {_number(r.value)} / {_number(r.limit)}")
         parts.append(head)
-        parts.append(Padding(Text(r.message), (0, 0, 0, 4)))
-        parts.append(Padding(Text(f"where: {r.where}", style="dim"), (0, 0, 0, 4)))
+        parts.append(Padding(Text(r.message), (0, 0, 0, 4), expand=False))  # no padding out to a pipe's width
+        parts.append(Padding(Text(f"where: {r.where}", style="dim"), (0, 0, 0, 4), expand=False))
     return Group(*parts)
 
 
