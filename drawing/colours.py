@@ -23,3 +23,9 @@ def viridis(values: np.ndarray) -> list[str]:
     grid = np.arange(len(stops))
     rgb = np.rint(np.column_stack([np.interp(where, grid, stops[:, k]) for k in range(3)])).astype(int)
     return ["#{:02x}{:02x}{:02x}".format(*c) for c in rgb.tolist()]
+
+
+def shade(colour: str, towards_black: float) -> str:
+    """``#rrggbb`` mixed ``towards_black`` (0-1) of the way to black."""
+    rgb = (int(colour[i : i + 2], 16) for i in (1, 3, 5))
+    return "#" + "".join(f"{round(c * (1.0 - towards_black)):02x}" for c in rgb)

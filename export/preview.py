@@ -12,6 +12,7 @@ import numpy as np
 
 from drawing.axes import Axes, LegendEntry, draw_legend, equal_aspect, legend_size
 from drawing.canvas import Canvas, Stroke
+from drawing.colours import shade
 from laminate.geometry import RELEASE_LAYER, Circle, Laminate, barb_hole_layers
 from laminate.geometry import Path as LaserPath
 from laminate.registration import FIXTURE_LAYER
@@ -25,6 +26,10 @@ BRIDGE_CUT_COLOUR = "#ff7f0e"  # the release's FR4 cut, apart from its film cut
 DRC_LAYER = "DRC"
 DRC_COLOUR = "#ff00ff"
 DRC_OPACITY = 0.45
+LOWER_SHADE = 0.45
+"""How far towards black a layer is drawn whose material colour a layer above it has (the bottom
+pouch under the top one): far enough to tell the faces apart where their welds cross, not so far
+that the colour's material is lost."""
 
 WIDTH_PX = 1500
 MARGIN_PX = {"left": 80.0, "top": 45.0, "bottom": 60.0, "gap": 20.0, "right": 12.0}
@@ -40,7 +45,16 @@ def process_stroke(colour: str, process: str) -> Stroke:
 
 
 def layer_colours(laminate: Laminate) -> dict[str, str]:
-    colours = {layer.name: laminate.design.material_of(layer).colour.lower() for layer in laminate.layers}
+    """Each layer's colour: its material's, and for a layer below one already drawn in that colour
+    (the bottom pouch under the top one, the bottom adhesive) a darker shade of it, so the two
+    faces are told apart; the release cut's own, barb holes in their layer's."""
+    colours: dict[str, str] = {}
+    above: list[str] = []  # the material colours of the layers above, top first
+    for layer in laminate.layers:  # top to bottom
+        colour = laminate.design.material_of(layer).colour.lower()
+        repeats = above.count(colour)
+        above.append(colour)
+        colours[layer.name] = shade(colour, 1.0 - (1.0 - LOWER_SHADE) ** repeats)
     colours[RELEASE_LAYER] = RELEASE_COLOUR
     for _, layer, holes in barb_hole_layers(laminate):  # cut in that layer's outer ply
         colours[holes] = colours[layer]

@@ -17,6 +17,7 @@ from PIL import Image
 from typer.testing import CliRunner
 
 from conftest import DESIGNS, REPO, SHIPPED
+from export.preview import layer_colours
 from laminate import __version__
 from laminate.cli import app
 from laminate.geometry import build_laminate
@@ -106,8 +107,9 @@ def test_previews_and_fabrication_sheet_read_back(name, shipped_builds):
     assert set(groups) == expected
     with Image.open(out / "preview.png") as image:
         pixels = {tuple(c) for c in np.asarray(image.convert("RGB")).reshape(-1, 3).tolist()}
+    colours = layer_colours(laminate)
     for layer in design.layers:
-        stroke = design.material_of(layer).colour.lower()
+        stroke = colours[layer.name]
         assert any(g[0].get("stroke") == stroke
                    for name, g in groups.items() if name is not None and name.startswith(layer.name + "_"))
         assert tuple(int(stroke[i : i + 2], 16) for i in (1, 3, 5)) in pixels, layer.name
@@ -115,6 +117,33 @@ def test_previews_and_fabrication_sheet_read_back(name, shipped_builds):
     for index, layer in enumerate(design.layers, start=1):
         assert f"cut/{index:02d}_{layer.name}.dxf" in sheet
     assert design.content_hash[:16] in sheet
+
+
+def _rgb(colour: str) -> tuple[int, ...]:
+    return tuple(int(colour[i : i + 2], 16) for i in (1, 3, 5))
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_the_two_pouch_layers_have_their_own_colours_in_the_preview(name, shipped_builds):
+    """Top and bottom pouch films are one material: the preview tells their welds apart, the top
+    in the material's colour, the bottom in a darker shade of it, in the SVG and in the PNG."""
+    out = shipped_builds[name]
+    design = load_design(DESIGNS / f"{name}.yaml")
+    top, bottom = (layer.name for layer in design.layers if layer.role == "pouch")
+    root = ET.parse(out / "preview.svg").getroot()
+    strokes = {g.get("id"): g[0].get("stroke") for g in root.iter("{http://www.w3.org/2000/svg}g") if g.get("id")}
+    top_colours = {c for group, c in strokes.items() if group.startswith(f"{top}_")}
+    bottom_colours = {c for group, c in strokes.items() if group.startswith(f"{bottom}_")}
+    assert top_colours == {design.material_of(design.layers[0]).colour.lower()}
+    assert len(bottom_colours) == 1 and not top_colours & bottom_colours
+    (top_rgb,), (bottom_rgb,) = ({_rgb(c) for c in top_colours}, {_rgb(c) for c in bottom_colours})
+    assert sum(bottom_rgb) < sum(top_rgb), "the lower face is the darker"
+    frame = next(r for r in root.iter("{http://www.w3.org/2000/svg}rect") if r.get("stroke") == "#000000")
+    x, y, w, h = (round(float(frame.get(k))) for k in ("x", "y", "width", "height"))
+    with Image.open(out / "preview.png") as image:
+        plot = np.asarray(image.convert("RGB"))[y : y + h, x : x + w]  # the drawing, not its legend
+    for colour in (top_rgb, bottom_rgb):
+        assert int((plot == colour).all(axis=2).sum()) > 50, colour
 
 
 def test_batch_commands_switch_the_cycle_collector_off_and_back_on():

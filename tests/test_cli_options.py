@@ -10,7 +10,6 @@ import re
 
 import pytest
 import typer
-from rich.console import Console
 from typer.testing import CliRunner
 
 from conftest import DESIGNS, REPO
@@ -37,6 +36,7 @@ UNITS = {
     ("run", "--freq"): "Hz", ("run", "--amplitude"): "degrees", ("run", "--stiffness"): "N m/rad",
     ("run", "--duration"): ", s", ("run", "--reset-wait"): ", s", ("experiment", "--duration"): ", s",
     ("emulate", "--silent-after"): "seconds",
+    **{(command, "--width"): "columns" for command in ("check", "build", "simulate", "reproduce", "identify")},
 }
 DIMENSIONLESS = {("simulate", "--seed"), ("simulate", "--gravity-dir"), ("emulate", "--seed"),
                  ("simulate", "--plant-substeps"), ("simulate", "--trajectory-every")}
@@ -105,16 +105,10 @@ def test_design_joint_help_shows_the_librarys_defaults():
 
 
 def check_output(path, *args: str) -> list[str]:
-    from laminate.cli import common
-
-    console = Console(width=80, record=True, file=open("/dev/null", "w"))  # noqa: SIM115
-    saved, common.console = common.console, console
-    try:
-        res = runner.invoke(app, ["check", str(path), *args])
-    finally:
-        common.console = saved
+    """The report ``check --width 80`` prints (on stdout)."""
+    res = runner.invoke(app, ["check", str(path), "--width", "80", *args])
     assert res.exit_code in (0, 2), res.output
-    return console.export_text().splitlines()
+    return res.stdout.splitlines()
 
 
 @pytest.mark.parametrize("name", ["single_joint", "manipulator_3dof", "chain_8"])

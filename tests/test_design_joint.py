@@ -179,7 +179,7 @@ def test_cli_gap_collision_names_the_gap_and_warns_below_the_minimum():
     result = run("--angle-range", "60", "--torque", "5", "--pressure", "35", "--max-width", "20", "--gap", "0.1")
     assert result.exit_code == 1
     err = " ".join(result.stderr.split())  # rich wraps lines
-    assert "±12.9° (collision / collision)" in err
+    assert "±12.9° (collision / collision)" in result.stdout  # the proposal's table: the report
     assert "the given --gap 0.1 mm collides at ±12.9 deg" in err and "widen --gap" in err
     assert "however long" not in err  # the stroke is not what binds
     assert "warning: --gap 0.1 mm is below the 0.5 mm" in err

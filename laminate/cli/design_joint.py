@@ -108,7 +108,7 @@ def design_joint(
     except ValueError as err:  # a bound the search should have respected: say so plainly
         raise fail(f"the proposal does not validate as a joint: {err}") from None
 
-    print_proposal(report_console(stderr=as_yaml), proposal)  # stdout, unless the YAML has it
+    print_proposal(report_console(stderr=as_yaml), proposal, console)  # stdout, unless the YAML has it
     if as_yaml:
         typer.echo(yaml_text(proposal, block), nl=False)
     if proposal.unmet:

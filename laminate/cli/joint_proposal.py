@@ -140,11 +140,11 @@ def proposal_table(proposal: JointProposal) -> Table:
     return table
 
 
-def print_proposal(console: Console, proposal: JointProposal) -> None:
-    """The table, what cannot be met and why, and the model it rests on."""
+def print_proposal(console: Console, proposal: JointProposal, errors: Console) -> None:
+    """The table and the model it rests on on ``console``; what cannot be met and why on ``errors``."""
     console.print(proposal_table(proposal))
     for line in verdict_lines(proposal):
-        console.print(f"[bold yellow]{line}[/]", highlight=False)
+        errors.print(f"[bold yellow]{line}[/]", highlight=False)
     if not proposal.unmet:
         console.print("[green]every target met[/]")
     console.print(
