@@ -50,11 +50,11 @@ def layer_colours(laminate: Laminate) -> dict[str, str]:
     faces are told apart; the release cut's own, barb holes in their layer's."""
     colours: dict[str, str] = {}
     above: list[str] = []  # the material colours of the layers above, top first
-    for layer in laminate.layers:  # top to bottom
-        colour = laminate.design.material_of(layer).colour.lower()
+    for stacked in laminate.layers:  # top to bottom
+        colour = laminate.design.material_of(stacked).colour.lower()
         repeats = above.count(colour)
         above.append(colour)
-        colours[layer.name] = shade(colour, 1.0 - (1.0 - LOWER_SHADE) ** repeats)
+        colours[stacked.name] = shade(colour, 1.0 - (1.0 - LOWER_SHADE) ** repeats)
     colours[RELEASE_LAYER] = RELEASE_COLOUR
     for _, layer, holes in barb_hole_layers(laminate):  # cut in that layer's outer ply
         colours[holes] = colours[layer]

@@ -131,7 +131,7 @@ def test_the_two_pouch_layers_have_their_own_colours_in_the_preview(name, shippe
     design = load_design(DESIGNS / f"{name}.yaml")
     top, bottom = (layer.name for layer in design.layers if layer.role == "pouch")
     root = ET.parse(out / "preview.svg").getroot()
-    strokes = {g.get("id"): g[0].get("stroke") for g in root.iter("{http://www.w3.org/2000/svg}g") if g.get("id")}
+    strokes = {str(g.get("id")): str(g[0].get("stroke")) for g in root.iter("{http://www.w3.org/2000/svg}g") if g.get("id")}
     top_colours = {c for group, c in strokes.items() if group.startswith(f"{top}_")}
     bottom_colours = {c for group, c in strokes.items() if group.startswith(f"{bottom}_")}
     assert top_colours == {design.material_of(design.layers[0]).colour.lower()}
@@ -139,7 +139,7 @@ def test_the_two_pouch_layers_have_their_own_colours_in_the_preview(name, shippe
     (top_rgb,), (bottom_rgb,) = ({_rgb(c) for c in top_colours}, {_rgb(c) for c in bottom_colours})
     assert sum(bottom_rgb) < sum(top_rgb), "the lower face is the darker"
     frame = next(r for r in root.iter("{http://www.w3.org/2000/svg}rect") if r.get("stroke") == "#000000")
-    x, y, w, h = (round(float(frame.get(k))) for k in ("x", "y", "width", "height"))
+    x, y, w, h = (round(float(frame.get(k, ""))) for k in ("x", "y", "width", "height"))
     with Image.open(out / "preview.png") as image:
         plot = np.asarray(image.convert("RGB"))[y : y + h, x : x + w]  # the drawing, not its legend
     for colour in (top_rgb, bottom_rgb):
