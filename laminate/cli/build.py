@@ -58,6 +58,7 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
         with output_folder(target, "build", force) as tmp, Progress(
             SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), console=console, transient=True,
             auto_refresh=False,  # redrawn after each step: no refresh thread needed
+            disable=not console.is_terminal,  # no spinner (nor its blank line) in a log
         ) as progress:
             task = progress.add_task("building", total=len(steps) + 1)
 
