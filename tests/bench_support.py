@@ -77,13 +77,19 @@ def start_run(design: Path, port: str, out: Path, *args: object) -> subprocess.P
     """``laminate run`` in the background (stdout and stderr to files beside its output)."""
     out.parent.mkdir(parents=True, exist_ok=True)
     err = (out.parent / f"{out.name}.err").open("w")
+    report = (out.parent / f"{out.name}.out").open("w")
     return subprocess.Popen([*LAMINATE, "run", str(design), "--port", port, *RESET_WAIT, "--realtime", "-o", str(out),
-                             *map(str, args)], stdout=subprocess.DEVNULL, stderr=err, text=True, cwd=REPO,
+                             *map(str, args)], stdout=report, stderr=err, text=True, cwd=REPO,
                             env={**os.environ, "COLUMNS": "200"})
 
 
 def run_stderr(out: Path) -> str:
     return (out.parent / f"{out.name}.err").read_text()
+
+
+def run_stdout(out: Path) -> str:
+    """The run's report (its errors and warnings are in :func:`run_stderr`)."""
+    return (out.parent / f"{out.name}.out").read_text()
 
 
 def pumps_running(state: dict) -> bool:

@@ -14,7 +14,17 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bench_support import Emulator, Pace, laminate, measure_pace, pumps_off, pumps_running, run_stderr, start_run
+from bench_support import (
+    Emulator,
+    Pace,
+    laminate,
+    measure_pace,
+    pumps_off,
+    pumps_running,
+    run_stderr,
+    run_stdout,
+    start_run,
+)
 from conftest import DESIGNS
 from kinematics.bench.experiment import DURATION_S
 
@@ -23,6 +33,7 @@ from kinematics.bench.experiment import DURATION_S
 class Outcome:
     code: int
     stderr: str
+    stdout: str
     final_state: dict
     seconds_to_exit: float
 
@@ -122,7 +133,7 @@ def _scenarios(root: Path, program: Path, names: list[str], pace: Pace) -> dict[
             seconds = time.monotonic() - begin
             if how != "close":
                 emulator.wait_for(pumps_off, pace.timeout(SCENARIO_S["pumps_off"]))
-            out[name] = Outcome(code, run_stderr(folder / "run"), emulator.state(), seconds)
+            out[name] = Outcome(code, run_stderr(folder / "run"), run_stdout(folder / "run"), emulator.state(), seconds)
     finally:
         for _, emulator, run in started.values():
             if run.poll() is None:
@@ -161,4 +172,4 @@ def test_a_board_that_disappears_is_noticed_and_reported(outcomes, pace):
 
 def test_the_log_of_a_stopped_run_is_kept(outcomes, tmp_path_factory):
     o = outcomes["estimate_past_limit"]
-    assert "wrote" in o.stderr
+    assert "wrote" in o.stdout and "wrote" not in o.stderr  # the report; the stop was an error

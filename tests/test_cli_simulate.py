@@ -149,7 +149,7 @@ def test_reproduce_quick_writes_the_report(tmp_path):
     for line in report.splitlines():
         if line.startswith("!["):
             assert (out / line.split("(")[1].rstrip(")")).is_file()
-    assert "Table 3" in res.stderr  # printed to the terminal too
+    assert "Table 3" in res.stdout  # printed to the terminal too
     results = json.loads((out / "results.json").read_text())
     errs = [r["values"]["rms_angle_error_rad"] for r in results["table3"]]
     assert errs == sorted(errs)

@@ -49,7 +49,7 @@ def test_the_staged_program_never_trips_a_safety_limit(design, factor, shift_deg
     (tmp_path / "probe.csv").write_text(log_text(probe_log))
     done = laminate("experiment", path, "--kind", "identify", "--probe", tmp_path / "probe.csv", "-o", tmp_path / "program.csv")
     assert done.returncode == 0, done.stderr
-    assert "not scaled" not in done.stderr and "sweep ratio" in done.stderr
+    assert "not scaled" not in done.stderr and "sweep ratio" in done.stdout
     program = read_program(tmp_path / "program.csv", model.names, model.hardware.supply_v)
     log, outcome = run_program_simulated(model, truth, program)
     assert outcome.stop_reason is None, outcome.stop_reason
