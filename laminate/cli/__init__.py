@@ -2,7 +2,9 @@
 :data:`laminate.cli.app.app`; this package only imports them so the commands exist.
 
 Every command turns a :class:`~laminate.errors.DesignError` into a message naming the file,
-field and line, and exit code 2, without a traceback. Command modules import their heavy
+field and line, and exit code 2, without a traceback; a usage error likewise, in one line
+(:mod:`laminate.cli.usage`). Reports go to stdout, errors and warnings to stderr
+(:func:`laminate.cli.common.report_console`). Command modules import their heavy
 dependencies inside the command, so ``laminate --help`` stays fast.
 """
 

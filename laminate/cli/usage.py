@@ -18,8 +18,8 @@ from laminate.cli.common import fail
 from laminate.suggest import did_you_mean, values_of
 
 errors = importlib.import_module(typer.BadParameter.__module__)
-"""The exceptions of the click typer runs on (typer 0.2x carries its own copy of click: found
-through typer's public ``BadParameter``, not a second click)."""
+"""The exceptions of the click typer runs on (recent typer releases carry their own copy of
+click, ``typer._click``: found through typer's public ``BadParameter``, which works with either)."""
 
 ARGV_KEY = "laminate.argv"
 """Where the group keeps the words it was given (``ctx.meta``, shared with every sub-context), so
