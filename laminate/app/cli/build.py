@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from laminate.app.cli.app import app
-from laminate.app.cli.options import FORCE_HELP, output_help
+from laminate.app.cli.options import FORCE_HELP, WIDTH_HELP, output_help
 
 
 @app.command()
@@ -20,21 +20,22 @@ def build(
         False, "--allow-drc-errors",
         help="write the files even when design rules fail (violations marked on the preview's DRC layer)",
     ),
+    width: int | None = typer.Option(None, "--width", metavar="N", min=40, help=WIDTH_HELP),
 ) -> None:
     """Build a design: DXF cut files, laser settings, previews, fabrication sheet, manifest."""
     from laminate.app.cli.common import without_cycle_collection
 
     with without_cycle_collection():  # its imports too
-        _build(design_file, output, force, allow_drc_errors)
+        _build(design_file, output, force, allow_drc_errors, width)
 
 
-def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors: bool) -> None:
+def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors: bool, width: int | None) -> None:
     from concurrent.futures import ThreadPoolExecutor
 
     from rich.markup import escape
     from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn
 
-    from laminate.app.cli.common import console, design_errors, fail
+    from laminate.app.cli.common import console, design_errors, fail, report_console
     from laminate.app.cli.output import output_folder
     from laminate.app.cli.tables import rules_table
     from laminate.app.pipeline import BuildContext, build_steps, write_outputs
@@ -54,6 +55,7 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
         with output_folder(target, "build", force) as tmp, Progress(
             SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), console=console, transient=True,
             auto_refresh=False,  # redrawn after each step: no refresh thread needed
+            disable=not console.is_terminal,  # no spinner (nor its blank line) in a log
         ) as progress:
             task = progress.add_task("building", total=len(steps) + 1)
 
@@ -66,11 +68,12 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
             failed = [r for r in context.rule_results if r.status == "fail"]
             if failed:
                 progress.stop()
-                console.print(rules_table(failed, f"{design.name}: failed design rules", console.width))
+                errors = report_console(width, stderr=True)  # the error's detail, laid out like check's report
+                errors.print(rules_table(failed, f"{design.name}: failed design rules", errors.width))
                 if not allow_drc_errors:
                     raise fail(
                         f"{design_file}: {len(failed)} design rule(s) fail ({', '.join(r.rule for r in failed)}); "
                         f"nothing written (use --allow-drc-errors to write the files anyway; "
                         f"`laminate check --verbose {design_file}` gives the full text)"
                     )
-    console.print(f"built [bold]{escape(design.name)}[/] into {escape(str(target))}", highlight=False)
+    report_console(width).print(f"built [bold]{escape(design.name)}[/] into {escape(str(target))}", highlight=False)
