@@ -14,6 +14,7 @@ from typing import Any, Literal
 
 from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
+from laminate.branches import has_branches, outline_of_branches, source_loc
 from laminate.errors import DesignError, LocatedProblems, Problem
 from laminate.fields import NAME_PATTERN, Name, Point
 from laminate.hardware import Hardware, hardware_problems
@@ -170,11 +171,46 @@ class ChainLinkWithJoint(ChainLink):
     joint: ChainJoint = Field(description="the joint at this link's proximal end")
 
 
+class Branch(Strict):
+    """A sub-chain leaving a side of a link: a stem that is part of that link's rigid piece, then
+    links each behind a joint as in ``links`` (turned into an outline by :mod:`laminate.branches`)."""
+
+    parent: Name = Field(pattern=NAME_PATTERN, description="the link it leaves (of the chain or of an earlier branch)")
+    side: Literal["left", "right"] = Field(description="side of the parent it leaves, looking along the parent")
+    at_mm: float = Field(ge=0, le=2000, description="where its centre line crosses the parent's side, along the parent from "
+                                                    "the parent's proximal end (the base's back edge or its joint's axis), mm")
+    heading_deg: float = Field(default=0.0, ge=-60, le=60, description="its direction, degrees CCW from square out of the side")
+    stem_mm: float = Field(gt=0, le=500, description="from the parent's side to the first joint's axis along the centre line "
+                                                     "(the stem is part of the parent's rigid piece), mm")
+    width_mm: float = Field(gt=0, le=2000, description="width of the stem, and the first link's default width, mm")
+    links: tuple[ChainLinkWithJoint, ...] = Field(min_length=1)
+    mirror: bool = Field(default=False, description="also a copy mirrored across the parent's centre line, on the other side; "
+                                                    "its links and joints are named with mirror_suffix appended")
+    mirror_suffix: str = Field(default="_m", pattern=r"^[A-Za-z0-9_\-]+$", description="appended to the mirror's names")
+    repeat: int = Field(default=1, ge=1, le=16, description="copies along the parent, pitch_mm apart; copy k from 2 on has "
+                                                            "its names ending in _k")
+    pitch_mm: float = Field(default=0.0, ge=0, le=2000, description="with repeat: between neighbouring copies along the parent, mm")
+
+    @model_validator(mode="after")
+    def _pitch_with_repeat(self) -> Branch:
+        if self.repeat > 1 and self.pitch_mm <= 0:
+            raise LocatedProblems([(f"repeat {self.repeat} needs pitch_mm > 0 (copies would lie on each other)", ("pitch_mm",))])
+        return self
+
+
 class Chain(Strict):
-    """A serial chain: the base link along +x from the origin, then links each behind a joint."""
+    """A serial chain: the base link along +x from the origin, then links each behind a joint;
+    ``branches`` make it a tree."""
 
     base: BaseLink
-    links: tuple[ChainLinkWithJoint, ...] = Field(min_length=1)
+    links: tuple[ChainLinkWithJoint, ...] = Field(default=(), description="the main chain's links, each behind its joint")
+    branches: tuple[Branch, ...] = Field(default=(), description="sub-chains leaving the sides of links")
+
+    @model_validator(mode="after")
+    def _has_a_joint(self) -> Chain:
+        if not self.links and not self.branches:
+            raise LocatedProblems([("a chain needs a joint: give links, branches or both", ("links",))])
+        return self
 
 
 class NamedPoint(Strict):
@@ -330,6 +366,8 @@ class Design(Strict):
     )
 
     _lines: dict[FieldPath, int] = PrivateAttr(default_factory=dict)
+    # a chain with branches is validated as its outline form: outline field -> the file's field
+    _sources: dict[FieldPath, FieldPath] = PrivateAttr(default_factory=dict)
     _file: str = PrivateAttr(default="<design>")
     _hash: str = PrivateAttr(default="")
 
@@ -472,11 +510,12 @@ class Design(Strict):
             assert self.linkage.outline is not None
             for index, joint in enumerate(self.linkage.outline.joints):
                 if joint.name == name:
-                    return ("linkage", "outline", "joints", index)
+                    return source_loc(self._sources, ("linkage", "outline", "joints", index))
         raise KeyError(name)
 
     def problem(self, message: str, loc: FieldPath = ()) -> Problem:
         """A problem located at field path ``loc`` of this design's file."""
+        loc = source_loc(self._sources, loc)
         return Problem(message, field=format_loc(loc), line=line_of(self._lines, loc) if loc else None)
 
     def error(self, message: str, loc: FieldPath = ()) -> DesignError:
@@ -518,11 +557,15 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
     lines = lines or {}
     if not isinstance(data, dict):
         raise DesignError(Problem("a design must be a mapping of keys to values", line=1), file)
+    sources: dict[FieldPath, FieldPath] = {}
+    if has_branches(data):
+        data, sources = _branches_as_outline(data, file, lines)
     try:
         design = Design.model_validate(data)
     except ValidationError as err:
-        raise DesignError(validation_problems(err, lines), file) from None
+        raise DesignError(validation_problems(err, lines, sources), file) from None
     design._lines = lines
+    design._sources = sources
     design._file = file
     canonical = json.dumps(design.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
     design._hash = hashlib.sha256(canonical.encode()).hexdigest()
@@ -533,21 +576,40 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
 _UNION_TAGS = {"str", "int", "float", "list", "dict", "tuple", "function-after", "function-before"}
 
 
-def validation_problems(err: ValidationError, lines: dict[FieldPath, int]) -> list[Problem]:
+def _branches_as_outline(data: dict[str, Any], file: str, lines: dict[FieldPath, int]
+                         ) -> tuple[dict[str, Any], dict[FieldPath, FieldPath]]:
+    """The design data with its branched chain as the outline form (:mod:`laminate.branches`), and
+    the map from the outline's field paths to the file's."""
+    try:
+        chain = Chain.model_validate(data["linkage"]["chain"])
+    except ValidationError as err:
+        raise DesignError(validation_problems(err, lines, prefix=("linkage", "chain")), file) from None
+    try:
+        outline, sources = outline_of_branches(chain.model_dump(mode="json", exclude_none=True))
+    except LocatedProblems as err:
+        raise DesignError([Problem(m, format_loc(loc), line_of(lines, loc)) for m, loc in err.problems], file) from None
+    return {**data, "linkage": {"outline": outline}}, sources
+
+
+def validation_problems(err: ValidationError, lines: dict[FieldPath, int], sources: dict[FieldPath, FieldPath] | None = None,
+                        prefix: FieldPath = ()) -> list[Problem]:
     """pydantic's errors as located problems: field path, YAML line, a message without pydantic's
-    prefixes (also for other files validated the same way, e.g. ``laminate emulate --plant``)."""
+    prefixes (also for other files validated the same way, e.g. ``laminate emulate --plant``).
+    ``prefix`` is the path of the validated part in the file; ``sources`` maps derived paths back."""
     problems = []
     errors = err.errors()
     for e in errors:
-        loc = tuple(p for p in e["loc"] if not (isinstance(p, str) and ("[" in p or p in _UNION_TAGS)))
+        loc = prefix + tuple(p for p in e["loc"] if not (isinstance(p, str) and ("[" in p or p in _UNION_TAGS)))
         if e["type"] == "too_short" and any(o is not e and o["loc"][: len(e["loc"])] == e["loc"] for o in errors):
             continue  # a sequence whose items failed also reports itself as empty
         message = e["msg"]
         cause = e.get("ctx", {}).get("error")
         if isinstance(cause, LocatedProblems):
             for text, sub in cause.problems:
-                problems.append(Problem(text, field=format_loc(loc + sub), line=line_of(lines, loc + sub)))
+                at = source_loc(sources or {}, loc + sub)
+                problems.append(Problem(text, field=format_loc(at), line=line_of(lines, at)))
             continue
+        loc = source_loc(sources or {}, loc)
         if e["type"] == "value_error" and cause is not None:
             message = str(cause)  # without pydantic's "Value error, " prefix
         elif e["type"] == "extra_forbidden":
