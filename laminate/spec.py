@@ -19,6 +19,7 @@ from laminate.errors import DesignError, LocatedProblems, Problem
 from laminate.fields import NAME_PATTERN, Name, Point
 from laminate.hardware import Hardware, hardware_problems
 from laminate.identified import Identified
+from laminate.outline_file import OutlineFile, read_outline
 from laminate.port_spec import Ports
 from laminate.stack import (
     BUILTIN_MATERIALS,
@@ -221,7 +222,8 @@ class NamedPoint(Strict):
 class Outline(Strict):
     """An explicit outline polygon split into links by joint axis lines (as in popupCAD)."""
 
-    points_mm: tuple[Point, ...] = Field(min_length=3, description="outline vertices, mm")
+    points_mm: tuple[Point, ...] = Field(min_length=3, description="outline vertices, mm (or give file)")
+    file: OutlineFile | None = Field(default=None, description="read points_mm from a DXF or SVG layer instead")
     links: tuple[NamedPoint, ...] = Field(min_length=2, description="one named point in each link")
     base: Name = Field(description="name of the link fixed to the world")
     joints: tuple[OutlineJoint, ...] = Field(min_length=1)
@@ -560,6 +562,8 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
     sources: dict[FieldPath, FieldPath] = {}
     if has_branches(data):
         data, sources = _branches_as_outline(data, file, lines)
+    elif _has_outline_file(data):
+        data, sources = _outline_from_file(data, file, lines)
     try:
         design = Design.model_validate(data)
     except ValidationError as err:
@@ -589,6 +593,30 @@ def _branches_as_outline(data: dict[str, Any], file: str, lines: dict[FieldPath,
     except LocatedProblems as err:
         raise DesignError([Problem(m, format_loc(loc), line_of(lines, loc)) for m, loc in err.problems], file) from None
     return {**data, "linkage": {"outline": outline}}, sources
+
+
+def _has_outline_file(data: dict[str, Any]) -> bool:
+    linkage = data.get("linkage")
+    return isinstance(linkage, dict) and isinstance(linkage.get("outline"), dict) and "file" in linkage["outline"]
+
+
+def _outline_from_file(data: dict[str, Any], file: str, lines: dict[FieldPath, int]
+                       ) -> tuple[dict[str, Any], dict[FieldPath, FieldPath]]:
+    """The design data with the outline's points read from its ``file`` (relative to the design's folder)."""
+    outline = data["linkage"]["outline"]
+    loc: FieldPath = ("linkage", "outline", "file")
+    try:
+        spec = OutlineFile.model_validate(outline["file"])
+    except ValidationError as err:
+        raise DesignError(validation_problems(err, lines, prefix=loc), file) from None
+    if "points_mm" in outline:
+        raise DesignError(Problem("give points_mm or file, not both", format_loc(loc), line_of(lines, loc)), file)
+    try:
+        points = read_outline(spec, Path(file).parent)
+    except LocatedProblems as err:
+        raise DesignError([Problem(m, format_loc(at), line_of(lines, at)) for m, at in err.problems], file) from None
+    linkage = {**data["linkage"], "outline": {**outline, "points_mm": points}}
+    return {**data, "linkage": linkage}, {("linkage", "outline", "points_mm"): loc}
 
 
 def validation_problems(err: ValidationError, lines: dict[FieldPath, int], sources: dict[FieldPath, FieldPath] | None = None,
@@ -632,6 +660,10 @@ def design_json_schema() -> dict[str, Any]:
     # the validator also takes a preset name for the whole stack (``stack: thesis``)
     stack = schema["properties"]["stack"]
     stack["anyOf"] = [{"type": "string", "enum": sorted(PRESETS)}, {"$ref": stack.pop("$ref")}]
+    # the outline's points are given, or read from its file
+    outline = schema["$defs"]["Outline"]
+    outline["required"].remove("points_mm")
+    outline["anyOf"] = [{"required": ["points_mm"]}, {"required": ["file"]}]
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     schema["title"] = "laminate design"
     return schema
