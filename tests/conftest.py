@@ -23,6 +23,8 @@ from laminate.spec import Design, design_from_data, load_design
 REPO = Path(__file__).resolve().parents[1]
 DESIGNS = REPO / "designs"
 SHIPPED = ("single_joint", "manipulator_3dof")
+# The gallery (README "Gallery"): checked, built and simulated in tests/test_gallery.py.
+GALLERY = ("gripper_2finger", "arm_4dof_oblique", "tree_3arms", "paddle_2dof_dxf")
 CHAIN_SIZES = (1, 3, 8)
 
 
