@@ -36,6 +36,10 @@ Quad = tuple[Vec, Vec, Vec, Vec]
 MIN_AXIS_TO_LINK_DEG = 20.0
 # Overlap of two links' quadrilaterals below this is round-off, mm^2.
 AREA_TOLERANCE_MM2 = 1e-6
+# A branch's first joint axis crosses the branch at least this far beyond half its gap from the
+# parent link: closer, the gap cut along its axis would run on into the parent at the corner where
+# the branch leaves it, cutting off a sliver of the parent, mm.
+PARENT_CLEARANCE_MM = 1.0
 # Grid the union of the quadrilaterals is computed on, mm (as the layout's snap grid).
 GRID_MM = 1e-9
 CHAIN: FieldPath = ("linkage", "chain")
@@ -164,6 +168,8 @@ def _sub_chain(tree: _Tree, first: _Link, links: list[dict[str, Any]], back: tup
         is_stem = stem and i == 0
         tree.pieces.append(_Piece(owner if is_stem else item.name, quad, is_stem, item.loc))
         if not is_stem:
+            if item.name in tree.links:
+                raise LocatedProblems([(f"duplicate link name {item.name!r}", item.loc + ("name",))])
             tree.links[item.name] = item
 
 
@@ -238,6 +244,24 @@ def _branch(tree: _Tree, index: int, branch: dict[str, Any], suffix: str, at: fl
             loc + ("at_mm",))])
     links = [_mirrored_link(link, suffix, mirrored) for link in branch["links"]]
     _sub_chain(tree, stem, links, (host.start, d), True, parent, [loc + ("links", i) for i in range(len(links))])
+    _check_first_axis(tree, parent, branch, heading_deg, loc)
+
+
+def _check_first_axis(tree: _Tree, parent: str, branch: dict[str, Any], heading_deg: float, loc: FieldPath) -> None:
+    """The first joint's chord (its axis across the stem) clear of the parent by half its gap and
+    :data:`PARENT_CLEARANCE_MM`; else the least ``stem_mm`` that is."""
+    axis, stem = tree.axes[-len(branch["links"])], tree.pieces[-len(branch["links"]) - 1]
+    br, fr, fl, bl = stem.quad
+    chord = shapely.LineString([fr, fl])
+    host = next(p for p in tree.pieces if p.owner == parent and not p.stem)
+    need = float(axis.joint["gap_mm"]) / 2.0 + PARENT_CLEARANCE_MM
+    have = Polygon(host.quad).distance(chord)
+    if have < need - 1e-9:
+        more = math.ceil((need - have) / math.cos(math.radians(heading_deg)) * 100.0) / 100.0
+        raise LocatedProblems([(
+            f"joint {axis.joint['name']!r} is {have:.2f} mm from link {parent!r}: its gap would cut into {parent!r} "
+            f"(half its gap and {PARENT_CLEARANCE_MM:g} mm clear: {need:.2f} mm); make stem_mm {branch['stem_mm'] + more:g}",
+            loc + ("stem_mm",))])
 
 
 def _check_overlaps(tree: _Tree) -> None:
