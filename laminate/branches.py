@@ -251,8 +251,7 @@ def _check_first_axis(tree: _Tree, parent: str, branch: dict[str, Any], heading_
     """The first joint's chord (its axis across the stem) clear of the parent by half its gap and
     :data:`PARENT_CLEARANCE_MM`; else the least ``stem_mm`` that is."""
     axis, stem = tree.axes[-len(branch["links"])], tree.pieces[-len(branch["links"]) - 1]
-    br, fr, fl, bl = stem.quad
-    chord = shapely.LineString([fr, fl])
+    chord = shapely.LineString(stem.quad[1:3])  # its front edge: front right to front left
     host = next(p for p in tree.pieces if p.owner == parent and not p.stem)
     need = float(axis.joint["gap_mm"]) / 2.0 + PARENT_CLEARANCE_MM
     have = Polygon(host.quad).distance(chord)
@@ -298,7 +297,7 @@ def outline_of_branches(chain: dict[str, Any]) -> tuple[dict[str, Any], dict[Fie
         OUTLINE: CHAIN, OUTLINE + ("points_mm",): CHAIN + ("branches",), OUTLINE + ("links",): CHAIN,
         OUTLINE + ("base",): CHAIN + ("base", "name"),
     }
-    named = []
+    named: list[dict[str, Any]] = []
     for piece in tree.pieces:
         if piece.stem:
             continue

@@ -145,7 +145,7 @@ def read_outline(spec: OutlineFile, folder: Path) -> list[list[float]]:
         raise _problem(f"outline file {spec.path}: a .dxf or .svg file is read, not {suffix or 'no suffix'}", "path")
     pieces = _dxf_pieces(path, spec) if suffix == ".dxf" else _svg_pieces(path, spec)
     lines = shapely.node(shapely.set_precision(shapely.MultiLineString(pieces), ROUND_MM)) if pieces else None
-    faces = [g for g in getattr(shapely.polygonize([lines]), "geoms", [])] if lines is not None else []
+    faces = list(getattr(shapely.polygonize([lines]), "geoms", [])) if lines is not None else []
     if not faces:
         raise _problem(f"{spec.path}: layer {spec.layer!r} holds no closed loop ({len(pieces)} open piece(s))", "layer")
     united = shapely.union_all(faces)

@@ -190,7 +190,8 @@ class Branch(Strict):
     mirror_suffix: str = Field(default="_m", pattern=r"^[A-Za-z0-9_\-]+$", description="appended to the mirror's names")
     repeat: int = Field(default=1, ge=1, le=16, description="copies along the parent, pitch_mm apart; copy k from 2 on has "
                                                             "its names ending in _k")
-    pitch_mm: float = Field(default=0.0, ge=0, le=2000, description="with repeat: between neighbouring copies along the parent, mm")
+    pitch_mm: float = Field(default=0.0, ge=0, le=2000,
+                            description="with repeat: between neighbouring copies along the parent, mm")
 
     @model_validator(mode="after")
     def _pitch_with_repeat(self) -> Branch:

@@ -15,7 +15,6 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely import affinity
-from shapely.geometry import Polygon
 
 from laminate.branches import MIN_AXIS_TO_LINK_DEG
 from laminate.errors import DesignError
@@ -107,7 +106,8 @@ def test_unknown_parent_names_the_field_and_line(tmp_path):
 
 def test_a_branch_beyond_its_parents_side_is_refused_at_at_mm(tmp_path):
     [error] = errors_of(tmp_path, design_data([branch(at_mm=60)]))
-    assert f":{line_of(tmp_path / 'd.yaml', 'at_mm: 60')}: linkage.chain.branches[0].at_mm: branch leaving 'palm' at 60 mm" in error
+    line = line_of(tmp_path / "d.yaml", "at_mm: 60")
+    assert f":{line}: linkage.chain.branches[0].at_mm: branch leaving 'palm' at 60 mm" in error
     assert "takes 45.00 to 75.00 mm along its left side, which is free from 0.00 to 70.00 mm" in error
 
 
@@ -189,7 +189,7 @@ def test_generated_branched_trees_lay_out_and_pass_every_rule_or_fail_located(se
                 if entry["mirror"]:
                     assert link["joint"]["name"] + suffix + "_m" in names
     outline = laminate.linkage.outline
-    assert isinstance(outline, Polygon) and outline.is_valid and not list(outline.interiors)
+    assert outline.is_valid and not list(outline.interiors)
     assert shapely.union_all([link.polygon for link in laminate.linkage.links]).area < outline.area
     failed = [r.as_dict() for r in run_rules(laminate) if r.status != "pass"]
     assert not failed, (seed, failed)

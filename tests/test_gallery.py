@@ -59,6 +59,7 @@ def test_paddle_outline_is_the_shipped_dxf_layer():
     design = load_design(DESIGNS / "paddle_2dof_dxf.yaml")
     doc = ezdxf.readfile(DESIGNS / "paddle_2dof_outline.dxf")
     assert doc.header["$INSUNITS"] == 4  # mm
+    assert design.linkage.outline is not None
     outline = Polygon(design.linkage.outline.points_mm)
     # three lines and a half circle of radius 20 mm: a 120 x 40 mm rectangle and half a disc
     exact = 120 * 40 + 3.141592653589793 * 20**2 / 2
