@@ -71,8 +71,8 @@ def test_a_unitless_dxf_needs_units_and_contradicting_units_are_refused(tmp_path
     dxf(tmp_path, 0, 1.0)
     [error] = errors(design(tmp_path, {"path": "o.dxf", "layer": "CUT"}))
     assert ": linkage.outline.file.units: o.dxf does not say its units ($INSUNITS 0); give units (mm, cm, m or in)" in error
-    assert Polygon(load_design(design(tmp_path, {"path": "o.dxf", "layer": "CUT", "units": "mm"})).linkage.outline.points_mm).area \
-        == pytest.approx(AREA_MM2, rel=1e-3)
+    given = load_design(design(tmp_path, {"path": "o.dxf", "layer": "CUT", "units": "mm"})).linkage.outline
+    assert given is not None and Polygon(given.points_mm).area == pytest.approx(AREA_MM2, rel=1e-3)
     dxf(tmp_path, 1, 25.4)
     [error] = errors(design(tmp_path, {"path": "o.dxf", "layer": "CUT", "units": "mm"}))
     assert "o.dxf is drawn in in ($INSUNITS 1) but units says mm; remove units" in error
@@ -93,7 +93,8 @@ def test_two_loops_a_missing_file_and_another_format_are_refused(tmp_path):
     (tmp_path / "o.png").write_bytes(b"\x89PNG")
     assert "a .dxf or .svg file is read, not .png" in errors(design(tmp_path, {"path": "o.png", "layer": "CUT"}))[0]
     (tmp_path / "bad.dxf").write_text("not a dxf")
-    assert "linkage.outline.file.path: cannot read bad.dxf as DXF" in errors(design(tmp_path, {"path": "bad.dxf", "layer": "x"}))[0]
+    [error] = errors(design(tmp_path, {"path": "bad.dxf", "layer": "x"}))
+    assert "linkage.outline.file.path: cannot read bad.dxf as DXF" in error
 
 
 def test_points_and_file_together_are_refused(tmp_path):
@@ -117,7 +118,9 @@ SVG = """<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inks
 def test_an_inkscape_layer_is_read_through_its_viewbox_and_transform_y_up(tmp_path):
     # 100 mm wide for a 200 unit viewBox: 0.5 mm per unit; the path's box 160 x 72 units
     (tmp_path / "o.svg").write_text(SVG.format(width="100mm", height="50mm"))
-    outline = Polygon(load_design(design(tmp_path, {"path": "o.svg", "layer": "outline"})).linkage.outline.points_mm)
+    given = load_design(design(tmp_path, {"path": "o.svg", "layer": "outline"})).linkage.outline
+    assert given is not None
+    outline = Polygon(given.points_mm)
     assert outline.bounds == pytest.approx((5.0, 50 - (20 + 72) * 0.5, 85.0, 50 - 20 * 0.5), abs=1e-3)
     assert outline.area == pytest.approx((160 * 72 - 400 + math.pi * 400 / 4) * 0.25, rel=1e-3)
     # the rounded corner is at the top right as the page shows it (y up)
@@ -129,7 +132,9 @@ def test_an_svg_in_pixels_needs_units_px(tmp_path):
     (tmp_path / "o.svg").write_text(SVG.format(width="200", height="100"))
     [error] = errors(design(tmp_path, {"path": "o.svg", "layer": "outline"}))
     assert "linkage.outline.file.units: o.svg is sized 200 (no absolute unit)" in error
-    outline = Polygon(load_design(design(tmp_path, {"path": "o.svg", "layer": "outline", "units": "px"})).linkage.outline.points_mm)
+    given = load_design(design(tmp_path, {"path": "o.svg", "layer": "outline", "units": "px"})).linkage.outline
+    assert given is not None
+    outline = Polygon(given.points_mm)
     assert outline.bounds[2] - outline.bounds[0] == pytest.approx(160 * 25.4 / 96, abs=1e-3)
     [error] = errors(design(tmp_path, {"path": "o.svg", "layer": "nope", "units": "px"}))
     assert "o.svg has no layer or group 'nope'; its layers and groups: notes, outline" in error
