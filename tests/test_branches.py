@@ -193,3 +193,42 @@ def test_generated_branched_trees_lay_out_and_pass_every_rule_or_fail_located(se
     assert shapely.union_all([link.polygon for link in laminate.linkage.links]).area < outline.area
     failed = [r.as_dict() for r in run_rules(laminate) if r.status != "pass"]
     assert not failed, (seed, failed)
+
+
+# --- values defined once: YAML anchors --------------------------------------------------------
+
+
+GRIPPER = Path(__file__).resolve().parents[1] / "designs" / "gripper_2finger.yaml"
+
+
+def edited(tmp_path: Path, old: str, new: str) -> Path:
+    path = tmp_path / "g.yaml"
+    text = GRIPPER.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new))
+    return path
+
+
+def line_with(path: Path, text: str) -> int:
+    return next(i for i, line in enumerate(path.read_text().splitlines(), 1) if text in line)
+
+
+def test_an_anchored_value_that_is_wrong_is_reported_at_its_anchor_for_every_use(tmp_path):
+    path = edited(tmp_path, "width_mm: 9}", "width_mm: -9}")
+    line = line_with(path, "&pouch")
+    with pytest.raises(DesignError) as caught:
+        load_design(path)
+    assert [p.render(str(path)) for p in caught.value.problems] == [
+        f"{path}:{line}: linkage.chain.branches[0].links[{i}].joint.pouch.width_mm: Input should be greater than 0" for i in (0, 1)]
+
+
+def test_an_undefined_alias_and_an_overridden_merge_key_keep_their_line(tmp_path):
+    path = edited(tmp_path, "pouch: *pouch}", "pouch: *pouh}")
+    with pytest.raises(DesignError) as caught:
+        load_design(path)
+    assert caught.value.render() == f"{path}:{line_with(path, '*pouh')}: malformed YAML: found undefined alias 'pouh'"
+    path = edited(tmp_path, "pouch: *pouch}", "pouch: {<<: *pouch, width_mm: -2}}")
+    with pytest.raises(DesignError) as caught:
+        load_design(path)
+    assert caught.value.render() == (f"{path}:{line_with(path, '<<: *pouch')}: linkage.chain.branches[0].links[1].joint.pouch"
+                                     ".width_mm: Input should be greater than 0")
