@@ -20,13 +20,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Generic, Literal, TypeVar
 
 import shapely
+from pydantic import Field, model_validator
 from shapely.geometry import Polygon
 
 from laminate.errors import LocatedProblems
+from laminate.fields import NAME_PATTERN, Name
+from laminate.stack import Strict
 from laminate.yamlio import FieldPath
+
+LinkT = TypeVar("LinkT")
 
 Vec = tuple[float, float]
 Quad = tuple[Vec, Vec, Vec, Vec]
@@ -46,13 +51,33 @@ CHAIN: FieldPath = ("linkage", "chain")
 OUTLINE: FieldPath = ("linkage", "outline")
 
 
-def has_branches(data: Any) -> bool:
-    """Whether raw design data is a chain with branches (and not also given an outline)."""
-    linkage = data.get("linkage") if isinstance(data, dict) else None
-    if not isinstance(linkage, dict) or "outline" in linkage:
-        return False
-    chain = linkage.get("chain")
-    return isinstance(chain, dict) and bool(chain.get("branches"))
+class Branch(Strict, Generic[LinkT]):
+    """A sub-chain leaving a side of a link: a stem that is part of that link's rigid piece, then
+    links each behind a joint as in ``links`` (turned into an outline by :mod:`laminate.branches`)."""
+
+    parent: Name = Field(pattern=NAME_PATTERN, description="the link it leaves (of the chain or of an earlier branch)")
+    side: Literal["left", "right"] = Field(description="side of the parent it leaves, looking along the parent")
+    at_mm: float = Field(ge=0, le=2000, description="where its centre line crosses the parent's side, along the parent from "
+                                                    "the parent's proximal end (the base's back edge or its joint's axis), mm")
+    heading_deg: float = Field(default=0.0, ge=-60, le=60, description="its direction, degrees CCW from square out of the side")
+    stem_mm: float = Field(gt=0, le=500, description="from the parent's side to the first joint's axis along the centre line "
+                                                     "(the stem is part of the parent's rigid piece), mm")
+    width_mm: float = Field(gt=0, le=2000, description="width of the stem, and the first link's default width, mm")
+    links: tuple[LinkT, ...] = Field(min_length=1, description="its links, each behind its joint, as a chain's links")
+    mirror: bool = Field(default=False, description="also a copy mirrored across the parent's centre line, on the other side; "
+                                                    "its links and joints are named with mirror_suffix appended")
+    mirror_suffix: str = Field(default="_m", pattern=r"^[A-Za-z0-9_\-]+$", description="appended to the mirror's names")
+    repeat: int = Field(default=1, ge=1, le=16, description="copies along the parent, pitch_mm apart; copy k from 2 on has "
+                                                            "its names ending in _k")
+    pitch_mm: float = Field(default=0.0, ge=0, le=2000,
+                            description="with repeat: between neighbouring copies along the parent, mm")
+
+    @model_validator(mode="after")
+    def _pitch_with_repeat(self) -> Branch[LinkT]:
+        if self.repeat > 1 and self.pitch_mm <= 0:
+            raise LocatedProblems([(f"repeat {self.repeat} needs pitch_mm > 0 (copies would lie on each other)", ("pitch_mm",))])
+        return self
+
 
 
 def source_loc(sources: dict[FieldPath, FieldPath], loc: FieldPath) -> FieldPath:
@@ -280,7 +305,15 @@ def _check_overlaps(tree: _Tree) -> None:
 
 def outline_of_branches(chain: dict[str, Any]) -> tuple[dict[str, Any], dict[FieldPath, FieldPath]]:
     """The outline form of a validated chain with branches (``Chain.model_dump`` data), and the
-    map from its field paths to the chain's. Raises :class:`LocatedProblems` at the chain's fields."""
+    map from the design's field paths of the outline to the chain's. Raises
+    :class:`LocatedProblems` at the chain's fields, from the linkage (as its validator does)."""
+    try:
+        return _outline(chain)
+    except LocatedProblems as err:
+        raise LocatedProblems([(message, loc[1:]) for message, loc in err.problems]) from None
+
+
+def _outline(chain: dict[str, Any]) -> tuple[dict[str, Any], dict[FieldPath, FieldPath]]:
     base = chain["base"]
     tree = _Tree({}, [], [])
     first = _Link(base["name"], (0.0, 0.0), 0.0, base["width_mm"], base["length_mm"], CHAIN + ("base",))

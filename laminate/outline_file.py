@@ -38,7 +38,7 @@ INKSCAPE_LABEL = "{http://www.inkscape.org/namespaces/inkscape}label"
 # Outline vertices are rounded to this, mm: far below a laser's resolution, above float noise
 # of flattening and unit scaling.
 ROUND_MM = 1e-6
-FILE_LOC: FieldPath = ("linkage", "outline", "file")
+FILE_LOC: FieldPath = ("file",)  # within the outline
 
 
 class OutlineFile(Strict):
@@ -157,3 +157,12 @@ def read_outline(spec: OutlineFile, folder: Path) -> list[list[float]]:
                        "an outline is one loop", "layer")
     ring = shapely.simplify(united, 0.0).exterior.coords[:-1]
     return [[round(float(x), 6), round(float(y), 6)] for x, y in ring]
+
+
+def outline_points(points: tuple[tuple[float, float], ...], file: OutlineFile | None, folder: Path
+                   ) -> tuple[tuple[float, float], ...]:
+    """An outline's points: as given, or read from ``file`` (exactly one of them), mm."""
+    if (file is None) == (not points):
+        raise LocatedProblems([("give points_mm or file, not both" if points else "give points_mm or file",
+                                FILE_LOC if file else ("points_mm",))])
+    return points if file is None else tuple((x, y) for x, y in read_outline(file, folder))

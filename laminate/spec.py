@@ -12,14 +12,14 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, ValidationError, ValidationInfo, field_validator, model_validator
 
-from laminate.branches import has_branches, outline_of_branches, source_loc
+from laminate.branches import Branch, outline_of_branches, source_loc
 from laminate.errors import DesignError, LocatedProblems, Problem
 from laminate.fields import NAME_PATTERN, Name, Point
 from laminate.hardware import Hardware, hardware_problems
 from laminate.identified import Identified
-from laminate.outline_file import OutlineFile, read_outline
+from laminate.outline_file import OutlineFile, outline_points
 from laminate.port_spec import Ports
 from laminate.stack import (
     BUILTIN_MATERIALS,
@@ -172,41 +172,12 @@ class ChainLinkWithJoint(ChainLink):
     joint: ChainJoint = Field(description="the joint at this link's proximal end")
 
 
-class Branch(Strict):
-    """A sub-chain leaving a side of a link: a stem that is part of that link's rigid piece, then
-    links each behind a joint as in ``links`` (turned into an outline by :mod:`laminate.branches`)."""
-
-    parent: Name = Field(pattern=NAME_PATTERN, description="the link it leaves (of the chain or of an earlier branch)")
-    side: Literal["left", "right"] = Field(description="side of the parent it leaves, looking along the parent")
-    at_mm: float = Field(ge=0, le=2000, description="where its centre line crosses the parent's side, along the parent from "
-                                                    "the parent's proximal end (the base's back edge or its joint's axis), mm")
-    heading_deg: float = Field(default=0.0, ge=-60, le=60, description="its direction, degrees CCW from square out of the side")
-    stem_mm: float = Field(gt=0, le=500, description="from the parent's side to the first joint's axis along the centre line "
-                                                     "(the stem is part of the parent's rigid piece), mm")
-    width_mm: float = Field(gt=0, le=2000, description="width of the stem, and the first link's default width, mm")
-    links: tuple[ChainLinkWithJoint, ...] = Field(min_length=1)
-    mirror: bool = Field(default=False, description="also a copy mirrored across the parent's centre line, on the other side; "
-                                                    "its links and joints are named with mirror_suffix appended")
-    mirror_suffix: str = Field(default="_m", pattern=r"^[A-Za-z0-9_\-]+$", description="appended to the mirror's names")
-    repeat: int = Field(default=1, ge=1, le=16, description="copies along the parent, pitch_mm apart; copy k from 2 on has "
-                                                            "its names ending in _k")
-    pitch_mm: float = Field(default=0.0, ge=0, le=2000,
-                            description="with repeat: between neighbouring copies along the parent, mm")
-
-    @model_validator(mode="after")
-    def _pitch_with_repeat(self) -> Branch:
-        if self.repeat > 1 and self.pitch_mm <= 0:
-            raise LocatedProblems([(f"repeat {self.repeat} needs pitch_mm > 0 (copies would lie on each other)", ("pitch_mm",))])
-        return self
-
-
 class Chain(Strict):
-    """A serial chain: the base link along +x from the origin, then links each behind a joint;
-    ``branches`` make it a tree."""
+    """A serial chain: the base link along +x from the origin, then links each behind a joint."""
 
     base: BaseLink
     links: tuple[ChainLinkWithJoint, ...] = Field(default=(), description="the main chain's links, each behind its joint")
-    branches: tuple[Branch, ...] = Field(default=(), description="sub-chains leaving the sides of links")
+    branches: tuple[Branch[ChainLinkWithJoint], ...] = Field(default=(), description="sub-chains leaving the sides of links")
 
     @model_validator(mode="after")
     def _has_a_joint(self) -> Chain:
@@ -223,11 +194,17 @@ class NamedPoint(Strict):
 class Outline(Strict):
     """An explicit outline polygon split into links by joint axis lines (as in popupCAD)."""
 
-    points_mm: tuple[Point, ...] = Field(min_length=3, description="outline vertices, mm (or give file)")
-    file: OutlineFile | None = Field(default=None, description="read points_mm from a DXF or SVG layer instead")
+    points_mm: tuple[Point, ...] = Field(default=(), min_length=3, description="outline vertices, mm (or give file)")
+    file: OutlineFile | None = Field(default=None, description="read points_mm from a layer of a DXF or SVG file")
     links: tuple[NamedPoint, ...] = Field(min_length=2, description="one named point in each link")
     base: Name = Field(description="name of the link fixed to the world")
     joints: tuple[OutlineJoint, ...] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _points_or_file(self, info: ValidationInfo) -> Outline:
+        """The points, or those read from ``file`` (relative to the folder in the validation context)."""
+        points = outline_points(self.points_mm, self.file, Path((info.context or {}).get("folder", ".")))
+        return self if points == self.points_mm else self.model_copy(update={"points_mm": points})
 
 
 class Linkage(Strict):
@@ -235,12 +212,19 @@ class Linkage(Strict):
 
     chain: Chain | None = None
     outline: Outline | None = None
+    # a chain with branches is laid out as its outline form: outline field -> the file's field
+    _sources: dict[FieldPath, FieldPath] = PrivateAttr(default_factory=dict)
 
     @model_validator(mode="after")
     def _exactly_one(self) -> Linkage:
         if (self.chain is None) == (self.outline is None):
             raise ValueError("give exactly one of 'chain' or 'outline'")
-        return self
+        if self.chain is None or not self.chain.branches:
+            return self
+        outline, sources = outline_of_branches(self.chain.model_dump(mode="json", exclude_none=True))
+        linkage = Linkage(outline=Outline.model_validate(outline))
+        linkage._sources = sources
+        return linkage
 
 
 class FixturePlate(Strict):
@@ -369,8 +353,6 @@ class Design(Strict):
     )
 
     _lines: dict[FieldPath, int] = PrivateAttr(default_factory=dict)
-    # a chain with branches is validated as its outline form: outline field -> the file's field
-    _sources: dict[FieldPath, FieldPath] = PrivateAttr(default_factory=dict)
     _file: str = PrivateAttr(default="<design>")
     _hash: str = PrivateAttr(default="")
 
@@ -440,7 +422,7 @@ class Design(Strict):
         if self.hardware is not None:
             problems += hardware_problems(self.hardware, [name for name, _ in self._joint_name_fields()])
         if problems:
-            raise LocatedProblems(problems)
+            raise LocatedProblems([(message, source_loc(self.linkage._sources, loc)) for message, loc in problems])
         return self
 
     def _joint_name_fields(self) -> list[tuple[str, FieldPath]]:
@@ -513,12 +495,12 @@ class Design(Strict):
             assert self.linkage.outline is not None
             for index, joint in enumerate(self.linkage.outline.joints):
                 if joint.name == name:
-                    return source_loc(self._sources, ("linkage", "outline", "joints", index))
+                    return source_loc(self.linkage._sources, ("linkage", "outline", "joints", index))
         raise KeyError(name)
 
     def problem(self, message: str, loc: FieldPath = ()) -> Problem:
         """A problem located at field path ``loc`` of this design's file."""
-        loc = source_loc(self._sources, loc)
+        loc = source_loc(self.linkage._sources, loc)
         return Problem(message, field=format_loc(loc), line=line_of(self._lines, loc) if loc else None)
 
     def error(self, message: str, loc: FieldPath = ()) -> DesignError:
@@ -560,17 +542,11 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
     lines = lines or {}
     if not isinstance(data, dict):
         raise DesignError(Problem("a design must be a mapping of keys to values", line=1), file)
-    sources: dict[FieldPath, FieldPath] = {}
-    if has_branches(data):
-        data, sources = _branches_as_outline(data, file, lines)
-    elif _has_outline_file(data):
-        data, sources = _outline_from_file(data, file, lines)
     try:
-        design = Design.model_validate(data)
+        design = Design.model_validate(data, context={"folder": Path(file).parent})
     except ValidationError as err:
-        raise DesignError(validation_problems(err, lines, sources), file) from None
+        raise DesignError(validation_problems(err, lines), file) from None
     design._lines = lines
-    design._sources = sources
     design._file = file
     canonical = json.dumps(design.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
     design._hash = hashlib.sha256(canonical.encode()).hexdigest()
@@ -581,64 +557,21 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
 _UNION_TAGS = {"str", "int", "float", "list", "dict", "tuple", "function-after", "function-before"}
 
 
-def _branches_as_outline(data: dict[str, Any], file: str, lines: dict[FieldPath, int]
-                         ) -> tuple[dict[str, Any], dict[FieldPath, FieldPath]]:
-    """The design data with its branched chain as the outline form (:mod:`laminate.branches`), and
-    the map from the outline's field paths to the file's."""
-    try:
-        chain = Chain.model_validate(data["linkage"]["chain"])
-    except ValidationError as err:
-        raise DesignError(validation_problems(err, lines, prefix=("linkage", "chain")), file) from None
-    try:
-        outline, sources = outline_of_branches(chain.model_dump(mode="json", exclude_none=True))
-    except LocatedProblems as err:
-        raise DesignError([Problem(m, format_loc(loc), line_of(lines, loc)) for m, loc in err.problems], file) from None
-    return {**data, "linkage": {"outline": outline}}, sources
-
-
-def _has_outline_file(data: dict[str, Any]) -> bool:
-    linkage = data.get("linkage")
-    return isinstance(linkage, dict) and isinstance(linkage.get("outline"), dict) and "file" in linkage["outline"]
-
-
-def _outline_from_file(data: dict[str, Any], file: str, lines: dict[FieldPath, int]
-                       ) -> tuple[dict[str, Any], dict[FieldPath, FieldPath]]:
-    """The design data with the outline's points read from its ``file`` (relative to the design's folder)."""
-    outline = data["linkage"]["outline"]
-    loc: FieldPath = ("linkage", "outline", "file")
-    try:
-        spec = OutlineFile.model_validate(outline["file"])
-    except ValidationError as err:
-        raise DesignError(validation_problems(err, lines, prefix=loc), file) from None
-    if "points_mm" in outline:
-        raise DesignError(Problem("give points_mm or file, not both", format_loc(loc), line_of(lines, loc)), file)
-    try:
-        points = read_outline(spec, Path(file).parent)
-    except LocatedProblems as err:
-        raise DesignError([Problem(m, format_loc(at), line_of(lines, at)) for m, at in err.problems], file) from None
-    linkage = {**data["linkage"], "outline": {**outline, "points_mm": points}}
-    return {**data, "linkage": linkage}, {("linkage", "outline", "points_mm"): loc}
-
-
-def validation_problems(err: ValidationError, lines: dict[FieldPath, int], sources: dict[FieldPath, FieldPath] | None = None,
-                        prefix: FieldPath = ()) -> list[Problem]:
+def validation_problems(err: ValidationError, lines: dict[FieldPath, int]) -> list[Problem]:
     """pydantic's errors as located problems: field path, YAML line, a message without pydantic's
-    prefixes (also for other files validated the same way, e.g. ``laminate emulate --plant``).
-    ``prefix`` is the path of the validated part in the file; ``sources`` maps derived paths back."""
+    prefixes (also for other files validated the same way, e.g. ``laminate emulate --plant``)."""
     problems = []
     errors = err.errors()
     for e in errors:
-        loc = prefix + tuple(p for p in e["loc"] if not (isinstance(p, str) and ("[" in p or p in _UNION_TAGS)))
+        loc = tuple(p for p in e["loc"] if not (isinstance(p, str) and ("[" in p or p in _UNION_TAGS)))
         if e["type"] == "too_short" and any(o is not e and o["loc"][: len(e["loc"])] == e["loc"] for o in errors):
             continue  # a sequence whose items failed also reports itself as empty
         message = e["msg"]
         cause = e.get("ctx", {}).get("error")
         if isinstance(cause, LocatedProblems):
             for text, sub in cause.problems:
-                at = source_loc(sources or {}, loc + sub)
-                problems.append(Problem(text, field=format_loc(at), line=line_of(lines, at)))
+                problems.append(Problem(text, field=format_loc(loc + sub), line=line_of(lines, loc + sub)))
             continue
-        loc = source_loc(sources or {}, loc)
         if e["type"] == "value_error" and cause is not None:
             message = str(cause)  # without pydantic's "Value error, " prefix
         elif e["type"] == "extra_forbidden":
@@ -661,10 +594,6 @@ def design_json_schema() -> dict[str, Any]:
     # the validator also takes a preset name for the whole stack (``stack: thesis``)
     stack = schema["properties"]["stack"]
     stack["anyOf"] = [{"type": "string", "enum": sorted(PRESETS)}, {"$ref": stack.pop("$ref")}]
-    # the outline's points are given, or read from its file
-    outline = schema["$defs"]["Outline"]
-    outline["required"].remove("points_mm")
-    outline["anyOf"] = [{"required": ["points_mm"]}, {"required": ["file"]}]
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     schema["title"] = "laminate design"
     return schema

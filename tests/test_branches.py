@@ -218,8 +218,9 @@ def test_an_anchored_value_that_is_wrong_is_reported_at_its_anchor_for_every_use
     line = line_with(path, "&pouch")
     with pytest.raises(DesignError) as caught:
         load_design(path)
+    field = "linkage.chain.branches[0].links[{}].joint.pouch.width_mm"
     assert [p.render(str(path)) for p in caught.value.problems] == [
-        f"{path}:{line}: linkage.chain.branches[0].links[{i}].joint.pouch.width_mm: Input should be greater than 0" for i in (0, 1)]
+        f"{path}:{line}: {field.format(i)}: Input should be greater than 0" for i in (0, 1)]
 
 
 def test_an_undefined_alias_and_an_overridden_merge_key_keep_their_line(tmp_path):

@@ -11,7 +11,6 @@ from shapely.geometry import Polygon
 from typer.testing import CliRunner
 
 from conftest import DESIGNS, GALLERY, SHIPPED
-from laminate.branches import has_branches
 from laminate.cli import app
 from laminate.geometry import build_laminate
 from laminate.spec import load_design
@@ -49,7 +48,7 @@ def test_gripper_is_twenty_lines_of_yaml_with_branches():
     path = DESIGNS / "gripper_2finger.yaml"
     assert len(path.read_text().splitlines()) <= 20
     data, _ = load_yaml(path)
-    assert has_branches(data)
+    assert data["linkage"]["chain"]["branches"][0]["mirror"] is True
     laminate = build_laminate(load_design(path))
     assert sorted(j.name for j in laminate.linkage.joints) == ["knuckle", "knuckle_m", "tip", "tip_m"]
     assert {j.parent for j in laminate.linkage.joints} == {"palm", "proximal", "proximal_m"}
