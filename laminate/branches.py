@@ -127,6 +127,10 @@ class _Piece:
     stem: bool
     loc: FieldPath
 
+    @property
+    def label(self) -> str:
+        return f"a stem on link {self.owner!r}" if self.stem else f"link {self.owner!r}"
+
 
 @dataclass(frozen=True)
 class _Axis:
@@ -289,17 +293,20 @@ def _check_first_axis(tree: _Tree, parent: str, branch: dict[str, Any], heading_
 
 
 def _check_overlaps(tree: _Tree) -> None:
-    polygons = [Polygon(p.quad) for p in tree.pieces]
+    links = {p.owner: Polygon(p.quad) for p in tree.pieces if not p.stem}
+    # a stem reaches into its parent (where it may cross its parent's other stems): only what is
+    # outside counts; neighbours meet on their axis, with no area
+    polygons = [Polygon(p.quad).difference(links[p.owner]) if p.stem else links[p.owner] for p in tree.pieces]
     index = shapely.STRtree(polygons)
     for i, piece in enumerate(tree.pieces):
         for j in sorted(int(k) for k in index.query(polygons[i])):
             other = tree.pieces[j]
-            if j <= i or other.owner == piece.owner:
-                continue  # (a stem overlaps its own parent; neighbours meet on their axis, with no area)
+            if j <= i:
+                continue
             area = polygons[i].intersection(polygons[j]).area
             if area > AREA_TOLERANCE_MM2:
                 raise LocatedProblems([(
-                    f"links {piece.owner!r} and {other.owner!r} overlap by {area:.2f} mm^2; change at_mm, headings, "
+                    f"{piece.label} and {other.label} overlap by {area:.2f} mm^2; change at_mm, headings, "
                     "widths or lengths so the branches stay apart", other.loc)])
 
 

@@ -78,6 +78,18 @@ def _merge(target: CommentedMap, values: dict[str, Any]) -> None:
         _put_trailing(target, comment)
 
 
+def _refuse_shared_blocks(design: Design, names: list[str]) -> None:
+    """Copies of one branch (``mirror``, ``repeat``) share its joints' blocks in the file: values
+    identified for one copy would be written for every copy."""
+    for name in names:
+        field = design.joint_field(name)
+        sharing = [j.name for j in design.joints if j.name != name and design.joint_field(j.name) == field]
+        if sharing:
+            raise design.error(f"joint {name!r} is a copy of one branch with {', '.join(map(repr, sharing))} (mirror or "
+                               "repeat), which share its joint's block in the file; write the copies as branches of "
+                               "their own to keep identified values for each", field)
+
+
 def patched_text(design: Design, text: str, values: dict[str, dict[str, Any]]) -> str:
     """``text`` (the design's file) with ``values`` ({joint: {identified key: value, sensors: {...},
     pump: {...}}}) written into each joint's ``identified:`` block."""
@@ -88,6 +100,7 @@ def patched_text(design: Design, text: str, values: dict[str, dict[str, Any]]) -
     editor.width = 4096
     editor.indent(mapping=2, sequence=indent or 2, offset=sequence_offset or 0)
     document = editor.load(text)
+    _refuse_shared_blocks(design, list(values))
     for name, fields in values.items():
         node = document
         for part in design.joint_field(name):

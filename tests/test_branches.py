@@ -111,10 +111,18 @@ def test_a_branch_beyond_its_parents_side_is_refused_at_at_mm(tmp_path):
     assert "takes 45.00 to 75.00 mm along its left side, which is free from 0.00 to 70.00 mm" in error
 
 
-def test_overlapping_branches_are_refused(tmp_path):
+def test_branches_leaning_into_each_other_are_refused(tmp_path):
     errors = errors_of(tmp_path, design_data([branch(at_mm=20, heading_deg=-30, stem_mm=20),
                                               branch(at_mm=62, heading_deg=30, stem_mm=20, links=finger("g"))], hub=(85, 40)))
-    assert len(errors) == 1 and "overlap by" in errors[0] and "linkage.chain.branches[1].links" in errors[0]
+    assert len(errors) == 1
+    assert "linkage.chain.branches[1]: a stem on link 'palm' and a stem on link 'palm' overlap by" in errors[0]
+
+
+def test_a_leaning_branch_needs_a_stem_that_keeps_its_first_gap_off_the_parent(tmp_path):
+    [error] = errors_of(tmp_path, design_data([branch(at_mm=50, heading_deg=-30)], hub=(80, 40)))
+    assert "linkage.chain.branches[0].stem_mm: joint 'fj1' is" in error and "make stem_mm" in error
+    fix = float(error.rsplit("make stem_mm ", 1)[1])
+    build_laminate(load_design(write(tmp_path, design_data([branch(at_mm=50, heading_deg=-30, stem_mm=fix)], hub=(80, 40)))))
 
 
 def test_mirror_names_clashing_are_duplicates_at_the_templates_line(tmp_path):
@@ -122,6 +130,13 @@ def test_mirror_names_clashing_are_duplicates_at_the_templates_line(tmp_path):
                                                                       width_mm=26)], hub=(110, 40))
     errors = errors_of(tmp_path, data)
     assert any("duplicate link name 'f22'" in e and "linkage.chain.branches[1].links[1].name" in e for e in errors), errors
+
+
+def test_branches_whose_stems_overlap_on_their_parent_are_refused(tmp_path):
+    # side by side, 20 mm wide, 15 mm apart: 5 mm by the 9 mm stems outside the palm (inside it they may cross)
+    [error] = errors_of(tmp_path, design_data([branch(at_mm=25, width_mm=20, links=finger("f", (20, 20))),
+                                               branch(at_mm=40, width_mm=20, links=finger("g", (20, 20)))], hub=(80, 40)))
+    assert "linkage.chain.branches[1]: a stem on link 'palm' and a stem on link 'palm' overlap by 45.00 mm^2" in error
 
 
 def test_repeat_needs_a_pitch(tmp_path):
@@ -233,3 +248,16 @@ def test_an_undefined_alias_and_an_overridden_merge_key_keep_their_line(tmp_path
         load_design(path)
     assert caught.value.render() == (f"{path}:{line_with(path, '<<: *pouch')}: linkage.chain.branches[0].links[1].joint.pouch"
                                      ".width_mm: Input should be greater than 0")
+
+
+def test_identify_write_refuses_a_joint_whose_block_its_mirror_shares(tmp_path):
+    from laminate.design_edit import write_identified
+
+    path = edited(tmp_path, "name: gripper_2finger", "name: gripper_copy")
+    before = path.read_text()
+    with pytest.raises(DesignError) as caught:
+        write_identified(load_design(path), {"knuckle_m": {"theta_max_deg": 70.0}})
+    [problem] = caught.value.problems
+    assert problem.field == "linkage.chain.branches[0].links[0].joint" and problem.line == line_with(path, "name: knuckle")
+    assert "copy of one branch with 'knuckle'" in problem.message
+    assert path.read_text() == before
