@@ -13,7 +13,9 @@ on the centre line; each link is named by a point inside its quadrilateral. The 
 outline-form data, validated as any outline, plus the map from each of its field paths to the
 field of the file it came from, so every later error names the chain's own field and line.
 
-Works on the validated chain's plain data (``Chain.model_dump``), so the spec can call it.
+The spec model of a branch is here too, generic over its links (the spec's chain links), and
+the expansion works on the validated chain's plain data (``Chain.model_dump``): this module needs
+nothing of the spec, which calls it from the linkage's validator.
 """
 
 from __future__ import annotations
@@ -77,7 +79,6 @@ class Branch(Strict, Generic[LinkT]):
         if self.repeat > 1 and self.pitch_mm <= 0:
             raise LocatedProblems([(f"repeat {self.repeat} needs pitch_mm > 0 (copies would lie on each other)", ("pitch_mm",))])
         return self
-
 
 
 def source_loc(sources: dict[FieldPath, FieldPath], loc: FieldPath) -> FieldPath:
