@@ -16,7 +16,7 @@ from pydantic import Field, ValidationError
 
 from laminate.design.errors import DesignError, Problem
 from laminate.design.identified import IdentifiedJoint
-from laminate.design.spec import validation_problems
+from laminate.design.problems import validation_problems
 from laminate.design.stack import Strict
 from laminate.design.suggest import did_you_mean
 from laminate.design.yamlio import load_yaml

@@ -12,13 +12,16 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, ValidationError, ValidationInfo, field_validator, model_validator
 
+from laminate.design.branches import Branch, outline_of_branches, source_loc
 from laminate.design.errors import DesignError, LocatedProblems, Problem
 from laminate.design.fields import NAME_PATTERN, Name, Point
 from laminate.design.hardware import Hardware, hardware_problems
 from laminate.design.identified import Identified
+from laminate.design.outline_file import OutlineFile, outline_points
 from laminate.design.port_spec import Ports
+from laminate.design.problems import validation_problems
 from laminate.design.stack import (
     BUILTIN_MATERIALS,
     MEASURED_WELD_WIDTH_MM,
@@ -34,7 +37,7 @@ from laminate.design.stack import (
     Process,
     Strict,
 )
-from laminate.design.suggest import did_you_mean, keys_at, values_at
+from laminate.design.suggest import did_you_mean
 from laminate.design.yamlio import FieldPath, format_loc, line_of, load_yaml
 
 # Pinocchio names its world body "universe"; a link or joint called that would clash with it.
@@ -175,7 +178,14 @@ class Chain(Strict):
     """A serial chain: the base link along +x from the origin, then links each behind a joint."""
 
     base: BaseLink
-    links: tuple[ChainLinkWithJoint, ...] = Field(min_length=1)
+    links: tuple[ChainLinkWithJoint, ...] = Field(default=(), description="the main chain's links, each behind its joint")
+    branches: tuple[Branch[ChainLinkWithJoint], ...] = Field(default=(), description="sub-chains leaving the sides of links")
+
+    @model_validator(mode="after")
+    def _has_a_joint(self) -> Chain:
+        if not self.links and not self.branches:
+            raise LocatedProblems([("a chain needs a joint: give links, branches or both", ("links",))])
+        return self
 
 
 class NamedPoint(Strict):
@@ -186,10 +196,17 @@ class NamedPoint(Strict):
 class Outline(Strict):
     """An explicit outline polygon split into links by joint axis lines (as in popupCAD)."""
 
-    points_mm: tuple[Point, ...] = Field(min_length=3, description="outline vertices, mm")
+    points_mm: tuple[Point, ...] = Field(default=(), min_length=3, description="outline vertices, mm (or give file)")
+    file: OutlineFile | None = Field(default=None, description="read points_mm from a layer of a DXF or SVG file")
     links: tuple[NamedPoint, ...] = Field(min_length=2, description="one named point in each link")
     base: Name = Field(description="name of the link fixed to the world")
     joints: tuple[OutlineJoint, ...] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _points_or_file(self, info: ValidationInfo) -> Outline:
+        """The points, or those read from ``file`` (relative to the folder in the validation context)."""
+        points = outline_points(self.points_mm, self.file, Path((info.context or {}).get("folder", ".")))
+        return self if points == self.points_mm else self.model_copy(update={"points_mm": points})
 
 
 class Linkage(Strict):
@@ -197,12 +214,19 @@ class Linkage(Strict):
 
     chain: Chain | None = None
     outline: Outline | None = None
+    # a chain with branches is laid out as its outline form: outline field -> the file's field
+    _sources: dict[FieldPath, FieldPath] = PrivateAttr(default_factory=dict)
 
     @model_validator(mode="after")
     def _exactly_one(self) -> Linkage:
         if (self.chain is None) == (self.outline is None):
             raise ValueError("give exactly one of 'chain' or 'outline'")
-        return self
+        if self.chain is None or not self.chain.branches:
+            return self
+        outline, sources = outline_of_branches(self.chain.model_dump(mode="json", exclude_none=True))
+        linkage = Linkage(outline=Outline.model_validate(outline))
+        linkage._sources = sources
+        return linkage
 
 
 class FixturePlate(Strict):
@@ -405,7 +429,7 @@ class Design(Strict):
         if self.hardware is not None:
             problems += hardware_problems(self.hardware, [name for name, _ in self._joint_name_fields()])
         if problems:
-            raise LocatedProblems(problems)
+            raise LocatedProblems([(message, source_loc(self.linkage._sources, loc)) for message, loc in problems])
         return self
 
     def _joint_name_fields(self) -> list[tuple[str, FieldPath]]:
@@ -478,11 +502,12 @@ class Design(Strict):
             assert self.linkage.outline is not None
             for index, joint in enumerate(self.linkage.outline.joints):
                 if joint.name == name:
-                    return ("linkage", "outline", "joints", index)
+                    return source_loc(self.linkage._sources, ("linkage", "outline", "joints", index))
         raise KeyError(name)
 
     def problem(self, message: str, loc: FieldPath = ()) -> Problem:
         """A problem located at field path ``loc`` of this design's file."""
+        loc = source_loc(self.linkage._sources, loc)
         return Problem(message, field=format_loc(loc), line=line_of(self._lines, loc) if loc else None)
 
     def error(self, message: str, loc: FieldPath = ()) -> DesignError:
@@ -525,7 +550,7 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
     if not isinstance(data, dict):
         raise DesignError(Problem("a design must be a mapping of keys to values", line=1), file)
     try:
-        design = Design.model_validate(data)
+        design = Design.model_validate(data, context={"folder": Path(file).parent})
     except ValidationError as err:
         raise DesignError(validation_problems(err, lines, Design), file) from None
     design._lines = lines
@@ -533,42 +558,6 @@ def design_from_data(data: Any, file: str = "<design>", lines: dict[FieldPath, i
     canonical = json.dumps(design.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
     design._hash = hashlib.sha256(canonical.encode()).hexdigest()
     return design
-
-
-# pydantic puts the chosen member of a union in the error location; these are not YAML keys.
-_UNION_TAGS = {"str", "int", "float", "list", "dict", "tuple", "function-after", "function-before"}
-
-
-def validation_problems(err: ValidationError, lines: dict[FieldPath, int],
-                        model: type[Strict] | None = None) -> list[Problem]:
-    """pydantic's errors as located problems: field path, YAML line, a message without pydantic's
-    prefixes (also for other files validated the same way, e.g. ``laminate emulate --plant``).
-    With the ``model`` validated, an unknown key or a value not among a field's choices says
-    which allowed one is closest ("did you mean")."""
-    problems = []
-    errors = err.errors()
-    for e in errors:
-        loc = tuple(p for p in e["loc"] if not (isinstance(p, str) and ("[" in p or p in _UNION_TAGS)))
-        if e["type"] == "too_short" and any(o is not e and o["loc"][: len(e["loc"])] == e["loc"] for o in errors):
-            continue  # a sequence whose items failed also reports itself as empty
-        message = e["msg"]
-        cause = e.get("ctx", {}).get("error")
-        if isinstance(cause, LocatedProblems):
-            for text, sub in cause.problems:
-                problems.append(Problem(text, field=format_loc(loc + sub), line=line_of(lines, loc + sub)))
-            continue
-        if e["type"] == "value_error" and cause is not None:
-            message = str(cause)  # without pydantic's "Value error, " prefix
-        elif e["type"] == "extra_forbidden":
-            message = f"unknown key {loc[-1]!r}" if loc else "unknown key"
-            if model is not None and loc:
-                message += did_you_mean(loc[-1], keys_at(model, e["loc"][:-1]))
-        elif e["type"] in ("literal_error", "enum") and model is not None:
-            message += did_you_mean(e["input"], values_at(model, e["loc"]))
-        elif e["type"] == "missing":
-            message = "required field is missing"
-        problems.append(Problem(message, field=format_loc(loc), line=line_of(lines, loc)))
-    return problems
 
 
 def load_design(path: str | Path) -> Design:
