@@ -4,7 +4,10 @@ Order: the sensor lines (where a reference channel gives the angle), the static 
 and what the known loads say about the scale), the transients (scale and damping), the pump map
 and each channel's dynamics. The stiffness scale of the static map and of the transients are
 combined by their variances (in log, each estimate's relative error), so whichever the data pins
-down better decides it.
+down better decides it; so is the damping's sum ``c_b0 + c_b1``, which the static map sees
+against the stiffness (the sweeps' rate) and the transients in the ringing's decay. The split of
+the damping between the pouches is not identified (:mod:`.dynamic`): the values hold the sum
+alone (``c_b_sum_nms_per_rad_psi``), which ``--write`` writes at the design's split.
 """
 
 from __future__ import annotations
@@ -74,20 +77,47 @@ class JointIdentification:
     pump_map: PumpMapFit | None
     channels: tuple[ChannelFit, ChannelFit]
     values: dict[str, Estimate]
-    """the identified: block's keys (c_k0_nm_per_rad_psi, ..., theta_max_deg)"""
+    """the identified: block's keys (c_k0_nm_per_rad_psi, ..., theta_max_deg), the damping as its
+    sum ``c_b_sum_nms_per_rad_psi``"""
     coverage: Coverage
+    damping_share0: float = 0.5
+    """the design's c_b0 / (c_b0 + c_b1): the split ``--write`` gives the identified sum"""
+
+
+def by_variance(estimates: list[tuple[float, float]]) -> tuple[float, float]:
+    """(value, relative error) of positive estimates given as (value, relative error), combined in
+    log by their inverse variances; an estimate with no finite positive error counts for nothing
+    (all such: the first value, its error infinite)."""
+    used = [(v, r) for v, r in estimates if v > 0 and math.isfinite(r) and r > 0]
+    if not used:
+        return estimates[0][0], math.inf
+    w = [1.0 / r**2 for _, r in used]
+    log_value = sum(wk * math.log(v) for wk, (v, _) in zip(w, used, strict=True)) / sum(w)
+    return math.exp(log_value), 1.0 / math.sqrt(sum(w))
 
 
 def _combined_scale(static: StaticFit, dynamic: DynamicFit | None) -> tuple[float, float]:
     """(c0, relative error of c0) from both fits' views of the scale."""
     c0, rel_s = static.c_k0.value, static.c_k0.stderr / static.c_k0.value
-    if dynamic is None or not math.isfinite(dynamic.scale.stderr) or dynamic.scale.stderr <= 0:
+    if dynamic is None:
         return c0, rel_s
-    rel_d = dynamic.scale.stderr / dynamic.scale.value
-    w_s = 1.0 / rel_s**2 if math.isfinite(rel_s) and rel_s > 0 else 0.0
-    w_d = 1.0 / rel_d**2
-    log_c0 = math.log(c0) + w_d * math.log(dynamic.scale.value) / (w_s + w_d)
-    return math.exp(log_c0), 1.0 / math.sqrt(w_s + w_d)
+    return by_variance([(c0, rel_s), (c0 * dynamic.scale.value, dynamic.scale.stderr / dynamic.scale.value)])
+
+
+def _relative(e: Estimate) -> float:
+    return e.stderr / e.value if e.value > 0 else math.inf
+
+
+def _combined_damping(design_sum: float, static: StaticFit, c0: float, rel0: float,
+                      dynamic: DynamicFit | None) -> Estimate:
+    """c_b0 + c_b1 from both fits: the static map's factor on the design's damping seen against its
+    own stiffness (so scaled to the combined c0), and the transients'."""
+    f = static.damping_factor
+    views = [(f.value * design_sum * c0 / static.c_k0.value, math.hypot(_relative(f), rel0))]
+    if dynamic is not None:
+        views.append((dynamic.c_b_sum.value, _relative(dynamic.c_b_sum)))
+    value, rel = by_variance(views)
+    return Estimate(value, value * rel)
 
 
 def _pump_start() -> np.ndarray:
@@ -106,8 +136,10 @@ def segments_of(model: BenchModel, logs: list[Log]) -> list[Segment]:
 def identify_joint(model: BenchModel, segments: list[Segment], i: int) -> JointIdentification:
     sensors = fit_sensors(segments, i)
     static = fit_static(model, segments, i)
+    j = model.joints[i]
+    design_sum = j.c_b0_nms_per_rad_psi + j.c_b1_nms_per_rad_psi
     dynamic = fit_dynamic(model, segments, i, static.c_k0.value, static.c_k1.value, static.theta_min_rad.value,
-                          static.theta_max_rad.value)
+                          static.theta_max_rad.value, static.damping_factor.value * design_sum)
     c0, rel0 = _combined_scale(static, dynamic)
     ratio = static.ratio
     rel1 = math.sqrt(rel0**2 + (ratio.stderr / ratio.value) ** 2)
@@ -116,14 +148,12 @@ def identify_joint(model: BenchModel, segments: list[Segment], i: int) -> JointI
         "c_k1_nm_per_rad_psi": Estimate(c0 * ratio.value, c0 * ratio.value * rel1),
         "theta_min_deg": Estimate(static.theta_min_rad.value * DEG, static.theta_min_rad.stderr * DEG),
         "theta_max_deg": Estimate(static.theta_max_rad.value * DEG, static.theta_max_rad.stderr * DEG),
+        "c_b_sum_nms_per_rad_psi": _combined_damping(design_sum, static, c0, rel0, dynamic),
     }
-    if dynamic is not None:
-        values["c_b0_nms_per_rad_psi"] = dynamic.c_b0
-        values["c_b1_nms_per_rad_psi"] = dynamic.c_b1
     start = _pump_start()
     channels = tuple(fit_channel(segments, i, side, model.hardware.supply_v, start) for side in (0, 1))
     return JointIdentification(model.names[i], sensors, static, dynamic, fit_pump_map(segments, i), channels,  # type: ignore[arg-type]
-                               values, coverage_of(static))
+                               values, coverage_of(static), j.c_b0_nms_per_rad_psi / design_sum if design_sum > 0 else 0.5)
 
 
 def identify(model: BenchModel, logs: list[Log]) -> list[JointIdentification]:
@@ -186,12 +216,15 @@ def flagged(model: BenchModel, results: list[JointIdentification]) -> dict[str, 
 
 def identified_values(results: list[JointIdentification], skip: dict[str, tuple[str, ...]] | None = None) -> dict[str, dict]:
     """What ``--write`` puts in each joint's ``identified:`` block: every value the data pinned
-    down (a finite standard error) but those in ``skip`` (:func:`flagged`), the sensor lines and
-    the pump map where they were fitted."""
+    down (a finite standard error) but those in ``skip`` (:func:`flagged`), the damping's sum as
+    c_b0 and c_b1 at the design's split, the sensor lines and the pump map where they were fitted."""
     out: dict[str, dict] = {}
     for r in results:
         left_out = set((skip or {}).get(r.name, ()))
         entry: dict = {k: e.value for k, e in r.values.items() if math.isfinite(e.stderr) and k not in left_out}
+        if "c_b_sum_nms_per_rad_psi" in entry:  # the sum identified, at the design's split
+            total = entry.pop("c_b_sum_nms_per_rad_psi")
+            entry["c_b0_nms_per_rad_psi"], entry["c_b1_nms_per_rad_psi"] = r.damping_share0 * total, (1 - r.damping_share0) * total
         if r.sensors is not None:
             s = r.sensors
             entry["sensors"] = {"ct1_v_per_rad": s.ct1_v_per_rad.value, "ct2_v": s.ct2_v.value,

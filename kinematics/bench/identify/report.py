@@ -12,10 +12,10 @@ from kinematics.bench.identify.stats import Estimate
 from kinematics.bench.model import BenchModel
 from kinematics.view.figures import new_figure, save_figure
 
-DESIGN_KEYS = {  # identified key -> (JointParams field, to the key's unit)
-    "c_k0_nm_per_rad_psi": ("c_k0_nm_per_rad_psi", 1.0), "c_k1_nm_per_rad_psi": ("c_k1_nm_per_rad_psi", 1.0),
-    "c_b0_nms_per_rad_psi": ("c_b0_nms_per_rad_psi", 1.0), "c_b1_nms_per_rad_psi": ("c_b1_nms_per_rad_psi", 1.0),
-    "theta_min_deg": ("theta_min_rad", DEG), "theta_max_deg": ("theta_max_rad", DEG),
+DESIGN_KEYS = {  # identified key -> (JointParams fields summed, to the key's unit)
+    "c_k0_nm_per_rad_psi": (("c_k0_nm_per_rad_psi",), 1.0), "c_k1_nm_per_rad_psi": (("c_k1_nm_per_rad_psi",), 1.0),
+    "c_b_sum_nms_per_rad_psi": (("c_b0_nms_per_rad_psi", "c_b1_nms_per_rad_psi"), 1.0),
+    "theta_min_deg": (("theta_min_rad",), DEG), "theta_max_deg": (("theta_max_rad",), DEG),
 }
 
 
@@ -27,13 +27,14 @@ def _row(key: str, e: Estimate, before: float | None = None) -> str:
 
 def report_text(model: BenchModel, results: list[JointIdentification], logs: list[str]) -> str:
     lines = [f"# Identification of {model.design.name}", "",
-             f"From {len(logs)} log(s): {', '.join(logs)}. Standard errors are widened for the residuals' "
-             "lag-one autocorrelation (a time series' residuals are not independent).", ""]
+             f"From {len(logs)} log(s): {', '.join(logs)}. Standard errors are HAC (Newey-West) ones: a time "
+             "series' residuals are not independent. `c_b_sum_nms_per_rad_psi` is the damping's sum c_b0 + c_b1: "
+             "the split between the pouches is not identified (`--write` keeps the design's split).", ""]
     for r, joint in zip(results, model.joints, strict=True):
         lines += [f"## Joint {r.name}", "", "| value | fitted | standard error | design |", "|---|---|---|---|"]
         for key, e in r.values.items():
-            field, scale = DESIGN_KEYS[key]
-            lines.append(_row(key, e, getattr(joint, field) * scale))
+            fields, scale = DESIGN_KEYS[key]
+            lines.append(_row(key, e, sum(getattr(joint, f) for f in fields) * scale))
         s = r.static
         lines += ["", f"Static map (1)/(5): {s.samples} quasi-static samples, residual {s.residual_rad * DEG:.2f} deg RMS; "
                       f"ratio c1/c0 = {s.ratio.value:.4g} ± {s.ratio.stderr:.2g}; the known loads "
@@ -42,9 +43,10 @@ def report_text(model: BenchModel, results: list[JointIdentification], logs: lis
         if r.dynamic is not None:
             d = r.dynamic
             lines.append(f"Transients (4): {d.windows} windows, residual {d.residual_rad * DEG:.2f} deg RMS; scale on the static "
-                         f"c_k {d.scale.value:.4g} ± {d.scale.stderr:.2g}.")
+                         f"c_k {d.scale.value:.4g} ± {d.scale.stderr:.2g}; c_b0 + c_b1 {d.c_b_sum.value:.4g} ± "
+                         f"{d.c_b_sum.stderr:.2g}.")
         else:
-            lines.append("Transients (4): no step of this joint's pumps away from its limits: c_b not identified.")
+            lines.append("Transients (4): no step of this joint's pumps away from its limits: c_b from the static map alone.")
         if r.sensors is not None:
             lines += ["", "| sensor value | fitted | standard error |", "|---|---|---|"]
             lines += [_row(k, e)[:-3] + "|" for k, e in r.sensors.values().items()]
