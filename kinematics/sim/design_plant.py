@@ -8,7 +8,7 @@ Per joint, each value from the block where it gives one, else the fallback:
   geometry and Table 2's damping (:func:`laminate.joint_physics.lumped_parameters`);
 - the two pump-channels (top, bottom): ``pump`` (:func:`pumps_of`), else Table 2's pump; each
   channel's ``R_f`` and ``C_f`` from the layout (:mod:`laminate.pneumatics`), or Table 2's for a
-  joint with an ``identified:`` block, the thesis's identified case (:func:`joint_pumps`);
+  joint with an ``identified:`` block without ``pump``, the thesis's identified case (:func:`joint_pumps`);
 - the simulated sensors: ``sensors`` (:func:`sensors_of`), else :data:`DEFAULT_SENSORS`;
 - the estimator's lines and variances: ``sensors`` (:func:`estimator_of`), else matched to the
   default sensors;
@@ -97,11 +97,13 @@ def with_channel(pump: PumpChannelParams, channel: PouchChannel) -> PumpChannelP
 
 def joint_pumps(channels: dict[tuple[str, str], PouchChannel], name: str, identified: Any) -> tuple[PumpPair, str]:
     """The joint's (top, bottom) pump-channels and where their channels come from: a joint with an
-    ``identified:`` block is the identified case, Table 2's channel inside :func:`pumps_of`
-    (``identified``; the bench's fit of the pump's mode holds Table 2's channel inside it, docs/model.md
-    §8); any other gets its channels' ``R_f`` and ``C_f`` from the layout (``geometry``)."""
+    ``identified:`` block but no ``pump`` in it is the thesis's identified case, Table 2's pump and
+    channel (``identified``); any other gets its channels' ``R_f`` and ``C_f`` from the layout
+    (``geometry``), under the identified pump's map and mode where the block has them (``laminate
+    identify`` fits the pump's mode apart from the channel's lag, docs/model.md §8, and writes no
+    channel value: the layout's stay)."""
     pumps = pumps_of(identified)
-    if identified is not None:
+    if identified is not None and _block(identified, "pump") is None:
         return pumps, "identified"
     return (with_channel(pumps[0], channels[(name, "top")]), with_channel(pumps[1], channels[(name, "bottom")])), "geometry"
 
@@ -272,7 +274,7 @@ def design_joint_plant(design: Design) -> Plant:
     sources: dict[str, str] = {}
     if _block(ident, "pump") is not None:
         sources.update(dict.fromkeys(_PUMP_SYMBOLS,
-                                     f"{where}.pump (A_p diagonal and mode, Table 2's R_m, L_m, K_t, K_v, channel)"))
+                                     f"{where}.pump (A_p diagonal and mode, Table 2's R_m, L_m, K_t, K_v)"))
     if _block(ident, "sensors") is not None:
         sources.update({symbol: f"{where}.sensors.{what}" for symbol, what in _SENSOR_SOURCES.items()})
     laminate = build_laminate(design)

@@ -55,6 +55,7 @@ def identify(
         payload["program"] = {path.name: program_parts(log) for path, log in zip(logs, data, strict=True)}
         beyond = beyond_geometry(model, results)
         payload["beyond_geometry"] = {name: list(keys) for name, keys in beyond.items()}
+        payload["not_written"] = {name: list(keys) for name, keys in flagged(model, results).items()}
         (tmp / "identify.json").write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n", encoding="utf-8")
         plots = write_plots(results, tmp)
         (tmp / "identify.md").write_text(report_text(model, results, [p.name for p in logs]), encoding="utf-8")
@@ -94,6 +95,11 @@ def _warn_coverage(console: object, payload: dict) -> None:
         if keys:
             say(f"[yellow]warning:[/] joint {joint!r}: {', '.join(keys)} identified beyond the pouch geometry's stroke "
                 "(the fit or the reference's calibration is off): not written by --write without --force", highlight=False)
+    for joint, keys in payload["not_written"].items():
+        if "pump" in keys:
+            say(f"[yellow]warning:[/] joint {joint!r}: no pump map fitted (the logs hold no plateaus): its values would "
+                "give it Table 2's pump and channel in place of its layout's; not written by --write without --force",
+                highlight=False)
     for joint, c in payload["coverage"].items():
         lo, hi = c["observed_deg"]
         if c["extrapolated"]:

@@ -207,11 +207,21 @@ def beyond_geometry(model: BenchModel, results: list[JointIdentification]) -> di
     return out
 
 
+NO_PUMP = "pump"
+"""The flag of a joint :func:`identified_values` leaves out whole: no pump map fitted (the log holds
+no plateaus) on a joint without an ``identified:`` block, which one would turn from its layout's
+channels to Table 2's pump and channel (:func:`kinematics.sim.design_plant.joint_pumps`)."""
+
+
 def flagged(model: BenchModel, results: list[JointIdentification]) -> dict[str, tuple[str, ...]]:
     """Per joint, the values ``--write`` leaves out unless forced: limits extrapolated past what the
-    sweeps saw (:class:`Coverage`) and limits past the pouch geometry's stroke (:func:`beyond_geometry`)."""
+    sweeps saw (:class:`Coverage`), limits past the pouch geometry's stroke (:func:`beyond_geometry`),
+    and :data:`NO_PUMP`."""
     beyond = beyond_geometry(model, results)
-    return {r.name: tuple(dict.fromkeys((*r.coverage.extrapolated, *beyond[r.name]))) for r in results}
+    specs = {j.name: j for j in model.design.joints}
+    return {r.name: tuple(dict.fromkeys((*r.coverage.extrapolated, *beyond[r.name],
+                                         *((NO_PUMP,) if r.pump_map is None and specs[r.name].identified is None else ()))))
+            for r in results}
 
 
 def identified_values(results: list[JointIdentification], skip: dict[str, tuple[str, ...]] | None = None) -> dict[str, dict]:
@@ -221,6 +231,8 @@ def identified_values(results: list[JointIdentification], skip: dict[str, tuple[
     out: dict[str, dict] = {}
     for r in results:
         left_out = set((skip or {}).get(r.name, ()))
+        if NO_PUMP in left_out:
+            continue
         entry: dict = {k: e.value for k, e in r.values.items() if math.isfinite(e.stderr) and k not in left_out}
         if "c_b_sum_nms_per_rad_psi" in entry:  # the sum identified, at the design's split
             total = entry.pop("c_b_sum_nms_per_rad_psi")
