@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,7 +30,8 @@ def staged_log(model: BenchModel, truth: Truth) -> Log:
     n = len(model.names)
     supply = model.hardware.supply_v
     probe_log, probe = run_program_simulated(model, truth, identification_program(n, supply, scales=(PROBE_SCALES,) * n))
-    log, run = run_program_simulated(model, truth, identification_program(n, supply, scales=scaled(model, measure_probe(model, probe_log))))
+    program = identification_program(n, supply, scales=scaled(model, measure_probe(model, probe_log)))
+    log, run = run_program_simulated(model, truth, program)
     assert probe.stop_reason is None and run.stop_reason is None
     return log
 
@@ -59,12 +61,12 @@ def test_the_3dof_under_gravity_is_identified_without_bias_and_its_standard_erro
             total += 1
             inside += abs(e.value - t) <= 3 * e.stderr
     assert inside >= 0.8 * total
+    from kinematics.robot.chain import build_chain
     from kinematics.sim.design_plant import chain_model
     from laminate.design_edit import write_identified
     from laminate.geometry import build_laminate
-    from kinematics.robot.chain import build_chain
 
-    def channels(path):  # noqa: ANN001, ANN202
+    def channels(path: Path) -> tuple[list[tuple[float, float]], dict[str, dict[str, str]]]:
         laminate = build_laminate(load_design(path))
         m = chain_model(laminate, build_chain(laminate))
         return [(p.R_f_ns_per_m5, p.C_f_m5_per_n) for pair in m.pumps for p in pair], m.sources
@@ -76,9 +78,11 @@ def test_the_3dof_under_gravity_is_identified_without_bias_and_its_standard_erro
     assert all(j.identified is not None and j.identified.pump is not None for j in written)
     assert after == before and all(s["R_f"] == "geometry" for s in sources.values())
     for j, r in zip(written, results, strict=True):  # the sum, at the design's split
-        total = r.values["c_b_sum_nms_per_rad_psi"].value
-        assert j.identified.c_b0_nms_per_rad_psi + j.identified.c_b1_nms_per_rad_psi == pytest.approx(total, rel=1e-3)
-        assert j.identified.c_b0_nms_per_rad_psi == pytest.approx(j.identified.c_b1_nms_per_rad_psi, rel=1e-3)
+        ident = j.identified
+        assert ident is not None and ident.c_b0_nms_per_rad_psi is not None and ident.c_b1_nms_per_rad_psi is not None
+        damping = r.values["c_b_sum_nms_per_rad_psi"].value
+        assert ident.c_b0_nms_per_rad_psi + ident.c_b1_nms_per_rad_psi == pytest.approx(damping, rel=1e-3)
+        assert ident.c_b0_nms_per_rad_psi == pytest.approx(ident.c_b1_nms_per_rad_psi, rel=1e-3)
 
 
 def test_the_single_joints_damping_sum_is_identified_within_its_errors():

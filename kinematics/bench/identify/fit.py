@@ -236,7 +236,8 @@ def identified_values(results: list[JointIdentification], skip: dict[str, tuple[
         entry: dict = {k: e.value for k, e in r.values.items() if math.isfinite(e.stderr) and k not in left_out}
         if "c_b_sum_nms_per_rad_psi" in entry:  # the sum identified, at the design's split
             total = entry.pop("c_b_sum_nms_per_rad_psi")
-            entry["c_b0_nms_per_rad_psi"], entry["c_b1_nms_per_rad_psi"] = r.damping_share0 * total, (1 - r.damping_share0) * total
+            entry["c_b0_nms_per_rad_psi"] = r.damping_share0 * total
+            entry["c_b1_nms_per_rad_psi"] = (1 - r.damping_share0) * total
         if r.sensors is not None:
             s = r.sensors
             entry["sensors"] = {"ct1_v_per_rad": s.ct1_v_per_rad.value, "ct2_v": s.ct2_v.value,
