@@ -84,12 +84,13 @@ def test_identified_pump_and_sensors_reach_the_single_joint_simulator(tmp_path):
     assert sources["ct1"] == "design: joint 'joint' identified.sensors.ct1_v_per_rad"
     assert sources["R_m"] == "Table 2" and "assumption" in shipped["params"]["sources"]["ct1"]
     assert ours["metrics"]["final_pressures_psi"] == pytest.approx([0.25 * 6, 0.3 * 3], abs=2e-3)
-    # the faster, better damped pump settles its pressure step sooner than Table 2's
+    # a block with the bench's pump fit keeps the layout's channel (identify writes no channel
+    # value); the shipped block without one is the thesis's case, Table 2's channel
+    assert sources["R_f"].startswith("geometry") and shipped["params"]["sources"]["R_f"].startswith("Table 2")
+    # the better damped pump behind the slower film channel does not overshoot; Table 2's does
     mine, theirs = _columns(tmp_path / "ours"), _columns(tmp_path / "shipped")
-    fast = _settling_s(mine["t_s"], mine["joint_p_top_psi"])
-    slow = _settling_s(theirs["t_s"], theirs["joint_p_top_psi"])
-    assert fast < slow / 3, (fast, slow)
-    assert mine["joint_p_top_psi"].max() < 1.2 * mine["joint_p_top_psi"][-1] < theirs["joint_p_top_psi"].max()
+    assert mine["joint_p_top_psi"].max() < 1.02 * mine["joint_p_top_psi"][-1]
+    assert theirs["joint_p_top_psi"].max() > 1.2 * theirs["joint_p_top_psi"][-1]
 
 
 def test_noisier_identified_sensors_give_a_worse_estimate(tmp_path):
@@ -139,8 +140,9 @@ def _pump(a00: float, a11: float, **mode: float) -> dict:
 
 def test_each_joint_of_a_chain_runs_its_own_pumps(tmp_path):
     """j1 keeps Table 2's pumps, j2 has fast strong ones, j3 Table 2's mode at other gains: open
-    loop at the same voltages each joint reaches its own A_p V, j3's pressures are j1's scaled by
-    the gains, and the model-based bank designs each joint's pressure loops for its own pumps."""
+    loop at the same voltages each joint reaches its own A_p V, the joints with the bench's pump
+    fit keep their layout's channels, and the model-based bank designs each joint's pressure loops
+    for its own pumps."""
     data = control_chain_data(3)
     links = data["linkage"]["chain"]["links"]
     links[0]["joint"]["identified"] = {}  # the identified case: Table 2's channel, as the others
@@ -158,16 +160,14 @@ def test_each_joint_of_a_chain_runs_its_own_pumps(tmp_path):
     assert joints["j2"]["pump"]["top"]["natural_frequency_rad_s"] == pytest.approx(12.0, rel=1e-9)
     assert joints["j3"]["pump"]["bottom"]["dc_gain_psi_per_v"] == pytest.approx(0.25, rel=1e-12)
     assert [joints[j]["p_max_psi"] for j in ("j1", "j2", "j3")] == pytest.approx([2.4, 0.15 * 12, 0.1 * 12])
-    c = _columns(tmp_path / "open")
-    for side, scale in (("top", 0.5), ("bottom", 1.25)):  # the linear channel: the same mode, another gain
-        assert c[f"j3_p_{side}_psi"] == pytest.approx(scale * c[f"j1_p_{side}_psi"], rel=1e-6, abs=1e-8)
-    assert _settling_s(c["t_s"], c["j2_p_top_psi"]) < _settling_s(c["t_s"], c["j1_p_top_psi"]) / 3
+    # identify fits the pump's mode apart from the channel's lag and writes no channel value
+    assert [joints[j]["sources"]["R_f"] for j in ("j1", "j2", "j3")] == ["identified", "geometry", "geometry"]
     gains = _simulate(path, tmp_path / "bank", "--task", "step", "--duration", "1")["gains"]["joints"]
     assert gains["j1"]["low_level"]["top"]["ff_v_per_psi"] == pytest.approx(5.0)
     assert gains["j2"]["low_level"]["top"]["ff_v_per_psi"] == pytest.approx(1 / 0.3)
     assert gains["j2"]["low_level"]["bottom"]["ff_v_per_psi"] == pytest.approx(1 / 0.15)
-    j3 = gains["j3"]["pressure_loop"]  # the same mode: the same crossover, the gain in inverse
-    assert j3["top"]["kp_v_per_psi"] == pytest.approx(2.5 * j3["bottom"]["kp_v_per_psi"], rel=1e-9)
+    j3 = gains["j3"]["pressure_loop"]  # the same mode: about the same crossover (its two channels'
+    assert j3["top"]["kp_v_per_psi"] == pytest.approx(2.5 * j3["bottom"]["kp_v_per_psi"], rel=0.05)  # lengths differ)
     kp = {j: gains[j]["pressure_loop"]["top"]["kp_v_per_psi"] for j in ("j1", "j2")}
     assert kp["j2"] < 0.9 * kp["j1"]  # j2's pump gives more pressure per volt near the crossover
 
@@ -186,15 +186,13 @@ def _table2_as_identified(data: dict) -> dict:
 
 
 def test_table2_values_written_as_identified_reproduce_the_default_run(tmp_path):
-    """Against the shipped arm in the identified case (an empty block: Table 2's channel)."""
-    path, plain = tmp_path / "arm.yaml", tmp_path / "plain.yaml"
+    """Against the shipped arm as it is: a block with the bench's pump fit keeps the layout's
+    channels, as a joint without a block does (identify writes no channel value)."""
+    path = tmp_path / "arm.yaml"
     path.write_text(yaml.safe_dump(_table2_as_identified(yaml.safe_load(ARM.read_text()))))
-    data = yaml.safe_load(ARM.read_text())
-    for link in data["linkage"]["chain"]["links"]:
-        link["joint"]["identified"] = {}
-    plain.write_text(yaml.safe_dump(data))
     args = ("--task", "circle", "--duration", "3")
-    ours, shipped = _simulate(path, tmp_path / "ours", *args), _simulate(plain, tmp_path / "shipped", *args)
+    ours, shipped = _simulate(path, tmp_path / "ours", *args), _simulate(ARM, tmp_path / "shipped", *args)
+    assert all(j["sources"]["R_f"] == "geometry" for j in ours["params"]["joints"].values())
     assert all(j["sources"]["pump"] == j["sources"]["sensors"] == "identified" for j in ours["params"]["joints"].values())
     assert all(j["sources"]["pump"] == j["sources"]["sensors"] == "default" for j in shipped["params"]["joints"].values())
 
@@ -211,7 +209,7 @@ def test_table2_values_written_as_identified_reproduce_the_default_run(tmp_path)
     theirs = dict(numbers(shipped["metrics"]))
     assert theirs.keys() == dict(numbers(ours["metrics"])).keys()
     for key, value in numbers(ours["metrics"]):
-        assert value == pytest.approx(theirs[key], rel=1e-9, abs=1e-12), key
+        assert value == pytest.approx(theirs[key], rel=1e-4, abs=1e-9), key  # round-off: the mode rebuilt to J_m, b_m
 
 
 GENERATED = {"chain1": chain_data(1), "chain3": control_chain_data(3), "chain5": control_chain_data(5), "tree": tree_data()}
