@@ -42,6 +42,7 @@ JACOBIAN_STEPS = (1e-4, 1e-3)  # log s, c_b0 + c_b1 in DAMPING_UNIT
 DAMPING_UNIT = 1e-4  # the fit's unit of c_b, N m s/(rad psi): Table 2's
 PERTURB_RAD = 1e-3  # initial-state perturbations of the linear fit of each window's start
 PERTURB_RAD_S = 1e-2
+SHAPE_STEP = 1e-3  # on log c1/c0 and on each limit (rad), for the sensitivity to the static map's values
 PRESSURE_CUTOFF_HZ = 4.0
 """The windows' pressures are low-passed (zero phase) at this before they drive eq (4): the
 measured pressure's noise (the ADC's counts) would otherwise shake the simulated link at its
@@ -146,10 +147,17 @@ def _jacobian(residuals: Callable[[np.ndarray], np.ndarray], x: np.ndarray, at: 
 
 
 def fit_dynamic(model: BenchModel, segments: list[Segment], joint: int, c0: float, c1: float, theta_min: float,
-                theta_max: float, damping_sum: float | None = None) -> DynamicFit | None:
+                theta_max: float, damping_sum: float | None = None,
+                shape_covariance: np.ndarray | None = None) -> DynamicFit | None:
     """None when the logs hold no step of this joint's pumps. The scale is first found on a grid
     at ``damping_sum`` (the static map's, else the design's; the ringing of a lightly damped link
-    makes the fit's error many-valleyed in the scale), then refined with the damping."""
+    makes the fit's error many-valleyed in the scale), then refined with the damping.
+
+    The windows take the static map's ratio and limits as given; their errors
+    (``shape_covariance``, of log c1/c0, theta_min, theta_max) pass into the scale's and the
+    damping's by the fit's sensitivity to them (the Gauss-Newton step ``-J_x^+ J_shape``): on a
+    chain, whose windows mostly follow the static map, the scale otherwise came out to 0.5 % with
+    errors of 3 %."""
     margin = math.radians(STOP_MARGIN_DEG)
     ws = [w for w in windows(model, segments, joint)
           if w.theta.min() > theta_min + margin and w.theta.max() < theta_max - margin
@@ -162,8 +170,8 @@ def fit_dynamic(model: BenchModel, segments: list[Segment], joint: int, c0: floa
     design_sum = j.c_b0_nms_per_rad_psi + j.c_b1_nms_per_rad_psi
     share0 = j.c_b0_nms_per_rad_psi / design_sum if design_sum > 0 else 0.5
 
-    def residuals(x: np.ndarray) -> np.ndarray:
-        sims = _responses(x, ws, c0, c1, share0, theta_min, theta_max, buffers)
+    def residuals(x: np.ndarray, shape: tuple[float, float, float] = (c1, theta_min, theta_max)) -> np.ndarray:
+        sims = _responses(x, ws, c0, shape[0], share0, shape[1], shape[2], buffers)
         return np.concatenate([sim - w.theta for sim, w in zip(sims, ws, strict=True)])
 
     b0 = (damping_sum if damping_sum is not None else design_sum) / DAMPING_UNIT
@@ -173,7 +181,15 @@ def fit_dynamic(model: BenchModel, segments: list[Segment], joint: int, c0: floa
     x0 = np.clip(np.array([best, b0]), lower + 1e-9, upper - 1e-9)
     # a scalar diff_step is array_like to scipy; its stubs want a sequence
     result = least_squares(residuals, x0, bounds=(lower, upper), diff_step=1e-4)  # type: ignore[arg-type]
-    err = standard_errors(_jacobian(residuals, result.x, result.fun), result.fun)
+    jac = _jacobian(residuals, result.x, result.fun)
+    variance = standard_errors(jac, result.fun) ** 2
+    if shape_covariance is not None and np.all(np.isfinite(shape_covariance)):
+        shifted = [(c1 * math.exp(SHAPE_STEP), theta_min, theta_max), (c1, theta_min + SHAPE_STEP, theta_max),
+                   (c1, theta_min, theta_max + SHAPE_STEP)]
+        j_shape = np.column_stack([(residuals(result.x, shape) - result.fun) / SHAPE_STEP for shape in shifted])
+        sensitivity = -np.linalg.pinv(jac) @ j_shape
+        variance = variance + np.diag(sensitivity @ shape_covariance @ sensitivity.T)
+    err = np.sqrt(variance)
     s = math.exp(result.x[0])
     sims = _responses(result.x, ws, c0, c1, share0, theta_min, theta_max, buffers)
     return DynamicFit(Estimate(s, s * err[0]), Estimate(float(result.x[1]) * DAMPING_UNIT, err[1] * DAMPING_UNIT),

@@ -87,13 +87,18 @@ class JointIdentification:
 def by_variance(estimates: list[tuple[float, float]]) -> tuple[float, float]:
     """(value, relative error) of positive estimates given as (value, relative error), combined in
     log by their inverse variances; an estimate with no finite positive error counts for nothing
-    (all such: the first value, its error infinite)."""
+    (all such: the first value, its error infinite). Where they disagree by more than their errors
+    say, the error is widened by the Particle Data Group's scale factor ``sqrt(chi^2 / (N - 1))``:
+    then one view's model misses something, and which is not known."""
     used = [(v, r) for v, r in estimates if v > 0 and math.isfinite(r) and r > 0]
     if not used:
         return estimates[0][0], math.inf
-    w = [1.0 / r**2 for _, r in used]
-    log_value = sum(wk * math.log(v) for wk, (v, _) in zip(w, used, strict=True)) / sum(w)
-    return math.exp(log_value), 1.0 / math.sqrt(sum(w))
+    w = np.array([1.0 / r**2 for _, r in used])
+    logs = np.log([v for v, _ in used])
+    log_value = float(w @ logs / w.sum())
+    chi2 = float(w @ (logs - log_value) ** 2)
+    scale = math.sqrt(chi2 / (len(used) - 1)) if len(used) > 1 else 1.0
+    return math.exp(log_value), max(scale, 1.0) / math.sqrt(float(w.sum()))
 
 
 def _combined_scale(static: StaticFit, dynamic: DynamicFit | None) -> tuple[float, float]:
@@ -139,7 +144,7 @@ def identify_joint(model: BenchModel, segments: list[Segment], i: int) -> JointI
     j = model.joints[i]
     design_sum = j.c_b0_nms_per_rad_psi + j.c_b1_nms_per_rad_psi
     dynamic = fit_dynamic(model, segments, i, static.c_k0.value, static.c_k1.value, static.theta_min_rad.value,
-                          static.theta_max_rad.value, static.damping_factor.value * design_sum)
+                          static.theta_max_rad.value, static.damping_factor.value * design_sum, static.shape_covariance)
     c0, rel0 = _combined_scale(static, dynamic)
     ratio = static.ratio
     rel1 = math.sqrt(rel0**2 + (ratio.stderr / ratio.value) ** 2)

@@ -29,7 +29,7 @@ import pinocchio as pin
 from scipy.optimize import least_squares
 
 from kinematics.bench.identify.data import Segment
-from kinematics.bench.identify.stats import Estimate, combined_stderr, rms, standard_errors
+from kinematics.bench.identify.stats import Estimate, combined_stderr, covariance, rms, standard_errors
 from kinematics.bench.model import BenchModel
 
 DECIMATE_TO_HZ = 50.0  # the low-passed data holds nothing above 1 Hz
@@ -55,6 +55,8 @@ class StaticFit:
     samples: int
     data: tuple[np.ndarray, np.ndarray]
     """(measured, fitted) angle of the samples used, rad"""
+    shape_covariance: np.ndarray
+    """3 x 3: the covariance of (log c1/c0, theta_min, theta_max), which the transients take as given"""
 
 
 @dataclass(frozen=True)
@@ -132,6 +134,7 @@ def fit_static(model: BenchModel, segments: list[Segment], joint: int) -> Static
     result = least_squares(residuals, x1, bounds=(lower, upper), x_scale=[1.0, 1.0, 0.1, 0.1, 1.0])
     jac = np.asarray(result.jac)  # dense: least_squares' default
     err = standard_errors(jac, result.fun)
+    shape_cov = covariance(jac, result.fun)[1:4, 1:4]
     log_c1_err = combined_stderr(jac, result.fun, np.array([1.0, 1.0, 0.0, 0.0, 0.0]))
     # the single-joint model knows no load but the link's inertia, which the low-passed data
     # hardly excites: what it says of the scale is noise, so the transients alone decide it
@@ -139,6 +142,7 @@ def fit_static(model: BenchModel, segments: list[Segment], joint: int) -> Static
         # the known loads do not pin the scale down: keep the design's, with no information (nor
         # on the damping, which the map sees only over the stiffness)
         result, err = shape, np.concatenate([[math.inf], standard_errors(np.asarray(shape.jac), shape.fun)])
+        shape_cov = covariance(np.asarray(shape.jac), shape.fun)[0:3, 0:3]
         result.x = x1
         err[4] = math.inf
         log_c1_err = math.inf
@@ -146,4 +150,4 @@ def fit_static(model: BenchModel, segments: list[Segment], joint: int) -> Static
     ratio = math.exp(result.x[1])
     return StaticFit(Estimate(c0, c0 * err[0]), Estimate(c0 * ratio, c0 * ratio * log_c1_err),
                      Estimate(float(result.x[2]), err[2]), Estimate(float(result.x[3]), err[3]), Estimate(ratio, ratio * err[1]),
-                     Estimate(float(result.x[4]), err[4]), rms(result.fun), int(d.theta.size), (d.theta, predicted(result.x, d)))
+                     Estimate(float(result.x[4]), err[4]), rms(result.fun), int(d.theta.size), (d.theta, predicted(result.x, d)), shape_cov)
