@@ -12,6 +12,8 @@ import typer
 from laminate.cli.app import app
 from laminate.cli.options import FORCE_HELP, output_help
 
+FULL_COVERAGE = 0.9  # a joint's sweeps covering less of its range than this are reported
+
 
 @app.command()
 def identify(
@@ -106,3 +108,6 @@ def _warn_coverage(console: object, payload: dict) -> None:
             say(f"[yellow]warning:[/] joint {joint!r}: the sweeps covered {lo:.1f} to {hi:.1f} deg "
                 f"({c['fraction_of_range']:.0%} of the fitted range); {', '.join(c['extrapolated'])} lie beyond it: "
                 "extrapolated, not written by --write without --force", highlight=False)
+        elif c["fraction_of_range"] < FULL_COVERAGE:
+            say(f"joint {joint!r}: the sweeps covered {lo:.1f} to {hi:.1f} deg ({c['fraction_of_range']:.0%} of the "
+                "fitted range; both limits within 5 deg of it)", highlight=False)

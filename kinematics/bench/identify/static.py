@@ -150,4 +150,5 @@ def fit_static(model: BenchModel, segments: list[Segment], joint: int) -> Static
     ratio = math.exp(result.x[1])
     return StaticFit(Estimate(c0, c0 * err[0]), Estimate(c0 * ratio, c0 * ratio * log_c1_err),
                      Estimate(float(result.x[2]), err[2]), Estimate(float(result.x[3]), err[3]), Estimate(ratio, ratio * err[1]),
-                     Estimate(float(result.x[4]), err[4]), rms(result.fun), int(d.theta.size), (d.theta, predicted(result.x, d)), shape_cov)
+                     Estimate(float(result.x[4]), err[4]), rms(result.fun), int(d.theta.size), (d.theta, predicted(result.x, d)),
+                     shape_cov)
