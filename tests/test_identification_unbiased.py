@@ -142,3 +142,35 @@ def test_every_limit_the_sweeps_did_not_reach_is_flagged_as_extrapolated():
     written = identified_values([r], flagged(model, [r]))["joint"]
     assert not set(r.coverage.extrapolated) & set(written)
     assert np.isfinite(r.values["theta_max_deg"].stderr)
+
+
+def test_identify_write_leaves_a_limit_beyond_the_pouch_geometry_out_unless_forced(tmp_path):
+    """A single joint whose true upper limit, 100 deg, lies past its pouch's binding angle (92.7
+    deg): ``identify`` flags it and ``--write`` keeps the design's value; ``--force`` writes it."""
+    import json
+    import os
+
+    from bench_support import laminate
+    from kinematics.bench.log import log_text
+    from kinematics.bench.plant_file import PlantFile
+
+    design = tmp_path / "single_joint.yaml"
+    shutil.copy(DESIGNS / "single_joint.yaml", design)
+    model = bench_model(load_design(design))
+    truth = truth_of(model, PlantFile.model_validate({"joints": {"joint": {"theta_min_deg": -80.0, "theta_max_deg": 100.0}}}))
+    (tmp_path / "log.csv").write_text(log_text(staged_log(model, truth)))
+    env = {**os.environ, "COLUMNS": "200"}
+    done = laminate("identify", design, tmp_path / "log.csv", "-o", tmp_path / "id", "--write", env=env)
+    assert done.returncode == 0, done.stderr
+    assert "theta_max_deg identified beyond the pouch geometry's stroke" in done.stderr
+    result = json.loads((tmp_path / "id" / "identify.json").read_text())
+    assert result["beyond_geometry"]["joint"] == ["theta_max_deg"]
+    upper = result["joints"]["joint"]["theta_max_deg"]
+    assert abs(upper["value"] - 100.0) < 3 * upper["stderr"] + 1.0
+    written = load_design(design).joints[0].identified
+    assert written is not None and written.theta_max_deg == 90.0  # the design's, kept
+    assert written.c_k0_nm_per_rad_psi == pytest.approx(result["joints"]["joint"]["c_k0_nm_per_rad_psi"]["value"], rel=1e-3)
+    forced = laminate("identify", design, tmp_path / "log.csv", "-o", tmp_path / "id", "--write", "--force", env=env)
+    assert forced.returncode == 0, forced.stderr
+    written = load_design(design).joints[0].identified
+    assert written is not None and written.theta_max_deg == pytest.approx(upper["value"], abs=0.01)
