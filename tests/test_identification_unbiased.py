@@ -163,6 +163,7 @@ def test_identify_write_leaves_a_limit_beyond_the_pouch_geometry_out_unless_forc
     done = laminate("identify", design, tmp_path / "log.csv", "-o", tmp_path / "id", "--write", env=env)
     assert done.returncode == 0, done.stderr
     assert "theta_max_deg identified beyond the pouch geometry's stroke" in done.stderr
+    assert "c_b_sum_nms_per_rad_psi is the damping's sum c_b0 + c_b1" in done.stderr  # the one damping value, labelled
     result = json.loads((tmp_path / "id" / "identify.json").read_text())
     assert result["beyond_geometry"]["joint"] == ["theta_max_deg"]
     upper = result["joints"]["joint"]["theta_max_deg"]

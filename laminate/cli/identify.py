@@ -80,6 +80,8 @@ def identify(
             shown = f"{stderr:.2g}" if stderr is not None and math.isfinite(stderr) else "-"
             table.add_row(name, key, f"{e['value']:.5g}", shown)
     console.print(table)
+    console.print("c_b_sum_nms_per_rad_psi is the damping's sum c_b0 + c_b1: the experiment does not separate the "
+                  "pouches' terms (--write writes the sum at the design's split)", highlight=False)
     console.print(f"[green]wrote[/] {escape(str(target))} ({', '.join(['identify.md', 'identify.json', *plots])})"
                   + (f"; updated {escape(str(design_file))}" if write else ""), highlight=False)
 
