@@ -12,6 +12,8 @@ import typer
 from laminate.app.cli.app import app
 from laminate.app.cli.options import FORCE_HELP, WIDTH_HELP, output_help
 
+FULL_COVERAGE = 0.9  # a joint's sweeps covering less of its range than this are reported
+
 
 @app.command()
 def identify(
@@ -56,6 +58,7 @@ def identify(
         payload["program"] = {path.name: program_parts(log) for path, log in zip(logs, data, strict=True)}
         beyond = beyond_geometry(model, results)
         payload["beyond_geometry"] = {name: list(keys) for name, keys in beyond.items()}
+        payload["not_written"] = {name: list(keys) for name, keys in flagged(model, results).items()}
         (tmp / "identify.json").write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n", encoding="utf-8")
         plots = write_plots(results, tmp)
         (tmp / "identify.md").write_text(report_text(model, results, [p.name for p in logs]), encoding="utf-8")
@@ -79,6 +82,8 @@ def identify(
             table.add_row(name, key, f"{e['value']:.5g}", shown)
     report = report_console(width)
     report.print(table)
+    report.print("c_b_sum_nms_per_rad_psi is the damping's sum c_b0 + c_b1: the experiment does not separate the "
+                 "pouches' terms (--write writes the sum at the design's split)", highlight=False)
     report.print(f"[green]wrote[/] {escape(str(target))} ({', '.join(['identify.md', 'identify.json', *plots])})"
                   + (f"; updated {escape(str(design_file))}" if write else ""), highlight=False)
 
@@ -96,9 +101,17 @@ def _warn_coverage(console: object, payload: dict) -> None:
         if keys:
             say(f"[yellow]warning:[/] joint {joint!r}: {', '.join(keys)} identified beyond the pouch geometry's stroke "
                 "(the fit or the reference's calibration is off): not written by --write without --force", highlight=False)
+    for joint, keys in payload["not_written"].items():
+        if "pump" in keys:
+            say(f"[yellow]warning:[/] joint {joint!r}: no pump map fitted (the logs hold no plateaus): its values would "
+                "give it Table 2's pump and channel in place of its layout's; not written by --write without --force",
+                highlight=False)
     for joint, c in payload["coverage"].items():
         lo, hi = c["observed_deg"]
         if c["extrapolated"]:
             say(f"[yellow]warning:[/] joint {joint!r}: the sweeps covered {lo:.1f} to {hi:.1f} deg "
                 f"({c['fraction_of_range']:.0%} of the fitted range); {', '.join(c['extrapolated'])} lie beyond it: "
                 "extrapolated, not written by --write without --force", highlight=False)
+        elif c["fraction_of_range"] < FULL_COVERAGE:
+            say(f"joint {joint!r}: the sweeps covered {lo:.1f} to {hi:.1f} deg ({c['fraction_of_range']:.0%} of the "
+                "fitted range; both limits within 5 deg of it)", highlight=False)
