@@ -111,6 +111,14 @@ def make_trajectory(chain: Chain, model: ChainModel, job: ChainJob) -> ChainTraj
     return traj
 
 
+def sim_config(job: ChainJob) -> ChainSimConfig:
+    """The simulator's settings for ``job``."""
+    return ChainSimConfig(dt_s=job.dt_s, plant_substeps=job.plant_substeps, gravity=job.gravity,
+                          gravity_direction=job.gravity_direction, controller=job.controller,  # type: ignore[arg-type]
+                          estimator=job.estimator, voltages_v=job.voltages_v, seed=job.seed,  # type: ignore[arg-type]
+                          feedback=job.feedback)  # type: ignore[arg-type]
+
+
 def run_params(model: ChainModel, config: ChainSimConfig) -> dict[str, Any]:
     """Every physical parameter of the run, by docs/model.md symbol where there is one; per joint
     its pump-channels, sensors, estimator and inertia, with where each came from."""
@@ -170,10 +178,7 @@ def run_chain_job(laminate: Laminate, job: ChainJob, out_dir: Path, write_html: 
     model = chain_model(laminate, build_chain(laminate))
     chain = model.chain  # with the joints' identified inertias
     trajectory = make_trajectory(chain, model, job)
-    config = ChainSimConfig(dt_s=job.dt_s, plant_substeps=job.plant_substeps, gravity=job.gravity,
-                            gravity_direction=job.gravity_direction, controller=job.controller,  # type: ignore[arg-type]
-                            estimator=job.estimator, voltages_v=job.voltages_v, seed=job.seed,  # type: ignore[arg-type]
-                            feedback=job.feedback)  # type: ignore[arg-type]
+    config = sim_config(job)
     run = simulate_chain(model, trajectory, config)
     design = laminate.design.name
     title = f"{design}: {job.controller}, {trajectory.label}, gravity {'on' if job.gravity else 'off'}"
