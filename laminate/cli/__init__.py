@@ -27,6 +27,7 @@ from laminate.cli import (  # noqa: F401  (register)
     run,
     schema,
     simulate,
+    synthesize,
     view,
 )
 from laminate.cli.app import app

@@ -41,7 +41,7 @@ from typing import Any, Literal
 
 from laminate.cli.common import fail
 
-Kind = Literal["build", "simulation", "reproduction", "bench", "identification"]
+Kind = Literal["build", "simulation", "reproduction", "bench", "identification", "synthesis"]
 
 MANIFEST_NAME = "manifest.json"
 """The manifest every output folder carries (``export.manifest`` writes the build's)."""
