@@ -56,6 +56,8 @@ class ChainJob:
     stiffness_nm_per_rad: float | None = None
     """None: each joint's default (:meth:`ChainModel.default_stiffness`)"""
     radius_mm: float | None = None
+    centre_mm: tuple[float, float, float] | None = None
+    """a circle's centre, mm in the fabrication frame (None: the tip at the working configuration)"""
     points_mm: tuple[tuple[float, float, float], ...] = ()
     via_deg: tuple[tuple[float, ...], ...] = ()
     gravity: bool = True
@@ -94,7 +96,8 @@ def make_trajectory(chain: Chain, model: ChainModel, job: ChainJob) -> ChainTraj
                          job.frequency_hz, k)
     elif job.task == "circle":
         radius = job.radius_mm * 1e-3 if job.radius_mm is not None else None
-        return circle_task(chain, job.duration_s, job.dt_s, radius, job.frequency_hz, k, strength)
+        centre = np.array(job.centre_mm) * 1e-3 if job.centre_mm is not None else None
+        return circle_task(chain, job.duration_s, job.dt_s, radius, job.frequency_hz, k, strength, centre)
     elif job.task == "points":
         if not job.points_mm:
             raise TaskError("a points task needs points, 'x,y,z;x,y,z' (mm, in the fabrication frame)", "points_mm")

@@ -246,14 +246,21 @@ DEFAULT_CIRCLE_HEADROOM = 0.5
 
 
 def circle_task(chain: Chain, duration_s: float, dt_s: float, radius_m: float | None, freq_hz: float, k: np.ndarray,
-                strength: ChainStrength | None = None) -> ChainTrajectory:
+                strength: ChainStrength | None = None, centre_m: np.ndarray | None = None) -> ChainTrajectory:
     """``duration_s`` of tip circles after the lead-in, about the tip at the working configuration
     (:func:`kinematics.sim.placement.working_configuration`: least gravity load, mid-range joints,
     the tip free to move two ways) in the plane of the tip's two easiest directions there. With no
     radius given, :data:`DEFAULT_CIRCLE_RADIUS_FRACTION` of the reach, halved until the circle
-    lies in the workspace and the pouches can hold it (with ``strength``)."""
+    lies in the workspace and the pouches can hold it (with ``strength``). ``centre_m``: about this
+    point instead, the joints there by the least-loaded inverse kinematics from the working configuration."""
     t = time_grid(duration_s, dt_s)
     q_work = working_configuration(chain, strength)
+    if centre_m is not None:
+        best = least_loaded_ik(chain, np.asarray(centre_m, dtype=float), q_work, strength, IK_PATH_TOLERANCE_M)
+        if not best.success:
+            raise TaskError(f"the circle's centre {_mm(centre_m)} is out of reach within the joint limits: the closest the "
+                            f"tip gets is {best.error_m / M_PER_MM:.3f} mm away", "centre_mm", None, float(best.error_m))
+        q_work = best.q
     jac = frame_jacobian(chain, q_work, chain.end_effector_frame)[:3]
     singular = np.linalg.svd(jac, compute_uv=False)
     if singular.size < 2 or singular[1] < 1e-6 * max(singular[0], 1e-12):
@@ -281,8 +288,9 @@ def circle_task(chain: Chain, duration_s: float, dt_s: float, radius_m: float | 
             radius /= 2.0
             continue
         why = (f"centred at {_mm(centre)}, where the joints sit at "
-               f"{', '.join(f'{math.degrees(a):.0f}' for a in q_work)} deg: the configuration of least gravity load "
-               f"with mid-range joints and the tip free to move two ways")
+               f"{', '.join(f'{math.degrees(a):.0f}' for a in q_work)} deg: " +
+               ("the point asked for, reached by the joint angles that load the pouches least" if centre_m is not None else
+                "the configuration of least gravity load with mid-range joints and the tip free to move two ways"))
         if peak is not None:
             why += f"; the circle takes at most {100 * peak:.0f} % of any joint's pouch torque"
         if radius_m is None:

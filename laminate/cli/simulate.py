@@ -71,7 +71,7 @@ TRAJECTORY_EVERY_HELP = (f"a trajectory.csv row every N control periods (default
 # The command-line flag of each task parameter the library names in its errors
 # (kinematics.sim.errors.TaskError.parameter).
 FLAGS = {"amplitude_deg": "--amplitude", "step_angle_deg": "--step-angle", "radius_mm": "--radius",
-         "points_mm": "--points", "via_deg": "--via", "duration_s": "--duration", "freq_hz": "--freq",
+         "points_mm": "--points", "centre_mm": "--centre", "via_deg": "--via", "duration_s": "--duration", "freq_hz": "--freq",
          "stiffness_nm_per_rad": "--stiffness", "task": "--task", "controller": "--controller"}
 DEFAULT_VOLTAGES = ",".join(f"{v:g}" for v in defaults.OPEN_LOOP_VOLTAGES_V)
 DEFAULT_GRAVITY_DIR = "0,0,-1"
@@ -156,6 +156,9 @@ def simulate(
     radius: float | None = typer.Option(None, "--radius", metavar="MM",
                                            help="tip circle radius, mm (default: 8 % of the reach, smaller if infeasible)"),
     points: str = typer.Option("", "--points", metavar="X,Y,Z;...", help="tip path points, mm in the fabrication frame"),
+    centre: str | None = typer.Option(None, "--centre", metavar="X,Y,Z",
+                                      help="tip circle's centre, mm in the fabrication frame (default: the tip at the "
+                                           "working configuration)"),
     via: str = typer.Option("", "--via", metavar="A,B,..;...", help="joint via points, one angle per joint, degrees"),
     gravity: bool | None = typer.Option(None, "--gravity/--no-gravity", help="chain: gravity on (default) or off"),
     gravity_dir: str | None = typer.Option(
@@ -198,7 +201,8 @@ def simulate(
     name = controller.value if controller is not None else ("hierarchical" if single else "model-based")
     not_for_task = [flag for flag, given, tasks in (
         ("--amplitude", amplitude is not None, {"sine"}), ("--step-angle", step_angle is not None, {"step"}),
-        ("--radius", radius is not None, {"circle"}), ("--points", bool(points), {"points"}),
+        ("--radius", radius is not None, {"circle"}), ("--centre", centre is not None, {"circle"}),
+        ("--points", bool(points), {"points"}),
         ("--via", bool(via), {"via"}), ("--freq", freq is not None, {"sine", "circle"})) if given and task.value not in tasks]
     if not_for_task:
         raise fail(f"{', '.join(not_for_task)}: not for --task {task.value}")
@@ -218,7 +222,7 @@ def simulate(
                                 feedback, seed, target, force, steps=(plant_substeps, trajectory_every))
     else:
         payload = _chain(design, design_file, name, task, freq, amplitude, step_angle, stiffness, duration, volts,
-                         target, force, radius=radius, points=points, via=via, gravity=gravity is not False,
+                         target, force, radius=radius, centre=centre, points=points, via=via, gravity=gravity is not False,
                          direction=direction, estimator=estimator, view=view, feedback=feedback, seed=seed,
                          steps=(plant_substeps, trajectory_every))
     if as_json:
@@ -342,7 +346,8 @@ def _single_joint(design: Design, joint: JointBase, controller: str, task: TaskC
 
 def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice, freq: float | None,
            amplitude: float | None, step_angle: float | None, stiffness: float | None, duration: float,
-           volts: tuple[float, float], target: Path, force: bool, *, radius: float | None, points: str, via: str,
+           volts: tuple[float, float], target: Path, force: bool, *, radius: float | None, centre: str | None,
+           points: str, via: str,
            gravity: bool, direction: tuple[float, float, float] | None, estimator: EstimatorChoice | None, view: bool,
            feedback: FeedbackChoice | None, seed: int, steps: tuple[int, int]) -> dict[str, Any]:
     from kinematics.jobs.chain_job import ChainJob, run_chain_job
@@ -369,6 +374,7 @@ def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice,
             step_angle_deg=step_angle if step_angle is not None else defaults.CHAIN_STEP_ANGLE_DEG,
             stiffness_nm_per_rad=stiffness,
             radius_mm=radius,
+            centre_mm=_centre(centre),
             points_mm=parse_rows(points, 3, "--points"),  # type: ignore[arg-type]
             via_deg=parse_rows(via, len(design.joints), "--via"),
             gravity=gravity,
@@ -394,6 +400,17 @@ def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice,
     if view:
         _play_live(laminate, run)
     return payload
+
+
+def _centre(text: str | None) -> tuple[float, float, float] | None:
+    """``--centre X,Y,Z`` -> mm; ValueError unless one point."""
+    if text is None:
+        return None
+    rows = parse_rows(text, 3, "--centre")
+    if len(rows) != 1:
+        raise ValueError(f"--centre wants one point X,Y,Z (mm), got {text!r}")
+    x, y, z = rows[0]
+    return (x, y, z)
 
 
 def _play_live(laminate: Laminate, run: ChainRun) -> None:

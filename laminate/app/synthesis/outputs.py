@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import csv
+import shlex
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -80,7 +81,7 @@ def write_pareto_csv(folder: Path, task: Task, chosen: list[Chosen]) -> None:
         writer.writerow(["rank", "design", "trial", *task.objectives, *METRICS, "simulate"])
         for rank, c in enumerate(chosen, start=1):
             metrics = c.trial.user_attrs["metrics"]
-            command = " ".join(["laminate", *simulate_command(task, c.file)])
+            command = shlex.join(["laminate", *simulate_command(task, c.file)])
             writer.writerow([rank, c.file, c.trial.number, *(repr(v) for v in c.trial.values),
                              *(repr(metrics.get(m)) for m in METRICS), command])
 

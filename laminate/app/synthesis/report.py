@@ -5,6 +5,7 @@ so this one file differs between two runs of the same seeded search; the designs
 
 from __future__ import annotations
 
+import shlex
 import statistics
 from collections import Counter
 from dataclasses import dataclass
@@ -86,7 +87,7 @@ def _chosen_lines(task: Task, chosen: Chosen, payload: dict[str, Any]) -> list[s
     out += [f"- {name}: {value:.4g}" for name, value in zip(task.objectives, chosen.trial.values, strict=True)]
     out += [f"- simulation ({payload['controller']}, {payload['task']}): RMS tip error {metrics['rms_tip_error_mm']:.4g} mm, "
             f"largest {metrics['max_tip_error_mm']:.4g} mm, RMS joint error {metrics['rms_angle_error_rad']:.4g} rad",
-            "- reproduce: `laminate " + " ".join(simulate_command(task, chosen.file)) + "`", "",
+            "- reproduce: `" + shlex.join(["laminate", *simulate_command(task, chosen.file)]) + "`", "",
             "![workspace](chosen/workspace.png)", "", "![tip path](chosen/tip.png)", "", "![joints](chosen/joints.png)", "",
             "![pareto](pareto.png)", ""]
     return out

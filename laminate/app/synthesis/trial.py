@@ -85,13 +85,15 @@ class _Failed(Exception):
 
 
 def simulation_job(task: Task) -> ChainJob:
-    """The closed-loop run of the task: a tip circle when the task has a path, else the tip going
-    through the target points and holding the last (model-based control, gravity as the task's)."""
+    """The closed-loop run of the task: a tip circle about the targets' centre when the task has a
+    path, else the tip going through the target points and holding the last (model-based control,
+    gravity as the task's)."""
     direction = tuple(float(x) for x in task.gravity_direction)
     base = ChainJob(task="points", duration_s=SIMULATION_S, gravity_direction=direction)  # type: ignore[arg-type]
     if task.targets.path is not None:
         circle = task.targets.path.circle
-        return replace(base, task="circle", radius_mm=circle.radius_mm, freq_hz=circle.freq_hz,
+        centre = tuple(float(x) for x in np.mean(np.array(task.targets.points_mm, dtype=float), axis=0))
+        return replace(base, task="circle", radius_mm=circle.radius_mm, freq_hz=circle.freq_hz, centre_mm=centre,
                        duration_s=1.0 / circle.freq_hz)
     return replace(base, points_mm=tuple(tuple(float(x) for x in p) for p in task.targets.points_mm))  # type: ignore[arg-type]
 
@@ -102,7 +104,9 @@ def simulate_command(task: Task, design_file: str) -> list[str]:
     args = ["simulate", design_file, "--task", job.task, "--duration", repr(job.duration_s),
             "--gravity-dir", ",".join(repr(x) for x in job.gravity_direction)]
     if job.task == "circle":
-        return args + ["--radius", repr(job.radius_mm), "--freq", repr(job.frequency_hz)]
+        assert job.centre_mm is not None, "simulation_job gives a circle its centre"
+        return args + ["--radius", repr(job.radius_mm), "--freq", repr(job.frequency_hz),
+                       "--centre", ",".join(repr(x) for x in job.centre_mm)]
     return args + ["--points", ";".join(",".join(repr(x) for x in p) for p in job.points_mm)]
 
 
