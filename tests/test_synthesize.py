@@ -12,6 +12,7 @@ import random
 import shlex
 from pathlib import Path
 
+import ezdxf
 import numpy as np
 import optuna
 import pytest
@@ -91,7 +92,8 @@ def test_check_build_and_simulate_agree_with_the_study(reach_run, tmp_path):
     assert runner.invoke(app, ["check", str(design)]).exit_code == 0
     build = runner.invoke(app, ["build", str(design), "-o", str(tmp_path / "build")])
     assert build.exit_code == 0, build.stderr
-    assert any((tmp_path / "build").glob("*.dxf"))
+    cuts = sorted((tmp_path / "build" / "cut").glob("*.dxf"))
+    assert cuts and all(len(ezdxf.readfile(path).modelspace()) > 0 for path in cuts)
     args = shlex.split(row["simulate"])[1:]
     args[1] = str(reach_run / args[1])
     result = runner.invoke(app, [*args, "-o", str(tmp_path / "sim"), "--json"])

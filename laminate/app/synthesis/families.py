@@ -57,9 +57,8 @@ def _mm(s: Sampler, name: str, span: tuple[float, float], step: float = STEP_MM)
 
 def shared_sections(task: Task) -> dict[str, Any]:
     """The task's stack, materials, channels and ports, as a design file gives them."""
-    out: dict[str, Any] = {"stack": task.stack.model_dump(mode="json", exclude_defaults=True) or "thesis"}
-    if out["stack"] == {"preset": "thesis"}:
-        out["stack"] = "thesis"
+    stack = task.stack.model_dump(mode="json", exclude_defaults=True)
+    out: dict[str, Any] = {"stack": "thesis" if stack in ({}, {"preset": "thesis"}) else stack}
     if task.materials:
         out["materials"] = {k: v.model_dump(mode="json", exclude_defaults=True) for k, v in task.materials.items()}
     for key in ("channels", "ports"):
@@ -86,7 +85,8 @@ def chain_design(task: Task, s: Sampler, name: str) -> dict[str, Any]:
         else:
             link["heading_deg"] = _mm(s, f"link{i}_heading_deg", HEADING_DEG, STEP_DEG)
         links.append({**link, "joint": joint})
-    base = {"name": "base", "length_mm": _mm(s, "base_length_mm", BASE_LENGTH_MM), "width_mm": _mm(s, "base_width_mm", BASE_WIDTH_MM)}
+    base = {"name": "base", "length_mm": _mm(s, "base_length_mm", BASE_LENGTH_MM),
+            "width_mm": _mm(s, "base_width_mm", BASE_WIDTH_MM)}
     return {"name": name, "description": f"laminate synthesize: task {task.name}, {n}-joint chain",
             **shared_sections(task), "linkage": {"chain": {"base": base, "links": links}}}
 

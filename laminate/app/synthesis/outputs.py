@@ -92,7 +92,7 @@ def write_pareto_png(folder: Path, task: Task, study: optuna.Study, front: list[
         return
     if len(task.objectives) >= 2:
         points = np.array([t.values[:2] for t in trials], dtype=float)
-        labels = list(task.objectives[:2])
+        labels: list[str] = list(task.objectives[:2])
     else:
         points = np.array([[t.number, t.values[0]] for t in trials], dtype=float)
         labels = ["trial", task.objectives[0]]

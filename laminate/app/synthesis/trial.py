@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
@@ -37,7 +37,7 @@ from kinematics.sim.design_plant import ChainModel, chain_model
 from kinematics.sim.errors import InfeasiblePath, TaskError
 from kinematics.sim.feasibility import FEEDFORWARD_HEADROOM
 from kinematics.sim.placement import ChainStrength, least_loaded_ik, working_configuration
-from laminate.app.synthesis.task import Task
+from laminate.app.synthesis.task import Objective, Task
 from laminate.errors import DesignError
 from laminate.geometry import Laminate, build_laminate
 from laminate.joint_report import joints_report
@@ -55,9 +55,9 @@ SHEET_SCALE_MM = 10.0
 REACH_SCALE_MM = 10.0
 SIMULATION_S = 2.0
 """How long a points task is simulated after its 2 s lead-in, s: the tip goes through the points and holds"""
-WORST = {"tracking_mm": 1e3, "torque_margin": -1.0, "area_mm2": 1e6, "joints": float("inf")}
+WORST: dict[Objective, float] = {"tracking_mm": 1e3, "torque_margin": -1.0, "area_mm2": 1e6, "joints": float("inf")}
 """Objective values of a design that failed (constrained domination ranks it by its violations)."""
-DIRECTIONS = {"tracking_mm": "minimize", "torque_margin": "maximize", "area_mm2": "minimize", "joints": "minimize",
+DIRECTIONS: dict[Objective, Literal["minimize", "maximize"]] = {"tracking_mm": "minimize", "torque_margin": "maximize", "area_mm2": "minimize", "joints": "minimize",
               "aperture_mm": "maximize", "grip_force_n": "maximize"}
 
 
@@ -69,7 +69,7 @@ class TrialResult:
     failed_stage: str | None
     message: str
     violations: tuple[float, ...]
-    objectives: dict[str, float]
+    objectives: dict[Objective, float]
     metrics: dict[str, Any] = field(default_factory=dict)
     seconds: float = 0.0
 
@@ -88,14 +88,13 @@ def simulation_job(task: Task) -> ChainJob:
     """The closed-loop run of the task: a tip circle about the targets' centre when the task has a
     path, else the tip going through the target points and holding the last (model-based control,
     gravity as the task's)."""
-    direction = tuple(float(x) for x in task.gravity_direction)
-    base = ChainJob(task="points", duration_s=SIMULATION_S, gravity_direction=direction)  # type: ignore[arg-type]
+    base = ChainJob(task="points", duration_s=SIMULATION_S, gravity_direction=task.gravity_direction)
     if task.targets.path is not None:
         circle = task.targets.path.circle
-        centre = tuple(float(x) for x in np.mean(np.array(task.targets.points_mm, dtype=float), axis=0))
-        return replace(base, task="circle", radius_mm=circle.radius_mm, freq_hz=circle.freq_hz, centre_mm=centre,
-                       duration_s=1.0 / circle.freq_hz)
-    return replace(base, points_mm=tuple(tuple(float(x) for x in p) for p in task.targets.points_mm))  # type: ignore[arg-type]
+        c = np.mean(np.array(task.targets.points_mm, dtype=float), axis=0)
+        return replace(base, task="circle", radius_mm=circle.radius_mm, freq_hz=circle.freq_hz,
+                       centre_mm=(float(c[0]), float(c[1]), float(c[2])), duration_s=1.0 / circle.freq_hz)
+    return replace(base, points_mm=task.targets.points_mm)
 
 
 def simulate_command(task: Task, design_file: str) -> list[str]:
@@ -183,7 +182,7 @@ def _simulate(model: ChainModel, task: Task) -> dict[str, Any]:
     return simulate_chain(model, trajectory, sim_config(job)).metrics()
 
 
-def _stages(task: Task, data: dict[str, Any], scores: dict[str, float]) -> dict[str, Any]:
+def _stages(task: Task, data: dict[str, Any], scores: dict[Objective, float]) -> dict[str, Any]:
     try:
         design = design_from_data(data, f"{data.get('name')}.yaml")
     except DesignError as err:
@@ -203,7 +202,7 @@ def _stages(task: Task, data: dict[str, Any], scores: dict[str, float]) -> dict[
 def run_trial(task: Task, data: dict[str, Any]) -> TrialResult:
     """Score the design ``data`` on ``task`` (a pure function of both: the simulation is seeded)."""
     start = time.perf_counter()
-    scores: dict[str, float] = {}
+    scores: dict[Objective, float] = {}
     try:
         metrics = _stages(task, data, scores)
     except _Failed as failure:
