@@ -34,12 +34,13 @@ SEARCH_TRIALS = 24
 TASKS = ("reach_hold_chain.yaml", "track_circle_chain.yaml")
 
 
-def trial_seconds(task_name: str) -> tuple[float, str]:
+def trial_seconds(task_name: str) -> tuple[float, float, str]:
+    """(wall s, CPU s, the stage it failed or 'feasible'), best of :data:`REPEATS`."""
     task = load_task(REPO / "tasks" / task_name)
     data = yaml.safe_load((REPO / "designs" / "manipulator_3dof.yaml").read_text())
     run_trial(task, data)
     results = [run_trial(task, data) for _ in range(REPEATS)]
-    return min(r.seconds for r in results), results[-1].failed_stage or "feasible"
+    return min(r.seconds for r in results), min(r.cpu_s for r in results), results[-1].failed_stage or "feasible"
 
 
 def trials_per_second(workers: int) -> float:
@@ -54,13 +55,14 @@ def trials_per_second(workers: int) -> float:
 
 
 def main() -> None:
-    print(f"{'task':<26} {'trial s':>8}  outcome (3-joint manipulator_3dof)")
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(f"{'task':<26} {'trial s':>8} {'CPU s':>6}  outcome (3-joint manipulator_3dof)")
     for name in TASKS:
-        seconds, outcome = trial_seconds(name)
-        print(f"{name:<26} {seconds:>8.2f}  {outcome}")
+        seconds, cpu, outcome = trial_seconds(name)
+        print(f"{name:<26} {seconds:>8.2f} {cpu:>6.2f}  {outcome}")
     rates = {n: trials_per_second(n) for n in (1, 2)}
     print(f"search, {SEARCH_TRIALS} trials of {TASKS[0]}: 1 worker {rates[1]:.2f} trials/s, "
-          f"2 workers {rates[2]:.2f} trials/s ({rates[2] / rates[1]:.2f}x)")
+          f"2 workers {rates[2]:.2f} trials/s ({rates[2] / rates[1]:.2f}x); load average {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -53,6 +53,7 @@ def _task_lines(task: Task, settings: Settings) -> list[str]:
 def _trial_lines(study: optuna.Study, settings: Settings) -> list[str]:
     trials = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
     seconds = [float(t.user_attrs.get("seconds", 0.0)) for t in trials]
+    cpu = [float(t.user_attrs.get("cpu_s", 0.0)) for t in trials]
     stages = Counter(t.user_attrs.get("failed_stage") for t in trials)
     n = max(len(trials), 1)
     out = ["## Trials", "",
@@ -60,10 +61,17 @@ def _trial_lines(study: optuna.Study, settings: Settings) -> list[str]:
            f"- wall time {settings.wall_s:.1f} s for {settings.ran} trials "
            f"({settings.ran / max(settings.wall_s, 1e-9):.2f} trials/s, cluster start-up included)",
            f"- time per trial on a worker: mean {statistics.fmean(seconds or [0.0]):.2f} s, "
-           f"median {statistics.median(seconds or [0.0]):.2f} s, longest {max(seconds or [0.0]):.2f} s", "",
+           f"median {statistics.median(seconds or [0.0]):.2f} s, longest {max(seconds or [0.0]):.2f} s; "
+           f"CPU mean {statistics.fmean(cpu or [0.0]):.2f} s (load average {_load()})", "",
            "| stage failed | trials | share |", "| --- | ---: | ---: |"]
     out += [f"| {stage} | {stages[stage]} | {100 * stages[stage] / n:.0f} % |" for stage in STAGES if stages[stage]]
     return out + [f"| (none: feasible) | {stages[None]} | {100 * stages[None] / n:.0f} % |", ""]
+
+
+def _load() -> str:
+    import os
+
+    return f"{os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else "unknown"
 
 
 def _front_lines(task: Task, chosen: list[Chosen]) -> list[str]:

@@ -9,13 +9,12 @@ tells the study the results in trial order. The batch does not depend on the num
 so a seeded search gives the same trials on one worker, two or a cluster.
 
 Each trial's user attributes hold what the outputs need: the design's data, the stage it failed
-at, why, every stage's violation (Optuna's ``constraints_func`` reads them), the simulation's
-metrics and the seconds it took.
+at, why, every stage's violation (also set as the trial's constraints, which the samplers read),
+the simulation's metrics and the seconds it took.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -25,7 +24,7 @@ import optuna
 
 from laminate.app.synthesis.families import chain_design, load_template, template_design
 from laminate.app.synthesis.task import Task
-from laminate.app.synthesis.trial import DIRECTIONS, TrialResult, run_trial
+from laminate.app.synthesis.trial import DIRECTIONS, STAGES, TrialResult, run_trial
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -48,22 +47,17 @@ class Progress:
     best: float | None
 
 
-def violations(trial: optuna.trial.FrozenTrial) -> list[float]:
-    """Optuna's ``constraints_func``: each stage's violation (<= 0 passes)."""
-    return list(trial.user_attrs.get("violations", [math.inf]))
-
-
 def make_sampler(name: SamplerName, seed: int) -> optuna.samplers.BaseSampler:
     if name == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     if name == "nsga2":
-        return optuna.samplers.NSGAIISampler(population_size=NSGA2_POPULATION, seed=seed, constraints_func=violations)
-    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=STARTUP_TRIALS, constraints_func=violations,
-                                      multivariate=True, group=True, constant_liar=True)
+        return optuna.samplers.NSGAIISampler(population_size=NSGA2_POPULATION, seed=seed)
+    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=STARTUP_TRIALS, multivariate=True, constant_liar=True)
 
 
 def open_study(task: Task, storage: str, sampler: SamplerName, seed: int) -> optuna.Study:
-    """The study of ``task`` in ``storage``, created or (same name) resumed."""
+    """The study of ``task`` in ``storage``, created or (same name) resumed. The samplers read each
+    trial's constraints (one per stage, :func:`_tell`) from the study."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     return optuna.create_study(study_name=task.name, storage=storage, sampler=make_sampler(sampler, seed),
                                directions=[DIRECTIONS[name] for name in task.objectives], load_if_exists=True)
@@ -99,8 +93,11 @@ def dask_client(workers: int | None, scheduler: str | None) -> Iterator[Client]:
 
 def _tell(study: optuna.Study, task: Task, trial: optuna.trial.Trial, data: dict[str, Any], result: TrialResult) -> None:
     for key, value in (("design", data), ("failed_stage", result.failed_stage), ("message", result.message),
-                       ("violations", list(result.violations)), ("metrics", result.metrics), ("seconds", result.seconds)):
+                       ("violations", list(result.violations)), ("metrics", result.metrics), ("seconds", result.seconds),
+                       ("cpu_s", result.cpu_s)):
         trial.set_user_attr(key, value)
+    for stage, violation in zip(STAGES, result.violations, strict=True):
+        trial.set_constraint(stage, violation)
     study.tell(trial, [result.objectives[name] for name in task.objectives])
 
 

@@ -57,8 +57,9 @@ SIMULATION_S = 2.0
 """How long a points task is simulated after its 2 s lead-in, s: the tip goes through the points and holds"""
 WORST: dict[Objective, float] = {"tracking_mm": 1e3, "torque_margin": -1.0, "area_mm2": 1e6, "joints": float("inf")}
 """Objective values of a design that failed (constrained domination ranks it by its violations)."""
-DIRECTIONS: dict[Objective, Literal["minimize", "maximize"]] = {"tracking_mm": "minimize", "torque_margin": "maximize", "area_mm2": "minimize", "joints": "minimize",
-              "aperture_mm": "maximize", "grip_force_n": "maximize"}
+DIRECTIONS: dict[Objective, Literal["minimize", "maximize"]] = {
+    "tracking_mm": "minimize", "torque_margin": "maximize", "area_mm2": "minimize", "joints": "minimize",
+    "aperture_mm": "maximize", "grip_force_n": "maximize"}
 
 
 @dataclass(frozen=True)
@@ -72,6 +73,9 @@ class TrialResult:
     objectives: dict[Objective, float]
     metrics: dict[str, Any] = field(default_factory=dict)
     seconds: float = 0.0
+    """wall time, s"""
+    cpu_s: float = 0.0
+    """the worker's CPU time, s (the wall time less the waits of a shared machine)"""
 
     @property
     def feasible(self) -> bool:
@@ -201,7 +205,7 @@ def _stages(task: Task, data: dict[str, Any], scores: dict[Objective, float]) ->
 
 def run_trial(task: Task, data: dict[str, Any]) -> TrialResult:
     """Score the design ``data`` on ``task`` (a pure function of both: the simulation is seeded)."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     scores: dict[Objective, float] = {}
     try:
         metrics = _stages(task, data, scores)
@@ -209,6 +213,8 @@ def run_trial(task: Task, data: dict[str, Any]) -> TrialResult:
         index = STAGES.index(failure.stage)
         violations = tuple([0.0] * index + [failure.size] + [UNREACHED] * (len(STAGES) - index - 1))
         objectives = {name: scores.get(name, WORST[name]) for name in task.objectives}
-        return TrialResult(failure.stage, str(failure), violations, objectives, seconds=time.perf_counter() - start)
+        return TrialResult(failure.stage, str(failure), violations, objectives, seconds=time.perf_counter() - start,
+                           cpu_s=time.process_time() - cpu)
     objectives = {name: scores[name] for name in task.objectives}
-    return TrialResult(None, "", (0.0,) * len(STAGES), objectives, metrics, time.perf_counter() - start)
+    return TrialResult(None, "", (0.0,) * len(STAGES), objectives, metrics, time.perf_counter() - start,
+                       time.process_time() - cpu)
