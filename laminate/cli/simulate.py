@@ -157,8 +157,7 @@ def simulate(
                                            help="tip circle radius, mm (default: 8 % of the reach, smaller if infeasible)"),
     points: str = typer.Option("", "--points", metavar="X,Y,Z;...", help="tip path points, mm in the fabrication frame"),
     centre: str | None = typer.Option(None, "--centre", metavar="X,Y,Z",
-                                      help="tip circle's centre, mm in the fabrication frame (default: the tip at the "
-                                           "working configuration)"),
+                                      help="tip circle's centre, mm (default: the tip at the working configuration)"),
     via: str = typer.Option("", "--via", metavar="A,B,..;...", help="joint via points, one angle per joint, degrees"),
     gravity: bool | None = typer.Option(None, "--gravity/--no-gravity", help="chain: gravity on (default) or off"),
     gravity_dir: str | None = typer.Option(

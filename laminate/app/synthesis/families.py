@@ -31,9 +31,9 @@ TEMPLATE_STEP = 0.1
 # long, 34 wide, 8 x 9 mm pouches): a joint's chord holds the pouch, its seals, the sensor and the
 # channels passing it (~23 mm for a 9 mm pouch), and the base the ports.
 BASE_LENGTH_MM = (30.0, 46.0)
-BASE_WIDTH_MM = (30.0, 46.0)
-LINK_WIDTH_MM = (28.0, 40.0)
-LINK_LENGTH_MM = (20.0, 50.0)
+BASE_WIDTH_MM = (34.0, 50.0)
+LINK_WIDTH_MM = (30.0, 44.0)
+LINK_LENGTH_MM = (24.0, 50.0)
 HEADING_DEG = (-20.0, 20.0)
 AXIS_DEG = (45.0, 135.0)
 """axis_deg of the design file: 90 is across the chain"""
