@@ -1,7 +1,7 @@
 """``report.md``: the task, the search's settings, the trials (time per trial, failures by stage),
 the non-dominated designs and the chosen one's key numbers and pictures. The times are measured,
-so this one file differs between two runs of the same seeded search; the designs and
-``pareto.csv`` do not."""
+so this file differs between two runs of the same seeded search; the designs, ``pareto.csv``,
+``pareto.png`` and ``chosen/`` do not."""
 
 from __future__ import annotations
 
