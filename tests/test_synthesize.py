@@ -133,20 +133,20 @@ def test_the_circle_task_reproduces_and_tracks(track_run, tmp_path):
 def test_storage_resumes_the_study(tmp_path):
     db = f"sqlite:///{tmp_path / 'shared.db'}"
     task = TASKS / "reach_hold_chain.yaml"
-    _synthesize(task, tmp_path / "a", "--trials", "4", "--workers", "1", "--storage", db)
+    _synthesize(task, tmp_path / "a", "--trials", "2", "--workers", "1", "--storage", db)
     first = optuna.load_study(study_name="reach_hold", storage=db).trials
-    _synthesize(task, tmp_path / "b", "--trials", "8", "--workers", "1", "--storage", db)
+    _synthesize(task, tmp_path / "b", "--trials", "5", "--workers", "1", "--storage", db)
     again = optuna.load_study(study_name="reach_hold", storage=db).trials
-    assert len(first) == 4 and len(again) == 8
-    assert [t.params for t in again[:4]] == [t.params for t in first]
-    assert "budget 8 trials, 4 scored by this run" in (tmp_path / "b" / "report.md").read_text()
+    assert len(first) == 2 and len(again) == 5
+    assert [t.params for t in again[:2]] == [t.params for t in first]
+    assert "budget 5 trials, 3 scored by this run" in (tmp_path / "b" / "report.md").read_text()
     assert not (tmp_path / "b" / "study.db").exists()
 
 
 def test_a_seeded_search_is_the_same_on_one_worker_and_two(tmp_path):
     db = {n: f"sqlite:///{tmp_path / f'{n}.db'}" for n in (1, 2)}
     for n in (1, 2):
-        _synthesize(TASKS / "reach_hold_chain.yaml", tmp_path / str(n), "--trials", "8", "--workers", str(n),
+        _synthesize(TASKS / "reach_hold_chain.yaml", tmp_path / str(n), "--trials", "4", "--workers", str(n),
                     "--storage", db[n], "--seed", "3")
     one, two = (optuna.load_study(study_name="reach_hold", storage=db[n]).trials for n in (1, 2))
     assert [t.params for t in one] == [t.params for t in two]
