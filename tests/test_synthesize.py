@@ -181,3 +181,24 @@ def test_a_bad_task_is_one_located_line_and_exit_2(tmp_path, text, where):
     assert result.exit_code == 2
     assert f"{path}{where}" in result.stderr
     assert "Traceback" not in result.stderr and not (tmp_path / "out").exists()
+
+
+def test_the_template_family_sets_each_varied_field_and_refuses_a_path_to_no_number(tmp_path):
+    from laminate.app.synthesis.families import load_template, template_design
+    from laminate.errors import DesignError
+
+    task_file = TASKS / "template_manipulator.yaml"
+    task = load_task(task_file)
+    template = load_template(task, str(task_file))
+    params = {path: low + 1.0 for path, (low, _high) in task.vary.items()}
+    data = template_design(task, template, optuna.trial.FixedTrial(params), "m3_test")
+    design = load_design(REPO / "designs" / "manipulator_3dof.yaml")
+    links = data["linkage"]["chain"]["links"]
+    assert [link["length_mm"] for link in links] == [29.0, 31.0, 29.0]
+    assert [link["joint"]["pouch"]["length_mm"] for link in links] == [7.0, 7.0, 7.0]
+    assert data["hardware"] == template["hardware"] and len(design.joints) == len(links)  # the rest as it was
+    bad = tmp_path / "task.yaml"
+    bad.write_text(task_file.read_text().replace("links[2].length_mm", "links[2].lenght_mm")
+                   .replace("../designs/", f"{REPO}/designs/"))
+    with pytest.raises(DesignError, match=r"vary\.linkage\.chain\.links\[2\]\.lenght_mm: .* names no number"):
+        load_template(load_task(bad), str(bad))
