@@ -56,6 +56,8 @@ class ChainJob:
     stiffness_nm_per_rad: float | None = None
     """None: each joint's default (:meth:`ChainModel.default_stiffness`)"""
     radius_mm: float | None = None
+    centre_mm: tuple[float, float, float] | None = None
+    """a circle's centre, mm in the fabrication frame (None: the tip at the working configuration)"""
     points_mm: tuple[tuple[float, float, float], ...] = ()
     via_deg: tuple[tuple[float, ...], ...] = ()
     gravity: bool = True
@@ -94,7 +96,8 @@ def make_trajectory(chain: Chain, model: ChainModel, job: ChainJob) -> ChainTraj
                          job.frequency_hz, k)
     elif job.task == "circle":
         radius = job.radius_mm * 1e-3 if job.radius_mm is not None else None
-        return circle_task(chain, job.duration_s, job.dt_s, radius, job.frequency_hz, k, strength)
+        centre = np.array(job.centre_mm) * 1e-3 if job.centre_mm is not None else None
+        return circle_task(chain, job.duration_s, job.dt_s, radius, job.frequency_hz, k, strength, centre)
     elif job.task == "points":
         if not job.points_mm:
             raise TaskError("a points task needs points, 'x,y,z;x,y,z' (mm, in the fabrication frame)", "points_mm")
@@ -109,6 +112,14 @@ def make_trajectory(chain: Chain, model: ChainModel, job: ChainJob) -> ChainTraj
         demand = path_demand(strength.model, model.actuators, traj.q_rad, traj.k_nm_per_rad, job.dt_s)
         check_feasible(chain, model.actuators, demand, traj.t_s, model.p_max_psi, traj.tracking, parameter)
     return traj
+
+
+def sim_config(job: ChainJob) -> ChainSimConfig:
+    """The simulator's settings for ``job``."""
+    return ChainSimConfig(dt_s=job.dt_s, plant_substeps=job.plant_substeps, gravity=job.gravity,
+                          gravity_direction=job.gravity_direction, controller=job.controller,  # type: ignore[arg-type]
+                          estimator=job.estimator, voltages_v=job.voltages_v, seed=job.seed,  # type: ignore[arg-type]
+                          feedback=job.feedback)  # type: ignore[arg-type]
 
 
 def run_params(model: ChainModel, config: ChainSimConfig) -> dict[str, Any]:
@@ -170,10 +181,7 @@ def run_chain_job(laminate: Laminate, job: ChainJob, out_dir: Path, write_html: 
     model = chain_model(laminate, build_chain(laminate))
     chain = model.chain  # with the joints' identified inertias
     trajectory = make_trajectory(chain, model, job)
-    config = ChainSimConfig(dt_s=job.dt_s, plant_substeps=job.plant_substeps, gravity=job.gravity,
-                            gravity_direction=job.gravity_direction, controller=job.controller,  # type: ignore[arg-type]
-                            estimator=job.estimator, voltages_v=job.voltages_v, seed=job.seed,  # type: ignore[arg-type]
-                            feedback=job.feedback)  # type: ignore[arg-type]
+    config = sim_config(job)
     run = simulate_chain(model, trajectory, config)
     design = laminate.design.name
     title = f"{design}: {job.controller}, {trajectory.label}, gravity {'on' if job.gravity else 'off'}"

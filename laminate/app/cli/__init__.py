@@ -29,6 +29,7 @@ from laminate.app.cli import (  # noqa: F401  (register)
     run,
     schema,
     simulate,
+    synthesize,
     view,
 )
 from laminate.app.cli.app import app
