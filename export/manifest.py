@@ -8,7 +8,8 @@ import json
 from pathlib import Path
 
 from laminate.geometry import Laminate
-from laminate.provenance import stamp
+from laminate.provenance import design_stamp, stamp
+from laminate.spec import Design
 
 MANIFEST_NAME = "manifest.json"
 
@@ -25,4 +26,10 @@ def file_hashes(folder: Path) -> dict[str, str]:
 
 def write_manifest(laminate: Laminate, out: Path) -> None:
     document = {**stamp(laminate), "kind": "build", "files": file_hashes(out)}
+    (out / MANIFEST_NAME).write_text(json.dumps(document, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+
+
+def write_failure_manifest(design: Design, out: Path) -> None:
+    """The manifest of a build whose layout does not fit (``--allow-drc-errors``: the preview only)."""
+    document = {**design_stamp(design), "kind": "build", "layout_fits": False, "files": file_hashes(out)}
     (out / MANIFEST_NAME).write_text(json.dumps(document, indent=2, sort_keys=True) + "\n", encoding="utf-8")

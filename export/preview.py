@@ -102,8 +102,22 @@ def preview_canvas(laminate: Laminate, rule_results: tuple | None = None) -> Can
     strokes = {key: process_stroke(BRIDGE_CUT_COLOUR if key[1] == "bridge_cut" else colours[key[0]], key[1]) for key in groups}
     entries = [LegendEntry(f"{layer} / {process}", stroke) for (layer, process), stroke in strokes.items()]
     failed = any(r.status == "fail" for r in rule_results) if rule_results is not None else True
-    legend_w, legend_h = legend_size(entries + [LegendEntry("DRC: 99 failed rule(s)")] * failed, LEGEND_PX, "layer / process")
-    minx, miny, maxx, maxy = laminate.sheet.bounds
+    axes = plan_axes(laminate.sheet.bounds, legend_size(entries + [LegendEntry("DRC: 99 failed rule(s)")] * failed, LEGEND_PX,
+                                                        "layer / process"))
+    for (layer, process), paths in groups.items():
+        draw_paths(axes, paths, strokes[layer, process], f"{layer}_{process}")
+    entries += draw_drc(axes, laminate, rule_results)
+    axes.frame("x (mm)", "y (mm)", f"{laminate.design.name}: all layers, as seen from the top face",
+               size_px=TICK_PX, title_px=TITLE_PX)
+    draw_legend(axes.canvas, entries, (axes.box[2] + MARGIN_PX["gap"], axes.box[1]), LEGEND_PX, "layer / process")
+    return axes.canvas
+
+
+def plan_axes(bounds: tuple[float, float, float, float], legend: tuple[float, float], below_px: float = 0.0) -> Axes:
+    """A canvas with mm axes to scale showing ``bounds`` (min x, min y, max x, max y, mm), room
+    on the right for a legend ``legend`` (width, height, px) and ``below_px`` under the axes."""
+    legend_w, legend_h = legend
+    minx, miny, maxx, maxy = bounds
     xlim = (minx - FRAME_MARGIN_MM, maxx + FRAME_MARGIN_MM)
     ylim = (miny - FRAME_MARGIN_MM, maxy + FRAME_MARGIN_MM)
     m = MARGIN_PX
@@ -111,15 +125,8 @@ def preview_canvas(laminate: Laminate, rule_results: tuple | None = None) -> Can
     plot_h = min(max(plot_w * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0]), PLOT_HEIGHT_PX[0]), PLOT_HEIGHT_PX[1])
     plot_h = max(plot_h, legend_h)
     box = (m["left"], m["top"], m["left"] + plot_w, m["top"] + plot_h)
-    canvas = Canvas(WIDTH_PX, int(np.ceil(m["top"] + plot_h + m["bottom"])))
-    axes = Axes(canvas, box, *equal_aspect(box, xlim, ylim))
-    for (layer, process), paths in groups.items():
-        draw_paths(axes, paths, strokes[layer, process], f"{layer}_{process}")
-    entries += draw_drc(axes, laminate, rule_results)
-    axes.frame("x (mm)", "y (mm)", f"{laminate.design.name}: all layers, as seen from the top face",
-               size_px=TICK_PX, title_px=TITLE_PX)
-    draw_legend(canvas, entries, (box[2] + m["gap"], box[1]), LEGEND_PX, "layer / process")
-    return canvas
+    canvas = Canvas(WIDTH_PX, int(np.ceil(m["top"] + plot_h + m["bottom"] + below_px)))
+    return Axes(canvas, box, *equal_aspect(box, xlim, ylim))
 
 
 def write_previews(laminate: Laminate, out: Path, rule_results: tuple | None = None) -> None:

@@ -27,6 +27,7 @@ from shapely.geometry.base import BaseGeometry
 from shapely.ops import substring
 
 from laminate.lanes import LanePlan, bottom_t
+from laminate.layout_shortfalls import LayoutError, Shortfall, round_up
 from laminate.linkage import Vec
 from laminate.port_shapes import (
     barb_hole,
@@ -41,7 +42,6 @@ from laminate.port_shapes import (
 )
 from laminate.ports import FACES
 from laminate.release import release_weld_width_mm
-from laminate.shortfall import round_up
 from laminate.spec import Design
 from laminate.walls import first_crossing
 
@@ -53,6 +53,8 @@ FIT_TOL_MM = 1e-5
 JOIN_SEGMENTS = 8
 # Points closer than this are one point of a centre line, mm.
 POINT_TOL_MM = 1e-6
+# Radius of the disc that marks where a channel leaves its edge bond on a picture, mm.
+MARKER_RADIUS_MM = 2.0
 
 
 @dataclass(frozen=True)
@@ -253,14 +255,16 @@ def route_channels(plan: LanePlan) -> Routes:
 
 
 def _check_inside(plan: LanePlan, channels: list[Channel]) -> None:
-    """Raise, naming the joint and link, when a channel or port leaves the outline's edge bond
-    (measured as the true distance to the edge, which an eroded outline overstates at its
-    inside corners). A mouth crosses its own edge; it keeps the bond from every other."""
+    """Raise a LayoutError naming, for every joint whose channel leaves the outline's edge bond,
+    the link and the worst place (measured as the true distance to the edge, which an eroded
+    outline overstates at its inside corners). A mouth crosses its own edge; it keeps the bond
+    from every other."""
     design = plan.design
     linkage = plan.linkage
     edge = design.channels.min_bond_mm
     boundary = linkage.outline.exterior
     against: BaseGeometry
+    worst: dict[str, Shortfall] = {}
     for channel in channels:
         mouth_edge = plan.fan_of(channel.joint, channel.face).mouth_edge
         shape, against = shapely.union_all([channel.polygon, channel.port]), boundary
@@ -278,13 +282,18 @@ def _check_inside(plan: LanePlan, channels: list[Channel]) -> None:
             depth = edge + float(outside.hausdorff_distance(outside.intersection(boundary.buffer(1e-9))))
             spot = outside.representative_point()
         link = min(linkage.links, key=lambda candidate: candidate.polygon.distance(spot)).name
-        raise design.error(
+        missing = round_up(depth)
+        message = (
             f"the channel of joint {channel.joint!r} does not fit in link {link!r}: at "
-            f"({spot.x:.1f}, {spot.y:.1f}) mm it comes {round_up(depth):.2f} mm too close to the edge "
+            f"({spot.x:.1f}, {spot.y:.1f}) mm it comes {missing:.2f} mm too close to the edge "
             f"(it needs {design.channels.width_mm:g} mm width and {edge:g} mm edge bond at offset "
-            f"{channel.offset_mm:.2f} mm from the wall); make the link {round_up(depth):.2f} mm wider there",
-            design.joint_field(channel.joint),
+            f"{channel.offset_mm:.2f} mm from the wall); make the link {missing:.2f} mm wider there"
         )
+        if channel.joint not in worst or missing > worst[channel.joint].missing_mm:
+            worst[channel.joint] = Shortfall("channel", channel.joint, (link,), missing, "across", (spot.x, spot.y), message,
+                                             design.joint_field(channel.joint), spot.buffer(MARKER_RADIUS_MM))
+    if worst:
+        raise LayoutError(tuple(worst.values()), plan.regions)
 
 
 def _dedupe(points: list[Vec]) -> list[Vec]:

@@ -1,5 +1,6 @@
 """Patch a design file's ``identified:`` blocks in place, keeping its comments and layout
-(ruamel.yaml's round trip). Used by ``laminate identify --write``.
+(ruamel.yaml's round trip). Used by ``laminate identify --write``; :func:`patched_fields` writes
+any fields (the fixes ``laminate check`` proposes).
 
 The patched text is validated as a design before it replaces the file (atomically), so a write
 that would make the design invalid changes nothing.
@@ -9,6 +10,7 @@ from __future__ import annotations
 
 import io
 import os
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +20,7 @@ from ruamel.yaml.util import load_yaml_guess_indent
 
 from laminate.errors import DesignError, Problem
 from laminate.spec import Design, design_from_data
-from laminate.yamlio import load_yaml
+from laminate.yamlio import FieldPath, load_yaml
 
 SIGNIFICANT_DIGITS = 4
 
@@ -81,18 +83,45 @@ def _merge(target: CommentedMap, values: dict[str, Any]) -> None:
 def patched_text(design: Design, text: str, values: dict[str, dict[str, Any]]) -> str:
     """``text`` (the design's file) with ``values`` ({joint: {identified key: value, sensors: {...},
     pump: {...}}}) written into each joint's ``identified:`` block."""
-    _, indent, sequence_offset = load_yaml_guess_indent(text)
-    # ruamel's round-trip loader builds only YAML's own types (with their comments): it is safe
-    editor = YAML(typ="rt")
-    editor.preserve_quotes = True
-    editor.width = 4096
-    editor.indent(mapping=2, sequence=indent or 2, offset=sequence_offset or 0)
+    editor = _editor(text)
     document = editor.load(text)
     for name, fields in values.items():
         node = document
         for part in design.joint_field(name):
             node = node[part]
         _merge(node, {"identified": fields})
+    out = io.StringIO()
+    editor.dump(document, out)
+    return out.getvalue()
+
+
+def _editor(text: str) -> YAML:
+    """ruamel's round-trip editor set to ``text``'s indentation."""
+    _, indent, sequence_offset = load_yaml_guess_indent(text)
+    # ruamel's round-trip loader builds only YAML's own types (with their comments): it is safe
+    editor = YAML(typ="rt")
+    editor.preserve_quotes = True
+    editor.width = 4096
+    editor.indent(mapping=2, sequence=indent or 2, offset=sequence_offset or 0)
+    return editor
+
+
+def patched_fields(text: str, changes: Iterable[tuple[FieldPath, Any]]) -> str:
+    """``text`` (a design file) with each value written at its field path (a fix of
+    :mod:`laminate.shortfall`: ``(("linkage", "chain", "links", 2, "width_mm"), 31.5)``), the
+    last key added where it is missing; comments and layout kept."""
+    editor = _editor(text)
+    document = editor.load(text)
+    for path, value in changes:
+        node = document
+        for part in path[:-1]:
+            node = node[part]
+        if isinstance(value, (list, tuple)):
+            seq = CommentedSeq(value)
+            seq.fa.set_flow_style()
+            node[path[-1]] = seq
+        else:
+            node[path[-1]] = value
     out = io.StringIO()
     editor.dump(document, out)
     return out.getvalue()

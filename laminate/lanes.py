@@ -34,10 +34,10 @@ from shapely.geometry.base import BaseGeometry
 from laminate.errors import DesignError
 from laminate.joint_layout import JointLayout, entry_t, lanes_band, place_pouch
 from laminate.joint_regions import JointRegion, JointRegions, RouteFrame
+from laminate.layout_shortfalls import LayoutError, Shortfall, too_narrow
 from laminate.linkage import FlatLinkage
 from laminate.port_groups import FanSearch, Run, other_fixes, side_at_distance
 from laminate.ports import Fan, Refusal, no_room
-from laminate.shortfall import too_narrow
 from laminate.spec import Design, JointBase
 from laminate.walls import band, cw_ring, inward, offsets_of, ring_walk, up_to
 
@@ -378,18 +378,23 @@ def _staircase_short(design: Design, fan: Fan, corridors: list[Corridor], legs: 
 
 
 def _place_pouches(regions: JointRegions, lanes: dict[str, tuple[str, ...]], corridors: list[Corridor]) -> dict[str, JointLayout]:
-    """Each joint's pouch beside the lanes of the corridor crossing it."""
+    """Each joint's pouch beside the lanes of the corridor crossing it. Raises a LayoutError
+    naming every joint whose pouch group does not fit, when any does not."""
     design = regions.design
     crossing = {}
     for corridor in corridors:
         for joint in corridor.joints:
             crossing[joint] = corridor
     layouts = {}
+    short: list[Shortfall] = []
     for name, region in regions.regions.items():
         corridor = crossing[name]
         taken = lanes_band(design, region, corridor.walk, len(lanes[name]))
         layout = place_pouch(regions, name, taken)
         if not isinstance(layout, JointLayout):
-            raise too_narrow(regions, name, layout, lanes[name])
+            short.append(too_narrow(regions, name, layout, lanes[name]))
+            continue
         layouts[name] = layout
+    if short:
+        raise LayoutError(tuple(short), regions)
     return layouts

@@ -4,10 +4,15 @@ from __future__ import annotations
 
 from laminate import __version__
 from laminate.geometry import Laminate
+from laminate.spec import Design
 
 
 def stamp(laminate: Laminate) -> dict[str, str]:
-    design = laminate.design
+    return design_stamp(laminate.design)
+
+
+def design_stamp(design: Design) -> dict[str, str]:
+    """The stamp of what ``design`` makes (a layout that fails has no laminate to stamp)."""
     return {
         "generator": f"laminate {__version__}",
         "design": design.name,

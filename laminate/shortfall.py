@@ -1,24 +1,36 @@
-"""True shortfalls: when a joint is too narrow, by how much to widen which link so it fits.
+"""The what-if above the layout: for every shortfall a stage reported, what to change in the file.
 
-The message of a joint whose pouch group does not fit beside its lanes gives the millimetres
-missing along the axis. For a chain it also gives what to change in the file: the width of the
-link (or both links) at the joint. That amount is found on the design itself: the chain is
-rebuilt with the link widened and the joint measured again exactly as the build measures it,
-and the least widening that fits (by bisection, rounded up to the 0.01 mm the message prints) is
-reported; so adding it to the named ``width_mm`` makes the joint fit.
+The layout stages report what does not fit (:mod:`laminate.layout_shortfalls`); this module
+finds, for each, changes to the design file that make it fit, by re-running the stages on
+changed copies of the design and measuring the joint again exactly as the build measures it:
+
+- a chain joint too narrow: the least widening of its near link, its far link or both (each by
+  the same amount) that fits, by bisection, rounded up to the 0.01 mm the message prints; then,
+  as alternatives, a pouch narrower along the axis, a narrower sensor, or no sensor, each kept
+  only when it fits;
+- an outline joint too narrow: those alternatives (the message names the outline's points that
+  bound the joint);
+- a chain link a channel leaves the edge bond of: that link wider by what is missing (more, in
+  steps of it, until the rebuilt layout keeps the channel in).
+
+The first fix of each shortfall is measured with the first fixes of the shortfalls before it
+applied, so all of them written into the file together make every reported joint fit.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 from shapely.geometry import Point
 from shapely.geometry.base import BaseGeometry
 
 from laminate.errors import DesignError
-from laminate.joint_layout import free_span, group_mm, group_parts, lanes_band
+from laminate.geometry import Laminate, build_laminate
+from laminate.joint_layout import free_span, group_mm, lanes_band
 from laminate.joint_regions import JointRegions, build_regions
+from laminate.layout_shortfalls import Fix, LayoutError, Shortfall, Value, round_up
 from laminate.linkage import build_linkage
 from laminate.spec import Design, design_from_data
 from laminate.walls import cw_ring, ring_walk
@@ -29,11 +41,44 @@ BISECTION_STEPS = 16
 # its link needs about 1/sin(20) = 2.9 times more width than axis length), plus a margin, mm.
 MOST_WIDENING_FACTOR = 4.0
 MOST_WIDENING_MARGIN_MM = 20.0
+# Widenings tried for a channel that leaves its edge bond, in multiples of what it misses.
+CHANNEL_TRIES = 3
+
+Change = tuple[FieldPath, Value]
 
 
-def round_up(value: float) -> float:
-    """``value`` rounded up to 0.01 mm (what messages print), so adding it is always enough."""
-    return math.ceil(value * 100.0 - 1e-9) / 100.0 if value > 0 else 0.0
+def build_explained(design: Design) -> Laminate:
+    """:func:`laminate.geometry.build_laminate`, with a fix on every shortfall it reports."""
+    try:
+        return build_laminate(design)
+    except LayoutError as err:
+        raise explained(design, err) from None
+
+
+def explained(design: Design, error: LayoutError) -> LayoutError:
+    """``error`` with the fixes of every shortfall (see the module docstring)."""
+    current = design
+    fixes: dict[int, tuple[Fix, ...]] = {}
+    for index, shortfall in enumerate(error.shortfalls):
+        found = joint_fixes(current, shortfall) if shortfall.kind == "joint" else channel_fixes(current, shortfall)
+        fixes[index] = found
+        if found and found[0].changes:
+            current = variant(current, found[0].changes) or current
+    return error.with_fixes(fixes)
+
+
+def variant(design: Design, changes: tuple[Change, ...]) -> Design | None:
+    """``design`` with each value written at its field path; None when that is no valid design."""
+    data: dict[str, Any] = design.model_dump(mode="json", exclude_none=True)
+    for path, value in changes:
+        node: Any = data
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = list(value) if isinstance(value, tuple) else value
+    try:
+        return design_from_data(data)
+    except DesignError:
+        return None
 
 
 def lane_band(regions: JointRegions, name: str, n_lanes: int) -> BaseGeometry | None:
@@ -65,21 +110,6 @@ def _chain_width_fields(design: Design) -> dict[str, tuple[FieldPath, float]]:
     return out
 
 
-def _widened(design: Design, widths: dict[str, float]) -> Design | None:
-    data: dict[str, Any] = design.model_dump(mode="json", exclude_none=True)
-    chain = data["linkage"]["chain"]
-    for name, width in widths.items():
-        if chain["base"]["name"] == name:
-            chain["base"]["width_mm"] = width
-        for link in chain["links"]:
-            if link["name"] == name:
-                link["width_mm"] = width
-    try:
-        return design_from_data(data)
-    except DesignError:
-        return None
-
-
 def _fits(design: Design, name: str, n_lanes: int) -> bool:
     try:
         regions = build_regions(design, build_linkage(design), only=(name,))
@@ -87,6 +117,19 @@ def _fits(design: Design, name: str, n_lanes: int) -> bool:
         return False
     span = free_span(regions.regions[name], lane_band(regions, name, n_lanes))
     return span[1] - span[0] + 1e-9 >= group_mm(design, regions.regions[name].frame.joint.spec)
+
+
+def _least(trial: Callable[[float], bool], most: float) -> float | None:
+    """The least amount in (0, ``most``] for which ``trial`` holds, rounded up to 0.01 mm (None:
+    not even ``most``)."""
+    if not trial(most):
+        return None
+    lo, hi = 0.0, most
+    for _ in range(BISECTION_STEPS):
+        mid = (lo + hi) / 2.0
+        lo, hi = (lo, mid) if trial(mid) else (mid, hi)
+    delta = round_up(hi)
+    return delta if trial(delta) else round_up(hi + 0.01)
 
 
 def chain_widening(design: Design, name: str, near: str, far: str, n_lanes: int, missing: float) -> dict[str, float] | None:
@@ -97,50 +140,93 @@ def chain_widening(design: Design, name: str, near: str, far: str, n_lanes: int,
     best: dict[str, float] | None = None
     for names in ((near,), (far,), (near, far)):
         def trial(delta: float, names: tuple[str, ...] = names) -> bool:
-            variant = _widened(design, {n: fields[n][1] + delta for n in names})
-            return variant is not None and _fits(variant, name, n_lanes)
+            widened = variant(design, tuple((fields[n][0], fields[n][1] + delta) for n in names))
+            return widened is not None and _fits(widened, name, n_lanes)
 
-        if not trial(most):
-            continue
-        lo, hi = 0.0, most
-        for _ in range(BISECTION_STEPS):
-            mid = (lo + hi) / 2.0
-            lo, hi = (lo, mid) if trial(mid) else (mid, hi)
-        delta = round_up(hi)
-        if not trial(delta):
-            delta = round_up(hi + 0.01)
-        if best is None or delta * len(names) < sum(best.values()) - 1e-9:
+        delta = _least(trial, most)
+        if delta is not None and (best is None or delta * len(names) < sum(best.values()) - 1e-9):
             best = dict.fromkeys(names, delta)
     return best
 
 
-def too_narrow(regions: JointRegions, name: str, span: tuple[float, float], lanes: tuple[str, ...]) -> DesignError:
-    """The error of a joint whose pouch group does not fit beside its lanes."""
-    design = regions.design
-    region = regions.regions[name]
-    frame = region.frame
-    spec = frame.joint.spec
-    channels = design.channels
-    group = group_mm(design, spec)
-    have = max(span[1] - span[0], 0.0)
-    missing = round_up(group - have)
-    lane_text = (
-        f"the {len(lanes)} channel(s) passing to {', '.join(lanes)} "
-        f"({channels.width_mm:g} mm wide, {channels.min_bond_mm:g} mm bonds) and the edge bonds"
-        if lanes else "the edge bonds"
-    )
-    lo, hi = region.s_range
-    at = frame.to_plane((lo + hi) / 2.0, 0.0)
-    message = (
-        f"joint {name!r} is too narrow: its pouch group needs {group:.2f} mm along the axis "
-        f"({group_parts(design, spec)}) but links {frame.near!r} and {frame.far!r} give "
-        f"{max(hi - lo, 0):.2f} mm within {region.half_length_mm:.2f} mm of the axis at ({at[0]:.1f}, {at[1]:.1f}) mm, "
-        f"of which {lane_text} leave {have:.2f} mm; {missing:.2f} mm missing along the axis"
-    )
+def joint_fixes(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
+    """What makes a joint too narrow fit: the widening (chain), then the alternatives that fit."""
+    name, n_lanes = shortfall.joint, shortfall.lanes
+    if _fits(design, name, n_lanes):
+        return (Fix("nothing more: the fixes before this one make it fit", ()),)
+    out: list[Fix] = []
     if design.linkage.chain is not None:
-        widen = chain_widening(design, name, frame.near, frame.far, len(lanes), missing)
+        near, far = shortfall.links
+        widen = chain_widening(design, name, near, far, n_lanes, shortfall.missing_mm)
         if widen:
             fields = _chain_width_fields(design)
-            changes = " and ".join(f"link {n!r} {d:.2f} mm wider (width_mm {fields[n][1] + d:g})" for n, d in widen.items())
-            message += f": make {changes}"
-    return design.error(message, design.joint_field(name))
+            note = " and ".join(f"link {n!r} {d:.2f} mm wider" for n, d in widen.items())
+            out.append(Fix(note, tuple((fields[n][0], round(fields[n][1] + d, 2)) for n, d in widen.items())))
+    return tuple(out + [f for f in _alternatives(design, shortfall) if _applied_fits(design, f, name, n_lanes)])
+
+
+def _applied_fits(design: Design, fix: Fix, name: str, n_lanes: int) -> bool:
+    changed = variant(design, fix.changes)
+    return changed is not None and _fits(changed, name, n_lanes)
+
+
+def _round_down(value: float) -> float:
+    return math.floor(value * 100.0 + 1e-9) / 100.0
+
+
+def _alternatives(design: Design, shortfall: Shortfall) -> list[Fix]:
+    """Changes to the joint's contents instead of its links: a narrower pouch (less torque), a
+    narrower sensor, no sensor (on every joint when the joint uses the design's sensor)."""
+    spec = next(j for j in design.joints if j.name == shortfall.joint)
+    missing = shortfall.missing_mm
+    out = []
+    pouch_width = _round_down(spec.pouch.width_mm - missing)
+    if pouch_width > 0:
+        out.append(Fix(f"the pouch {missing:.2f} mm narrower (less torque)",
+                       ((shortfall.field + ("pouch", "width_mm"), pouch_width),)))
+    sensor = design.sensor_of(spec)
+    if sensor.faces:
+        own = spec.sensor is not None
+        where: FieldPath = shortfall.field + ("sensor",) if own else ("sensor",)
+        whose = "" if own else " (every joint's)"
+        sensor_width = _round_down(sensor.width_mm - missing)
+        if sensor_width > 0:
+            out.append(Fix(f"the sensor{whose} {missing:.2f} mm narrower", ((where + ("width_mm",), sensor_width),)))
+        out.append(Fix(f"no sensor{whose}", ((where + ("faces",), ()),)))
+    return out
+
+
+def channel_fixes(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
+    """A chain link a channel leaves the edge bond of, wider by what is missing (or by two or
+    three times that) so that the rebuilt layout keeps the channel in; () for an outline."""
+    if design.linkage.chain is None:
+        return ()
+    link = shortfall.links[0]
+    path, width = _chain_width_fields(design)[link]
+    for k in range(1, CHANNEL_TRIES + 1):
+        delta = round_up(k * shortfall.missing_mm)
+        change = ((path, round(width + delta, 2)),)
+        widened = variant(design, change)
+        if widened is not None and _channel_fits(widened, shortfall.joint):
+            return (Fix(f"link {link!r} {delta:.2f} mm wider", change),)
+    return ()
+
+
+def _channel_fits(design: Design, joint: str) -> bool:
+    try:
+        build_laminate(design)
+    except LayoutError as err:
+        return all(s.kind == "channel" and s.joint != joint for s in err.shortfalls)
+    except DesignError:
+        return False
+    return True
+
+
+def all_fixes(error: LayoutError) -> tuple[Change, ...]:
+    """The first fix of every shortfall as one list of changes, a field changed twice at its
+    later value (measured with the earlier changes made, see :func:`explained`)."""
+    merged: dict[FieldPath, Value] = {}
+    for shortfall in error.shortfalls:
+        if shortfall.fixes:
+            merged.update(shortfall.fixes[0].changes)
+    return tuple(merged.items())

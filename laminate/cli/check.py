@@ -35,32 +35,38 @@ def check(
     as_json: bool = typer.Option(False, "--json", help="print the report as JSON on stdout"),
     verbose: bool = typer.Option(False, "--verbose", "-v",
                                  help="every rule's and joint's full text (wraps), not one line each"),
+    preview: Path | None = typer.Option(
+        None, "--preview", metavar="FILE.svg",
+        help="also write the preview drawing there, violations and layout shortfalls marked"),
 ) -> None:
-    """Validate a design and report on it; writes nothing. Exit 2 when the design is bad.
+    """Validate a design and report on it; writes nothing (but --preview). Exit 2 when the design is bad.
 
     Prints one line per joint and per design rule, shortened to the terminal's width; --verbose
-    prints everything in full, --json the same numbers as JSON.
+    prints everything in full, --json the same numbers as JSON. A layout that does not fit
+    reports every joint and link that is too small, each with the fields to change.
     """
     from laminate.cli.common import without_cycle_collection
 
     with without_cycle_collection():  # its imports too
-        _check(design_file, as_json, verbose)
+        _check(design_file, as_json, verbose, preview)
 
 
-def _check(design_file: Path, as_json: bool, verbose: bool) -> None:
+def _check(design_file: Path, as_json: bool, verbose: bool, preview: Path | None = None) -> None:
     import json
 
     from export.settings import setting_rows
     from laminate.cli.common import design_errors
-    from laminate.geometry import build_laminate
+    from laminate.cli.shortfalls import layout_failures
     from laminate.joint_report import joints_report
     from laminate.pumps import sustained_pressures_kpa
     from laminate.rules import run_rules
+    from laminate.shortfall import build_explained
     from laminate.spec import load_design
 
     with design_errors():
         design = load_design(design_file)
-        laminate = build_laminate(design)
+        with layout_failures(as_json, preview):
+            laminate = build_explained(design)
         setting_rows(laminate)  # a layer whose material lacks a laser setting it needs fails the build
         sustained = sustained_pressures_kpa(design)
         joints = joints_report(design, sustained)  # a pouch no longer than its gap is a located error
@@ -72,12 +78,23 @@ def _check(design_file: Path, as_json: bool, verbose: bool) -> None:
         report["calibration"] = calibration_advice(design.hardware, [j.name for j in design.joints])
     report["rules"] = [r.as_dict() for r in results]
     report["ok"] = not any(r.status == "fail" for r in results)
+    report["shortfalls"] = []
+    if preview is not None:
+        from laminate.cli.shortfalls import write_svg
+
+        write_svg(preview, lambda: preview_svg(laminate, results))
     if as_json:
         typer.echo(json.dumps(report, indent=2, sort_keys=True))
     else:
         _print_report(report, results, verbose)
     if not report["ok"]:
         raise typer.Exit(2)
+
+
+def preview_svg(laminate: Laminate, results: Any) -> str:
+    from export.preview import preview_canvas
+
+    return preview_canvas(laminate, tuple(results)).svg()
 
 
 def _print_report(report: dict[str, Any], results: Any, verbose: bool) -> None:

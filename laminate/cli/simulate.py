@@ -350,7 +350,7 @@ def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice,
     from kinematics.sim.errors import TaskError
     from laminate.cli.common import design_errors, fail
     from laminate.cli.output import output_folder, write_manifest
-    from laminate.geometry import build_laminate
+    from laminate.shortfall import build_explained
 
     if feedback is not None and feedback.value == "deterministic":
         raise fail("--feedback deterministic is single-joint only; a chain's controllers see each joint's estimator "
@@ -382,7 +382,7 @@ def _chain(design: Design, design_file: Path, controller: str, task: TaskChoice,
     except ValueError as err:
         raise fail(str(err)) from None
     with design_errors():
-        laminate = build_laminate(design)
+        laminate = build_explained(design)
     try:
         with output_folder(target, "simulation", force) as tmp:
             payload, run = run_chain_job(laminate, job, tmp, write_html=not view)

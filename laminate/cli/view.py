@@ -31,12 +31,12 @@ def view(
     import webbrowser
 
     from laminate.cli.common import console, design_errors
-    from laminate.geometry import build_laminate
+    from laminate.shortfall import build_explained
     from laminate.spec import load_design
 
     with design_errors():
         design = load_design(design_file)
-        laminate = build_laminate(design)
+        laminate = build_explained(design)
         from kinematics.robot.chain import build_chain
 
         chain = build_chain(laminate)
