@@ -25,6 +25,7 @@ from laminate.joint_regions import build_regions
 from laminate.lanes import far_joints, lane_orders
 from laminate.port_shapes import glyphs
 from laminate.ports import FACE_LETTERS, LABEL_GAP_MM
+from laminate.shortfall import build_explained
 from laminate.spec import design_from_data
 
 TOL_MM = 1e-6
@@ -199,24 +200,39 @@ def _narrow_chain() -> dict[str, Any]:
 
 
 def _refusal(data: dict[str, Any], file: str = "<design>") -> str:
+    """The error of a design that does not lay out, with its fixes (as ``laminate check`` gives it)."""
     with pytest.raises(DesignError) as err:
-        build_laminate(design_from_data(copy.deepcopy(data), file))
+        build_explained(design_from_data(copy.deepcopy(data), file))
     return str(err.value)
 
 
-WIDER = re.compile(r"link '([^']+)' ([0-9.]+) mm wider \(width_mm ([0-9.]+)\)")
+# the first fix of a too narrow joint: "make link 'base' 1.50 mm wider (linkage.chain.base.width_mm: 29.5)"
+WIDER = re.compile(r"link '([^']+)' ([0-9.]+) mm wider")
+WIDTH_FIELD = re.compile(r"linkage\.chain\.(base|links\[(\d+)\])\.width_mm: ([0-9.]+)")
+
+
+def _widths(message: str) -> list[tuple[tuple[str | int, ...], float]]:
+    """(where in the chain, width) of each width field the message's first fix sets."""
+    first = message.split(": make ", 1)[1].split("; or ", 1)[0]
+    return [(("base",) if where == "base" else ("links", int(index)), float(width))
+            for where, index, width in WIDTH_FIELD.findall(first)]
+
+
+def _set_widths(data: dict[str, Any], message: str, less: float = 0.0) -> dict[str, Any]:
+    """The chain with each width the message's first fix sets (less ``less``), mm."""
+    changes = _widths(message)
+    assert changes and WIDER.search(message), message
+    out = copy.deepcopy(data)
+    chain = out["linkage"]["chain"]
+    for where, width in changes:
+        target = chain["base"] if where == ("base",) else chain["links"][where[1]]
+        target["width_mm"] = width - less
+    return out
 
 
 def _apply_widening(data: dict[str, Any], message: str) -> dict[str, Any]:
     """The chain with each link the message names set to the width it gives."""
-    changes = WIDER.findall(message)
-    assert changes, message
-    out = copy.deepcopy(data)
-    chain = out["linkage"]["chain"]
-    for name, _, width in changes:
-        target = chain["base"] if chain["base"]["name"] == name else next(link for link in chain["links"] if link["name"] == name)
-        target["width_mm"] = float(width)
-    return out
+    return _set_widths(data, message)
 
 
 def test_channels_that_cannot_fit_name_the_joint_link_and_missing_width():
@@ -256,11 +272,7 @@ def test_a_too_narrow_joint_reports_the_widening_that_fits(axis_deg):
     text = _refusal(data)
     assert "joint 'j2' is too narrow" in text
     check_routing(build_laminate(design_from_data(_apply_widening(data, text))))
-    short = _apply_widening(data, text)
-    for name, _amount, width in WIDER.findall(text):
-        chain = short["linkage"]["chain"]
-        target = next(link for link in chain["links"] + [chain["base"]] if link["name"] == name)
-        target["width_mm"] = float(width) - 0.05
+    short = _set_widths(data, text, less=0.05)
     with pytest.raises(DesignError):
         build_laminate(design_from_data(short))
 

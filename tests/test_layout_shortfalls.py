@@ -11,6 +11,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
@@ -82,7 +83,7 @@ def test_three_joints_too_narrow_are_all_reported_by_one_check_each_with_a_fix_t
     result = _check(path)
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
-    assert [re.search(r"joint '(\w+)' is too narrow", line)[1] for line in lines[:3]] == list(JOINTS), result.stderr
+    assert [re.findall(r"joint '(\w+)' is too narrow", line) for line in lines[:3]] == [[j] for j in JOINTS], result.stderr
     # each line names the file, line and field of its joint, the binding links and a field to set
     assert lines[0].startswith(f"error: {path}:11: linkage.chain.links[0].joint: ")
     assert "links 'base' and 'upper'" in lines[0] and "links 'upper' and 'fore'" in lines[1]
@@ -116,21 +117,19 @@ def test_three_joints_too_narrow_are_all_reported_by_one_check_each_with_a_fix_t
 
 def test_fix_all_is_every_first_fix_at_its_last_value():
     design = design_from_data(yaml.safe_load(ARM), "arm.yaml")
-    try:
+    with pytest.raises(LayoutError) as raised:
         build_explained(design)
-    except LayoutError as err:
-        merged = dict(all_fixes(err))
-        for shortfall in err.shortfalls:
-            for field, value in shortfall.fixes[0].changes:
-                assert merged[field] >= value
-        fixed = patched_fields(ARM, all_fixes(err))
-        build_laminate(design_from_data(yaml.safe_load(fixed)))
-    else:
-        raise AssertionError("the arm should not fit")
+    err = raised.value
+    merged = dict(all_fixes(err))
+    for shortfall in err.shortfalls:  # widths only grow, and the later value wins
+        for field, value in shortfall.fixes[0].changes:
+            later = merged[field]
+            assert isinstance(value, float) and isinstance(later, float) and later >= value
+    build_laminate(design_from_data(yaml.safe_load(patched_fields(ARM, all_fixes(err)))))
 
 
 def _svg_groups(path: Path) -> dict[str, ET.Element]:
-    return {g.get("id"): g for g in ET.parse(path).getroot().iter(f"{SVG}g")}
+    return {g.get("id", ""): g for g in ET.parse(path).getroot().iter(f"{SVG}g")}
 
 
 def test_check_preview_draws_the_links_and_marks_every_failing_joint(tmp_path):

@@ -82,7 +82,7 @@ def _check(design_file: Path, as_json: bool, verbose: bool, preview: Path | None
     if preview is not None:
         from laminate.cli.shortfalls import write_svg
 
-        write_svg(preview, lambda: preview_svg(laminate, results))
+        write_svg(preview, preview_svg(laminate, results))
     if as_json:
         typer.echo(json.dumps(report, indent=2, sort_keys=True))
     else:

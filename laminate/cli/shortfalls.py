@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import json
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -39,12 +39,12 @@ def failure_report(error: LayoutError) -> dict[str, Any]:
     }
 
 
-def write_svg(path: Path, make: Callable[[], str]) -> None:
-    """Write the SVG ``make`` draws to ``path`` (a file a user named: exit 2 if it cannot be)."""
+def write_svg(path: Path, svg: str) -> None:
+    """Write ``svg`` to ``path`` (a file a user named: exit 2 if it cannot be)."""
     from laminate.cli.common import fail
 
     try:
-        path.write_text(make(), encoding="utf-8")
+        path.write_text(svg, encoding="utf-8")
     except OSError as err:
         raise fail(f"cannot write the preview {path}: {err.strerror}") from None
 
@@ -61,7 +61,7 @@ def layout_failures(as_json: bool = False, preview: Path | None = None) -> Itera
         if preview is not None:
             from export.failure_preview import failure_canvas
 
-            write_svg(preview, lambda: failure_canvas(err).svg())
+            write_svg(preview, failure_canvas(err).svg())
         if as_json:
             import typer
 
