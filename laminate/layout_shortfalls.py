@@ -33,7 +33,8 @@ def round_up(value: float) -> float:
     return math.ceil(value * 100.0 - 1e-9) / 100.0 if value > 0 else 0.0
 
 
-Value = float | tuple[str, ...]
+Value = float | tuple[float, float] | tuple[str, ...]
+"""a number, a point ``[x, y]`` (mm) or a list of names"""
 
 
 @dataclass(frozen=True)
@@ -58,7 +59,13 @@ class Fix:
 
 def value_text(value: Value) -> str:
     """A list as YAML's flow form, a number to the 0.01 mm the fixes are rounded to."""
-    return f"[{', '.join(value)}]" if isinstance(value, tuple) else f"{value:.2f}".rstrip("0").rstrip(".")
+    if isinstance(value, tuple):
+        return "[" + ", ".join(v if isinstance(v, str) else _number(v) for v in value) + "]"
+    return _number(value)
+
+
+def _number(value: float) -> str:
+    return f"{value:.2f}".rstrip("0").rstrip(".")
 
 
 @dataclass(frozen=True)
@@ -156,16 +163,17 @@ def too_narrow(regions: JointRegions, name: str, span: tuple[float, float], lane
                      region.region, len(lanes), points)
 
 
-def binding_points(regions: JointRegions, name: str) -> tuple[int, ...]:
+def binding_points(regions: JointRegions, name: str, ends: tuple[float, ...] | None = None) -> tuple[int, ...]:
     """Outline form: the vertices of ``points_mm`` on the outline's edges that end the joint's
-    span along its axis (the edges that cut the lines across the region at its two ends)."""
+    span along its axis (the edges that cut the lines across the region at its ends, or at the
+    ``s`` values ``ends``, mm)."""
     outline = regions.design.linkage.outline
     if outline is None:
         return ()
     region = regions.regions[name]
     frame = region.frame
     h = region.half_length_mm
-    across = [frame.rect(s - BINDING_TOL_MM, s + BINDING_TOL_MM, -h, h) for s in region.s_range]
+    across = [frame.rect(s - BINDING_TOL_MM, s + BINDING_TOL_MM, -h, h) for s in (region.s_range if ends is None else ends)]
     points = [tuple(p) for p in outline.points_mm]
     found: set[int] = set()
     for i, a in enumerate(points):

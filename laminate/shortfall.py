@@ -8,8 +8,9 @@ changed copies of the design and measuring the joint again exactly as the build 
   the same amount) that fits, by bisection, rounded up to the 0.01 mm the message prints; then,
   as alternatives, a pouch narrower along the axis, a narrower sensor, or no sensor, each kept
   only when it fits;
-- an outline joint too narrow: those alternatives (the message names the outline's points that
-  bound the joint);
+- an outline joint too narrow: the points of the outline's edges that end its span at one end
+  (the far end from the channels' wall, or the other when that needs less) moved outward along
+  the axis by the least that fits; then those alternatives;
 - a chain link a channel leaves the edge bond of: that link wider by what is missing (more, in
   steps of it, until the rebuilt layout keeps the channel in).
 
@@ -30,7 +31,7 @@ from laminate.errors import DesignError
 from laminate.geometry import Laminate, build_laminate
 from laminate.joint_layout import free_span, group_mm, lanes_band
 from laminate.joint_regions import JointRegions, build_regions
-from laminate.layout_shortfalls import Fix, LayoutError, Shortfall, Value, round_up
+from laminate.layout_shortfalls import Fix, LayoutError, Shortfall, Value, binding_points, round_up
 from laminate.linkage import build_linkage
 from laminate.spec import Design, design_from_data
 from laminate.walls import cw_ring, ring_walk
@@ -162,7 +163,60 @@ def joint_fixes(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
             fields = _chain_width_fields(design)
             note = " and ".join(f"link {n!r} {d:.2f} mm wider" for n, d in widen.items())
             out.append(Fix(note, tuple((fields[n][0], round(fields[n][1] + d, 2)) for n, d in widen.items())))
+    else:
+        out += outline_moves(design, shortfall)
     return tuple(out + [f for f in _alternatives(design, shortfall) if _applied_fits(design, f, name, n_lanes)])
+
+
+def outline_moves(design: Design, shortfall: Shortfall) -> list[Fix]:
+    """The least move outward of the outline points that end an outline joint's span, at
+    whichever end needs less (the far end from the wall on a tie): square to the longest of their
+    edges, so a straight side stays straight and moves parallel to itself."""
+    name, n_lanes = shortfall.joint, shortfall.lanes
+    outline = design.linkage.outline
+    assert outline is not None
+    regions = build_regions(design, build_linkage(design), only=(name,))
+    frame = regions.regions[name].frame
+    lo, hi = regions.regions[name].s_range
+    most = MOST_WIDENING_FACTOR * shortfall.missing_mm + MOST_WIDENING_MARGIN_MM
+    best: Fix | None = None
+    best_delta = math.inf
+    for end, sign in ((hi, 1.0), (lo, -1.0)):
+        moved = binding_points(regions, name, (end,))
+        if not moved or set(moved) & set(binding_points(regions, name, (lo if sign > 0 else hi,))):
+            continue
+
+        out = _outward(outline.points_mm, moved, (sign * frame.axis[0], sign * frame.axis[1]))
+
+        def changes(delta: float, moved: tuple[int, ...] = moved, out: tuple[float, float] = out) -> tuple[Change, ...]:
+            step = (delta * out[0], delta * out[1])
+            return tuple((("linkage", "outline", "points_mm", i),
+                          (round(outline.points_mm[i][0] + step[0], 2), round(outline.points_mm[i][1] + step[1], 2)))
+                         for i in moved)
+
+        def trial(delta: float, changes: Callable[[float], tuple[Change, ...]] = changes) -> bool:
+            changed = variant(design, changes(delta))
+            return changed is not None and _fits(changed, name, n_lanes)
+
+        delta = _least(trial, most)
+        if delta is not None and delta < best_delta - 1e-9:
+            best_delta = delta
+            points = ", ".join(f"[{i}]" for i in moved)
+            best = Fix(f"the outline's points_mm {points} {delta:.2f} mm further out", changes(delta))
+    return [] if best is None else [best]
+
+
+def _outward(points: tuple[tuple[float, float], ...], moved: tuple[int, ...], along: tuple[float, float]) -> tuple[float, float]:
+    """The unit normal of the longest edge between two ``moved`` points, on the side of
+    ``along`` (``along`` itself when no two are neighbours)."""
+    edges = [(i, j) for i in moved for j in moved if j == (i + 1) % len(points)]
+    if not edges:
+        return along
+    i, j = max(edges, key=lambda e: math.dist(points[e[0]], points[e[1]]))
+    dx, dy = points[j][0] - points[i][0], points[j][1] - points[i][1]
+    length = math.hypot(dx, dy)
+    normal = (-dy / length, dx / length)
+    return normal if normal[0] * along[0] + normal[1] * along[1] > 0 else (-normal[0], -normal[1])
 
 
 def _applied_fits(design: Design, fix: Fix, name: str, n_lanes: int) -> bool:

@@ -212,3 +212,31 @@ def _room(chain: dict[str, Any]) -> dict[str, float]:
     laminate = build_laminate(design)
     return {name: layout.free_s_range[1] - layout.free_s_range[0] - group_mm(design, layout.joint.spec)
             for name, layout in laminate.layouts.items()}
+
+
+STRIP = """\
+name: narrow_strip
+linkage:
+  outline:
+    points_mm: [[0, 0], [130, 0], [130, 21], [0, 21]]
+    base: base
+    links: [{name: base, at_mm: [10, 10]}, {name: mid, at_mm: [75, 10]}, {name: tip, at_mm: [120, 10]}]
+    joints:
+      - {name: j1, gap_mm: 1.0, pouch: {length_mm: 8, width_mm: 9}, axis: {from_mm: [40, -5], to_mm: [44, 30]}}
+      - {name: j2, gap_mm: 1.0, pouch: {length_mm: 8, width_mm: 9}, axis: {from_mm: [90, -5], to_mm: [90, 30]}}
+"""
+
+
+def test_an_outline_too_narrow_names_its_points_and_moving_them_as_told_makes_check_pass(tmp_path):
+    path = tmp_path / "strip.yaml"
+    path.write_text(STRIP, encoding="utf-8")
+    report = json.loads(_check(path, "--json").stdout)
+    assert [s["joint"] for s in report["shortfalls"]] == ["j1", "j2"]
+    for shortfall in report["shortfalls"]:
+        assert shortfall["outline_points"], shortfall  # the edges that bound it
+        first = shortfall["fixes"][0]
+        assert all(c["field"].startswith("linkage.outline.points_mm[") for c in first["changes"]), first
+    fixed = tmp_path / "fixed.yaml"
+    fixed.write_text(patched_fields(STRIP, _fixes(report)), encoding="utf-8")
+    passed = _check(fixed)
+    assert passed.exit_code == 0, passed.output
