@@ -20,6 +20,7 @@ from typer.testing import CliRunner
 from conftest import DESIGNS
 from laminate.cli import app
 from laminate.design_edit import patched_fields
+from laminate.examples import chain_data
 from laminate.geometry import build_laminate
 from laminate.joint_layout import group_mm
 from laminate.layout_shortfalls import LayoutError
@@ -240,3 +241,21 @@ def test_an_outline_too_narrow_names_its_points_and_moving_them_as_told_makes_ch
     fixed.write_text(patched_fields(STRIP, _fixes(report)), encoding="utf-8")
     passed = _check(fixed)
     assert passed.exit_code == 0, passed.output
+
+
+def test_the_readme_width_budget_is_exactly_what_a_square_chain_needs():
+    """README: 23.5 mm of pouch group with the default sensor, 2.1 mm per passing channel and two
+    bonds: 29.7, 27.6 and 25.5 mm across a 3-joint chain's links fit; 0.02 mm less at any link
+    leaves its joint 0.02 mm short, and only that joint."""
+    data = chain_data(3, oblique=False)
+    chain = data["linkage"]["chain"]
+    links = [chain["base"], *chain["links"]]
+    for link, width in zip(links, (29.7, 29.7, 27.6, 25.5), strict=True):
+        link["width_mm"] = width
+    build_laminate(design_from_data(data))
+    for k, joint in enumerate(("j1", "j1", "j2", "j3")):
+        links[k]["width_mm"] -= 0.02
+        with pytest.raises(LayoutError) as err:
+            build_laminate(design_from_data(data))
+        assert [(s.joint, s.missing_mm) for s in err.value.shortfalls] == [(joint, 0.02)]
+        links[k]["width_mm"] += 0.02
