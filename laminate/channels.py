@@ -287,11 +287,12 @@ def _check_inside(plan: LanePlan, channels: list[Channel]) -> None:
             f"the channel of joint {channel.joint!r} does not fit in link {link!r}: at "
             f"({spot.x:.1f}, {spot.y:.1f}) mm it comes {missing:.2f} mm too close to the edge "
             f"(it needs {design.channels.width_mm:g} mm width and {edge:g} mm edge bond at offset "
-            f"{channel.offset_mm:.2f} mm from the wall); make the link {missing:.2f} mm wider there"
+            f"{channel.offset_mm:.2f} mm from the wall)"
         )
         if channel.joint not in worst or missing > worst[channel.joint].missing_mm:
             worst[channel.joint] = Shortfall("channel", channel.joint, (link,), missing, "across", (spot.x, spot.y), message,
-                                             design.joint_field(channel.joint), spot.buffer(MARKER_RADIUS_MM))
+                                             design.joint_field(channel.joint), spot.buffer(MARKER_RADIUS_MM),
+                                             hint=f"make the link {missing:.2f} mm wider there")
     if worst:
         raise LayoutError(tuple(worst.values()), plan.regions)
 

@@ -178,7 +178,9 @@ def alignment_holes(design: Design, sheet: Polygon) -> tuple[Circle, ...]:
 
 
 def build_laminate(design: Design) -> Laminate:
-    """Every layer's geometry for ``design``. Raises :class:`~laminate.errors.DesignError`.
+    """Every layer's geometry for ``design``. Raises :class:`~laminate.errors.DesignError` (a
+    :class:`~laminate.layout_shortfalls.LayoutError`, naming every joint or channel that does not
+    fit, from the lane plan or the routes; :func:`laminate.shortfall.build_explained` adds the fixes).
 
     The stages run once each, in order, each from the last one's frozen result: the flat
     linkage, the joint regions, the lane plan (ports, corridors, pouch places), the routes

@@ -95,14 +95,18 @@ class Shortfall:
     outline_points: tuple[int, ...] = ()
     """outline form: the indices in ``linkage.outline.points_mm`` of the vertices that bound the
     joint's span along its axis"""
+    hint: str = ""
+    """what to do, in words, for when no fix is found"""
     fixes: tuple[Fix, ...] = ()
     """changes that each make it fit, best first (found by :mod:`laminate.shortfall`)"""
 
     def text(self) -> str:
-        """The message with its fixes, as one line."""
+        """The message with its fixes (or its hint), as one line."""
         if not self.fixes:
-            return self.message
-        return f"{self.message}: make {self.fixes[0].text()}" + "".join(f"; or {f.text()}" for f in self.fixes[1:])
+            return f"{self.message}; {self.hint}" if self.hint else self.message
+        first, *rest = self.fixes
+        head = f"{self.message}: make {first.text()}" if first.changes else f"{self.message}: {first.note}"
+        return head + "".join(f"; or {f.text()}" for f in rest)
 
     def as_dict(self) -> dict[str, object]:
         return {
@@ -115,17 +119,25 @@ class Shortfall:
 
 
 class LayoutError(DesignError):
-    """Every shortfall a layout stage found, one problem each, with the regions it had built."""
+    """Every shortfall a layout stage found, one problem each, with the regions it had built;
+    once explained (:func:`laminate.shortfall.explained`), every change that fixes them all."""
 
-    def __init__(self, shortfalls: tuple[Shortfall, ...], regions: JointRegions):
+    def __init__(self, shortfalls: tuple[Shortfall, ...], regions: JointRegions,
+                 fix_all: tuple[tuple[FieldPath, Value], ...] = (), fix_all_fits: bool = False):
         design = regions.design
         self.shortfalls = shortfalls
         self.regions = regions
+        self.fix_all = fix_all
+        """every change at once, (field path, value) in the order made"""
+        self.fix_all_fits = fix_all_fits
+        """whether the layout was rebuilt with ``fix_all`` made and fits"""
         super().__init__([_problem(regions, s) for s in shortfalls], design.source_file)
 
-    def with_fixes(self, fixes: dict[int, tuple[Fix, ...]]) -> LayoutError:
-        """The same error with ``fixes[i]`` attached to the i-th shortfall."""
-        return LayoutError(tuple(replace(s, fixes=fixes.get(i, s.fixes)) for i, s in enumerate(self.shortfalls)), self.regions)
+    def with_fixes(self, fixes: dict[int, tuple[Fix, ...]], fix_all: tuple[tuple[FieldPath, Value], ...] = (),
+                   fits: bool = False) -> LayoutError:
+        """The same error with ``fixes[i]`` attached to the i-th shortfall, and the changes fixing all."""
+        shortfalls = tuple(replace(s, fixes=fixes.get(i, s.fixes)) for i, s in enumerate(self.shortfalls))
+        return LayoutError(shortfalls, self.regions, fix_all, fits)
 
 
 def _problem(regions: JointRegions, shortfall: Shortfall) -> Problem:

@@ -15,7 +15,10 @@ changed copies of the design and measuring the joint again exactly as the build 
   steps of it, until the rebuilt layout keeps the channel in).
 
 The first fix of each shortfall is measured with the first fixes of the shortfalls before it
-applied, so all of them written into the file together make every reported joint fit.
+made; then the whole layout is rebuilt with all of them, and what it still finds short (a link
+widened for one joint can move a corner of its neighbour's, and the routes run only once the
+pouches fit) is fixed the same way, a few rounds. What was made is the error's ``fix_all``,
+and whether the rebuilt layout then fits, ``fix_all_fits``.
 """
 
 from __future__ import annotations
@@ -44,6 +47,8 @@ MOST_WIDENING_FACTOR = 4.0
 MOST_WIDENING_MARGIN_MM = 20.0
 # Widenings tried for a channel that leaves its edge bond, in multiples of what it misses.
 CHANNEL_TRIES = 3
+# Times the layout is rebuilt with every fix made, to fix what it still finds short.
+FIX_ROUNDS = 3
 
 Change = tuple[FieldPath, Value]
 
@@ -57,15 +62,72 @@ def build_explained(design: Design) -> Laminate:
 
 
 def explained(design: Design, error: LayoutError) -> LayoutError:
-    """``error`` with the fixes of every shortfall (see the module docstring)."""
-    current = design
+    """``error`` with the fixes of every shortfall, and every change at once (see the module
+    docstring): the first fixes made in turn, then the layout rebuilt with them, and what it
+    still finds short fixed too (a wider link can move a neighbouring joint's corner), up to
+    :data:`FIX_ROUNDS` times."""
+    current, made = design, dict[FieldPath, Value]()
     fixes: dict[int, tuple[Fix, ...]] = {}
     for index, shortfall in enumerate(error.shortfalls):
-        found = joint_fixes(current, shortfall) if shortfall.kind == "joint" else channel_fixes(current, shortfall)
-        fixes[index] = found
-        if found and found[0].changes:
-            current = variant(current, found[0].changes) or current
-    return error.with_fixes(fixes)
+        fixes[index] = _fixes_of(current, shortfall)
+        current = _made(current, fixes[index], made)
+    fits = False
+    for _ in range(FIX_ROUNDS):
+        remaining = _still_short(current)
+        fits = remaining is None
+        if not remaining:
+            break
+        before = current
+        for shortfall in remaining:
+            found = _fixes_of(current, shortfall)
+            at = next((i for i, s in enumerate(error.shortfalls) if (s.kind, s.joint) == (shortfall.kind, shortfall.joint)), None)
+            if at is not None and found and found[0].changes:
+                fixes[at] = (_merged(design, fixes[at][0] if fixes[at] else None, found[0]), *fixes[at][1:])
+            current = _made(current, found, made)
+        if current is before:
+            break
+    return error.with_fixes(fixes, tuple(made.items()), fits)
+
+
+def _fixes_of(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
+    return joint_fixes(design, shortfall) if shortfall.kind == "joint" else channel_fixes(design, shortfall)
+
+
+def _made(design: Design, found: tuple[Fix, ...], made: dict[FieldPath, Value]) -> Design:
+    """``design`` with the first of ``found`` made (and recorded in ``made``), if it is one."""
+    if not found or not found[0].changes:
+        return design
+    changed = variant(design, found[0].changes)
+    if changed is None:
+        return design
+    made.update(found[0].changes)
+    return changed
+
+
+def _still_short(design: Design) -> tuple[Shortfall, ...] | None:
+    """The shortfalls the layout of ``design`` still has (None: it fits; (): it fails otherwise)."""
+    try:
+        build_laminate(design)
+    except LayoutError as err:
+        return err.shortfalls
+    except DesignError:
+        return ()
+    return None
+
+
+def _merged(design: Design, first: Fix | None, more: Fix) -> Fix:
+    """``first`` and then ``more`` as one fix (a chain's widths said against the file's)."""
+    if first is None or not first.changes:
+        return more
+    changes = {**dict(first.changes), **dict(more.changes)}
+    widths = {path: (name, width) for name, (path, width) in _chain_width_fields(design).items()} \
+        if design.linkage.chain is not None else {}
+    grown = {f: v - widths[f][1] for f, v in changes.items() if f in widths and isinstance(v, float)}
+    if len(grown) == len(changes):
+        note = " and ".join(f"link {widths[f][0]!r} {d:.2f} mm wider" for f, d in grown.items())
+    else:
+        note = f"{first.note}, and {more.note}"
+    return Fix(note, tuple(changes.items()))
 
 
 def variant(design: Design, changes: tuple[Change, ...]) -> Design | None:
@@ -154,7 +216,7 @@ def joint_fixes(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
     """What makes a joint too narrow fit: the widening (chain), then the alternatives that fit."""
     name, n_lanes = shortfall.joint, shortfall.lanes
     if _fits(design, name, n_lanes):
-        return (Fix("nothing more: the fixes before this one make it fit", ()),)
+        return (Fix("nothing else to change: the fixes before this one make it fit", ()),)
     out: list[Fix] = []
     if design.linkage.chain is not None:
         near, far = shortfall.links
@@ -277,8 +339,10 @@ def _channel_fits(design: Design, joint: str) -> bool:
 
 
 def all_fixes(error: LayoutError) -> tuple[Change, ...]:
-    """The first fix of every shortfall as one list of changes, a field changed twice at its
-    later value (measured with the earlier changes made, see :func:`explained`)."""
+    """Every change that fixes ``error``'s shortfalls at once: what :func:`explained` made (else
+    the first fix of each, a field changed twice at its later value)."""
+    if error.fix_all:
+        return error.fix_all
     merged: dict[FieldPath, Value] = {}
     for shortfall in error.shortfalls:
         if shortfall.fixes:

@@ -26,7 +26,7 @@ from laminate.joint_layout import group_mm
 from laminate.layout_shortfalls import LayoutError
 from laminate.random_designs import random_chain
 from laminate.shortfall import all_fixes, build_explained
-from laminate.spec import design_from_data
+from laminate.spec import design_from_data, load_design
 
 runner = CliRunner()
 SVG = "{http://www.w3.org/2000/svg}"
@@ -100,7 +100,10 @@ def test_three_joints_too_narrow_are_all_reported_by_one_check_each_with_a_fix_t
     for shortfall in report["shortfalls"]:
         assert shortfall["kind"] == "joint" and shortfall["direction"] == "along" and shortfall["missing_mm"] > 0
         assert all(c["field"].endswith("width_mm") for c in shortfall["fixes"][0]["changes"])
-    assert [(tuple(c["path"]), c["value"]) for c in report["fix_all"]] == list(dict(_fixes(report)).items())
+    assert report["fix_all_fits"] is True
+    fix_all = {tuple(c["path"]): c["value"] for c in report["fix_all"]}
+    for field, value in _fixes(report):  # every joint's first fix is in it, at least as wide
+        assert fix_all[field] >= value
 
     # leaving out any one joint's fix leaves exactly that joint too narrow
     for joint in JOINTS:
@@ -110,23 +113,32 @@ def test_three_joints_too_narrow_are_all_reported_by_one_check_each_with_a_fix_t
         assert joint in [s["joint"] for s in again["shortfalls"]], again
     # all of them: check passes, and the comments are still in the file
     fixed = tmp_path / "fixed.yaml"
-    fixed.write_text(patched_fields(ARM, _fixes(report)), encoding="utf-8")
+    fixed.write_text(patched_fields(ARM, _fix_all(report)), encoding="utf-8")
     passed = _check(fixed)
     assert passed.exit_code == 0, passed.output
     assert "# narrower still" in fixed.read_text(encoding="utf-8")
 
 
-def test_fix_all_is_every_first_fix_at_its_last_value():
-    design = design_from_data(yaml.safe_load(ARM), "arm.yaml")
+def _fix_all(report: dict[str, Any]) -> list[tuple[tuple[str | int, ...], Any]]:
+    return [(tuple(c["path"]), c["value"]) for c in report["fix_all"]]
+
+
+def test_the_fixes_of_a_generated_chain_whose_widened_link_moves_its_neighbour_still_fit():
+    """Fixing j3 widens link3, whose corner moves j2's region by 0.07 mm: the layout rebuilt with
+    the first fixes finds it, and the changes fixing all of them fix that too."""
+    design = load_design(Path(__file__).parent / "designs" / "narrow_generated_chain.yaml")
     with pytest.raises(LayoutError) as raised:
         build_explained(design)
     err = raised.value
+    assert [s.joint for s in err.shortfalls] == ["j1", "j2", "j3", "j4", "j5", "j6"]
+    assert err.fix_all_fits
     merged = dict(all_fixes(err))
-    for shortfall in err.shortfalls:  # widths only grow, and the later value wins
+    for shortfall in err.shortfalls:  # widths only grow
         for field, value in shortfall.fixes[0].changes:
             later = merged[field]
             assert isinstance(value, float) and isinstance(later, float) and later >= value
-    build_laminate(design_from_data(yaml.safe_load(patched_fields(ARM, all_fixes(err)))))
+    text = (Path(__file__).parent / "designs" / "narrow_generated_chain.yaml").read_text(encoding="utf-8")
+    build_laminate(design_from_data(yaml.safe_load(patched_fields(text, all_fixes(err)))))
 
 
 def _svg_groups(path: Path) -> dict[str, ET.Element]:
@@ -166,7 +178,7 @@ def test_build_with_allow_drc_errors_writes_the_failure_preview_and_nothing_else
     assert manifest["layout_fits"] is False and sorted(manifest["files"]) == ["preview.png", "preview.svg"]
     assert len(list(_svg_groups(out / "preview.svg")["SHORTFALL"].iter(f"{SVG}polygon"))) == 3
     # the output is a build's: fixed, the same folder takes the full build
-    path.write_text(patched_fields(ARM, _fixes(json.loads(_check(path, "--json").stdout))), encoding="utf-8")
+    path.write_text(patched_fields(ARM, _fix_all(json.loads(_check(path, "--json").stdout))), encoding="utf-8")
     rebuilt = runner.invoke(app, ["build", str(path), "-o", str(out)])
     assert rebuilt.exit_code == 0, rebuilt.output
     assert (out / "cut").is_dir()
@@ -179,7 +191,7 @@ def test_build_with_allow_drc_errors_writes_the_failure_preview_and_nothing_else
 EXTRA_POUCH_MM = (2.0, 6.0)
 
 
-@settings(max_examples=8, derandomize=True, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=10, derandomize=True, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
 @given(rng=st.randoms(use_true_random=False), data=st.data())
 def test_generated_chains_too_narrow_at_random_joints_report_all_and_their_fixes_pass(tmp_path_factory, rng, data):
     chain = random_chain(rng)
@@ -200,8 +212,9 @@ def test_generated_chains_too_narrow_at_random_joints_report_all_and_their_fixes
     report = json.loads(result.stdout)
     names = {links[k]["joint"]["name"] for k in chosen}
     assert {s["joint"] for s in report["shortfalls"]} == names
-    assert all(s["fixes"] and s["fixes"][0]["changes"] for s in report["shortfalls"]), report
-    path.write_text(patched_fields(text, _fixes(report)), encoding="utf-8")
+    # each has a fix; the first needs a change (a later one may fit with the earlier fixes made)
+    assert all(s["fixes"] for s in report["shortfalls"]) and report["shortfalls"][0]["fixes"][0]["changes"], report
+    path.write_text(patched_fields(text, _fix_all(report)), encoding="utf-8")
     passed = _check(path)
     assert passed.exit_code == 0, passed.output
 
@@ -238,7 +251,7 @@ def test_an_outline_too_narrow_names_its_points_and_moving_them_as_told_makes_ch
         first = shortfall["fixes"][0]
         assert all(c["field"].startswith("linkage.outline.points_mm[") for c in first["changes"]), first
     fixed = tmp_path / "fixed.yaml"
-    fixed.write_text(patched_fields(STRIP, _fixes(report)), encoding="utf-8")
+    fixed.write_text(patched_fields(STRIP, _fix_all(report)), encoding="utf-8")
     passed = _check(fixed)
     assert passed.exit_code == 0, passed.output
 

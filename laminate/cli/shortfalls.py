@@ -21,7 +21,8 @@ def fix_all_text(error: LayoutError) -> str:
     head = f"{error.file}: {len(error.shortfalls)} layout shortfall(s)"
     if not changes:
         return head
-    return head + "; to fix them all at once, set " + ", ".join(f"{format_loc(f)}: {value_text(v)}" for f, v in changes)
+    head += "; to fix them all at once, set " + ", ".join(f"{format_loc(f)}: {value_text(v)}" for f, v in changes)
+    return head if error.fix_all_fits else head + " (the layout still does not fit with them: check again after)"
 
 
 def failure_report(error: LayoutError) -> dict[str, Any]:
@@ -35,6 +36,7 @@ def failure_report(error: LayoutError) -> dict[str, Any]:
         "shortfalls": [s.as_dict() for s in error.shortfalls],
         "fix_all": [{"field": format_loc(f), "path": list(f), "value": list(v) if isinstance(v, tuple) else v}
                     for f, v in all_fixes(error)],
+        "fix_all_fits": error.fix_all_fits,
         "errors": [p.render(error.file) for p in error.problems],
     }
 
