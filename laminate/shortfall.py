@@ -17,7 +17,8 @@ changed copies of the design and measuring the joint again exactly as the build 
 The first fix of each shortfall is measured with the first fixes of the shortfalls before it
 made; then the whole layout is rebuilt with all of them, and what it still finds short (a link
 widened for one joint can move a corner of its neighbour's, and the routes run only once the
-pouches fit) is fixed the same way, a few rounds. What was made is the error's ``fix_all``,
+pouches fit) is fixed the same way, a few rounds, with a margin (:data:`ROUND_MARGIN_MM`).
+What was made is the error's ``fix_all``,
 and whether the rebuilt layout then fits, ``fix_all_fits``.
 """
 
@@ -48,7 +49,11 @@ MOST_WIDENING_MARGIN_MM = 20.0
 # Widenings tried for a channel that leaves its edge bond, in multiples of what it misses.
 CHANNEL_TRIES = 3
 # Times the layout is rebuilt with every fix made, to fix what it still finds short.
-FIX_ROUNDS = 3
+FIX_ROUNDS = 4
+# What a fix made after a rebuild adds to the least it measured, mm: near a step between two
+# links' widths the layout's measure of one joint moves by hundredths (and at times by tenths)
+# as its neighbour's link widens, so fixes of the least each can undo each other in turn.
+ROUND_MARGIN_MM = 0.5
 
 Change = tuple[FieldPath, Value]
 
@@ -79,7 +84,7 @@ def explained(design: Design, error: LayoutError) -> LayoutError:
             break
         before = current
         for shortfall in remaining:
-            found = _fixes_of(current, shortfall)
+            found = _fixes_of(current, shortfall, ROUND_MARGIN_MM)
             at = next((i for i, s in enumerate(error.shortfalls) if (s.kind, s.joint) == (shortfall.kind, shortfall.joint)), None)
             if at is not None and found and found[0].changes:
                 fixes[at] = (_merged(design, fixes[at][0] if fixes[at] else None, found[0]), *fixes[at][1:])
@@ -89,8 +94,10 @@ def explained(design: Design, error: LayoutError) -> LayoutError:
     return error.with_fixes(fixes, tuple(made.items()), fits)
 
 
-def _fixes_of(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
-    return joint_fixes(design, shortfall) if shortfall.kind == "joint" else channel_fixes(design, shortfall)
+def _fixes_of(design: Design, shortfall: Shortfall, margin_mm: float = 0.0) -> tuple[Fix, ...]:
+    if shortfall.kind == "joint":
+        return joint_fixes(design, shortfall, margin_mm)
+    return channel_fixes(design, shortfall, margin_mm)
 
 
 def _made(design: Design, found: tuple[Fix, ...], made: dict[FieldPath, Value]) -> Design:
@@ -212,8 +219,9 @@ def chain_widening(design: Design, name: str, near: str, far: str, n_lanes: int,
     return best
 
 
-def joint_fixes(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
-    """What makes a joint too narrow fit: the widening (chain), then the alternatives that fit."""
+def joint_fixes(design: Design, shortfall: Shortfall, margin_mm: float = 0.0) -> tuple[Fix, ...]:
+    """What makes a joint too narrow fit: the widening (chain) or the move of the outline's
+    points (outline), ``margin_mm`` more than the least, then the alternatives that fit."""
     name, n_lanes = shortfall.joint, shortfall.lanes
     if _fits(design, name, n_lanes):
         return (Fix("nothing else to change: the fixes before this one make it fit", ()),)
@@ -222,15 +230,16 @@ def joint_fixes(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
         near, far = shortfall.links
         widen = chain_widening(design, name, near, far, n_lanes, shortfall.missing_mm)
         if widen:
+            widen = {n: d + margin_mm for n, d in widen.items()}
             fields = _chain_width_fields(design)
             note = " and ".join(f"link {n!r} {d:.2f} mm wider" for n, d in widen.items())
             out.append(Fix(note, tuple((fields[n][0], round(fields[n][1] + d, 2)) for n, d in widen.items())))
     else:
-        out += outline_moves(design, shortfall)
+        out += outline_moves(design, shortfall, margin_mm)
     return tuple(out + [f for f in _alternatives(design, shortfall) if _applied_fits(design, f, name, n_lanes)])
 
 
-def outline_moves(design: Design, shortfall: Shortfall) -> list[Fix]:
+def outline_moves(design: Design, shortfall: Shortfall, margin_mm: float = 0.0) -> list[Fix]:
     """The least move outward of the outline points that end an outline joint's span, at
     whichever end needs less (the far end from the wall on a tie): square to the longest of their
     edges, so a straight side stays straight and moves parallel to itself."""
@@ -263,6 +272,7 @@ def outline_moves(design: Design, shortfall: Shortfall) -> list[Fix]:
         delta = _least(trial, most)
         if delta is not None and delta < best_delta - 1e-9:
             best_delta = delta
+            delta += margin_mm
             points = ", ".join(f"[{i}]" for i in moved)
             best = Fix(f"the outline's points_mm {points} {delta:.2f} mm further out", changes(delta))
     return [] if best is None else [best]
@@ -312,7 +322,7 @@ def _alternatives(design: Design, shortfall: Shortfall) -> list[Fix]:
     return out
 
 
-def channel_fixes(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
+def channel_fixes(design: Design, shortfall: Shortfall, margin_mm: float = 0.0) -> tuple[Fix, ...]:
     """A chain link a channel leaves the edge bond of, wider by what is missing (or by two or
     three times that) so that the rebuilt layout keeps the channel in; () for an outline."""
     if design.linkage.chain is None:
@@ -320,7 +330,7 @@ def channel_fixes(design: Design, shortfall: Shortfall) -> tuple[Fix, ...]:
     link = shortfall.links[0]
     path, width = _chain_width_fields(design)[link]
     for k in range(1, CHANNEL_TRIES + 1):
-        delta = round_up(k * shortfall.missing_mm)
+        delta = round_up(k * shortfall.missing_mm + margin_mm)
         change = ((path, round(width + delta, 2)),)
         widened = variant(design, change)
         if widened is not None and _channel_fits(widened, shortfall.joint):

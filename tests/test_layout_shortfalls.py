@@ -123,21 +123,27 @@ def _fix_all(report: dict[str, Any]) -> list[tuple[tuple[str | int, ...], Any]]:
     return [(tuple(c["path"]), c["value"]) for c in report["fix_all"]]
 
 
-def test_the_fixes_of_a_generated_chain_whose_widened_link_moves_its_neighbour_still_fit():
-    """Fixing j3 widens link3, whose corner moves j2's region by 0.07 mm: the layout rebuilt with
-    the first fixes finds it, and the changes fixing all of them fix that too."""
-    design = load_design(Path(__file__).parent / "designs" / "narrow_generated_chain.yaml")
+@pytest.mark.parametrize(("name", "joints"), [
+    ("narrow_generated_chain", ["j1", "j2", "j3", "j4", "j5", "j6"]),
+    ("narrow_generated_chain_2", ["j2", "j3"]),
+])
+def test_the_fixes_of_a_generated_chain_whose_widened_link_moves_its_neighbour_still_fit(name, joints):
+    """A link widened for one joint moves its neighbour's region (by 0.07 mm in the first; in the
+    second, each least fix leaves the other joint short in turn): the layout rebuilt with the
+    first fixes finds it, and the changes fixing all of them fix that too."""
+    path = Path(__file__).parent / "designs" / f"{name}.yaml"
+    design = load_design(path)
     with pytest.raises(LayoutError) as raised:
         build_explained(design)
     err = raised.value
-    assert [s.joint for s in err.shortfalls] == ["j1", "j2", "j3", "j4", "j5", "j6"]
+    assert [s.joint for s in err.shortfalls] == joints
     assert err.fix_all_fits
     merged = dict(all_fixes(err))
     for shortfall in err.shortfalls:  # widths only grow
         for field, value in shortfall.fixes[0].changes:
             later = merged[field]
             assert isinstance(value, float) and isinstance(later, float) and later >= value
-    text = (Path(__file__).parent / "designs" / "narrow_generated_chain.yaml").read_text(encoding="utf-8")
+    text = path.read_text(encoding="utf-8")
     build_laminate(design_from_data(yaml.safe_load(patched_fields(text, all_fixes(err)))))
 
 
