@@ -97,6 +97,7 @@ def test_three_joints_too_narrow_are_all_reported_by_one_check_each_with_a_fix_t
     report = json.loads(_check(path, "--json").stdout)
     assert report["ok"] is False
     assert [s["joint"] for s in report["shortfalls"]] == list(JOINTS)
+    assert [s["line"] for s in report["shortfalls"]] == [11, 18, 27]
     for shortfall in report["shortfalls"]:
         assert shortfall["kind"] == "joint" and shortfall["direction"] == "along" and shortfall["missing_mm"] > 0
         assert all(c["field"].endswith("width_mm") for c in shortfall["fixes"][0]["changes"])

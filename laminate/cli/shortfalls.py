@@ -33,7 +33,7 @@ def failure_report(error: LayoutError) -> dict[str, Any]:
         "design": design.name,
         "file": design.source_file,
         "content_sha256": design.content_hash,
-        "shortfalls": [s.as_dict() for s in error.shortfalls],
+        "shortfalls": [{**s.as_dict(), "line": p.line} for s, p in zip(error.shortfalls, error.problems, strict=True)],
         "fix_all": [{"field": format_loc(f), "path": list(f), "value": list(v) if isinstance(v, tuple) else v}
                     for f, v in all_fixes(error)],
         "fix_all_fits": error.fix_all_fits,
