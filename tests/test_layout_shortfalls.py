@@ -279,3 +279,33 @@ def test_the_readme_width_budget_is_exactly_what_a_square_chain_needs():
             build_laminate(design_from_data(data))
         assert [(s.joint, s.missing_mm) for s in err.value.shortfalls] == [(joint, 0.02)]
         links[k]["width_mm"] += 0.02
+
+
+NOTCHED = """\
+name: notched_mid
+channels: {width_mm: 1.0}
+linkage:
+  outline:
+    points_mm: [[0, 0], [60, 0], [60, 33.5], [64, 33.5], [64, 0], [130, 0], [130, 36], [0, 36]]
+    links: [{name: base, at_mm: [10, 18]}, {name: mid, at_mm: [75, 18]}, {name: tip, at_mm: [120, 18]}]
+    base: base
+    joints:
+      - {name: j1, gap_mm: 1.0, pouch: {length_mm: 8, width_mm: 9}, axis: {from_mm: [40, 0], to_mm: [40, 36]}}
+      - {name: j2, gap_mm: 1.0, pouch: {length_mm: 8, width_mm: 9}, axis: {from_mm: [90, 0], to_mm: [90, 36]}}
+"""
+
+
+def test_a_channel_out_of_its_edge_bond_is_a_shortfall_across_its_link_in_json_and_preview(tmp_path):
+    """The routes' shortfalls go the same way: a notch from the far side of link 'mid' leaves the
+    channel to j2 0.5 mm short of its edge bond (tests/test_channels.py measures it)."""
+    path = tmp_path / "notched.yaml"
+    path.write_text(NOTCHED, encoding="utf-8")
+    picture = tmp_path / "notched.svg"
+    result = _check(path, "--json", "--preview", str(picture))
+    assert result.exit_code == 2
+    (shortfall,) = json.loads(result.stdout)["shortfalls"]
+    assert (shortfall["kind"], shortfall["joint"], shortfall["links"], shortfall["direction"]) == ("channel", "j2", ["mid"], "across")
+    assert shortfall["missing_mm"] == 0.5 and shortfall["fixes"] == []
+    assert "make the link 0.50 mm wider there" in result.stderr
+    groups = _svg_groups(picture)
+    assert len(list(groups["SHORTFALL"].iter(f"{SVG}polygon"))) == 1 and "SHORTFALL_j2" in groups
