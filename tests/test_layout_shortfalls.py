@@ -304,7 +304,7 @@ def test_a_channel_out_of_its_edge_bond_is_a_shortfall_across_its_link_in_json_a
     result = _check(path, "--json", "--preview", str(picture))
     assert result.exit_code == 2
     (shortfall,) = json.loads(result.stdout)["shortfalls"]
-    assert (shortfall["kind"], shortfall["joint"], shortfall["links"], shortfall["direction"]) == ("channel", "j2", ["mid"], "across")
+    assert [shortfall[k] for k in ("kind", "joint", "links", "direction")] == ["channel", "j2", ["mid"], "across"]
     assert shortfall["missing_mm"] == 0.5 and shortfall["fixes"] == []
     assert "make the link 0.50 mm wider there" in result.stderr
     groups = _svg_groups(picture)
