@@ -17,7 +17,9 @@ from laminate.layout.routes.channels import check_channel_sizes, route_channels
 
 
 def build_laminate(design: Design) -> Laminate:
-    """Every layer's geometry for ``design``. Raises :class:`~laminate.design.errors.DesignError`.
+    """Every layer's geometry for ``design``. Raises :class:`~laminate.design.errors.DesignError` (a
+    :class:`~laminate.layout.lanes.shortfalls.LayoutError`, naming every joint or channel that does
+    not fit, from the lane plan or the routes; :func:`laminate.whatif.laid_out.laid_out` adds the fixes).
 
     The stages run once each, in order, each from the last one's frozen result: the flat
     linkage, the joint regions, the lane plan (ports, corridors, pouch places), the routes

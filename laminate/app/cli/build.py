@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from laminate.app.cli.app import app
 from laminate.app.cli.options import FORCE_HELP, WIDTH_HELP, output_help
+
+if TYPE_CHECKING:
+    from laminate.layout.lanes.shortfalls import LayoutError
 
 
 @app.command()
@@ -18,7 +22,8 @@ def build(
     force: bool = typer.Option(False, "--force", help=FORCE_HELP),
     allow_drc_errors: bool = typer.Option(
         False, "--allow-drc-errors",
-        help="write the files even when design rules fail (violations marked on the preview's DRC layer)",
+        help="write the files even when design rules fail (violations marked on the preview's DRC layer); "
+             "a layout that does not fit writes its preview only, each shortfall marked",
     ),
     width: int | None = typer.Option(None, "--width", metavar="N", min=40, help=WIDTH_HELP),
 ) -> None:
@@ -37,16 +42,24 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
 
     from laminate.app.cli.common import console, design_errors, fail, report_console
     from laminate.app.cli.output import output_folder
+    from laminate.app.cli.shortfalls import layout_failures
     from laminate.app.cli.tables import rules_table
     from laminate.app.pipeline import BuildContext, build_steps, write_outputs
     from laminate.design.spec import load_design
+    from laminate.layout.lanes.shortfalls import LayoutError
     from laminate.rules import run_rules
     from laminate.whatif.laid_out import laid_out
 
     with design_errors():
         design = load_design(design_file)
-        laminate = laid_out(design)
-    target = output if output is not None else Path("out") / design.name
+        target = output if output is not None else Path("out") / design.name
+        try:
+            laminate = laid_out(design)
+        except LayoutError as err:
+            if allow_drc_errors:
+                _write_failure(err, target, force)
+            with layout_failures():
+                raise
     steps = build_steps()
     # the design rules run beside the files (shapely releases the GIL); a build they fail is
     # never committed: its staging folder is dropped, and the previous output, if any, stays
@@ -77,3 +90,17 @@ def _build(design_file: Path, output: Path | None, force: bool, allow_drc_errors
                         f"`laminate check --verbose {design_file}` gives the full text)"
                     )
     report_console(width).print(f"built [bold]{escape(design.name)}[/] into {escape(str(target))}", highlight=False)
+
+
+def _write_failure(error: LayoutError, target: Path, force: bool) -> None:
+    """``--allow-drc-errors`` on a layout that does not fit: its picture (``preview.svg``,
+    ``preview.png``) and the manifest."""
+    from export.failure_preview import write_failure_previews
+    from export.manifest import write_failure_manifest
+    from laminate.app.cli.common import console
+    from laminate.app.cli.output import output_folder
+
+    with output_folder(target, "build", force) as tmp:
+        write_failure_previews(error, tmp)
+        write_failure_manifest(error.regions.design, tmp)
+    console.print(f"wrote the layout's shortfalls, marked, into {target}/preview.svg", highlight=False, soft_wrap=True)

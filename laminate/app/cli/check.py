@@ -37,24 +37,29 @@ def check(
     verbose: bool = typer.Option(False, "--verbose", "-v",
                                  help="every rule's and joint's full text (wraps), not one line each"),
     width: int | None = typer.Option(None, "--width", metavar="N", min=40, help=WIDTH_HELP),
+    preview: Path | None = typer.Option(
+        None, "--preview", metavar="FILE.svg",
+        help="also write the preview drawing there, violations and layout shortfalls marked"),
 ) -> None:
-    """Validate a design and report on it; writes nothing. Exit 2 when the design is bad.
+    """Validate a design and report on it; writes nothing (but --preview). Exit 2 when the design is bad.
 
     Prints the report on stdout, one line per joint and per design rule, shortened to the
     terminal's width (not to a terminal: in full); --verbose prints everything in full, --json the
-    same numbers as JSON. Errors go to stderr.
+    same numbers as JSON. Errors go to stderr. A layout that does not fit reports every joint and
+    link that is too small, each with the fields to change.
     """
     from laminate.app.cli.common import without_cycle_collection
 
     with without_cycle_collection():  # its imports too
-        _check(design_file, as_json, verbose, width)
+        _check(design_file, as_json, verbose, width, preview)
 
 
-def _check(design_file: Path, as_json: bool, verbose: bool, width: int | None) -> None:
+def _check(design_file: Path, as_json: bool, verbose: bool, width: int | None, preview: Path | None = None) -> None:
     import json
 
     from export.settings import setting_rows
     from laminate.app.cli.common import design_errors
+    from laminate.app.cli.shortfalls import layout_failures
     from laminate.app.joint_report import joints_report
     from laminate.design.spec import load_design
     from laminate.pneumatics.pumps import sustained_pressures_kpa
@@ -63,7 +68,8 @@ def _check(design_file: Path, as_json: bool, verbose: bool, width: int | None) -
 
     with design_errors():
         design = load_design(design_file)
-        laminate = laid_out(design)
+        with layout_failures(as_json, preview):
+            laminate = laid_out(design)
         setting_rows(laminate)  # a layer whose material lacks a laser setting it needs fails the build
         sustained = sustained_pressures_kpa(design)
         joints = joints_report(design, sustained)  # a pouch no longer than its gap is a located error
@@ -75,12 +81,23 @@ def _check(design_file: Path, as_json: bool, verbose: bool, width: int | None) -
         report["calibration"] = calibration_advice(design.hardware, [j.name for j in design.joints])
     report["rules"] = [r.as_dict() for r in results]
     report["ok"] = not any(r.status == "fail" for r in results)
+    report["shortfalls"] = []
+    if preview is not None:
+        from laminate.app.cli.shortfalls import write_svg
+
+        write_svg(preview, preview_svg(laminate, results))
     if as_json:
         typer.echo(json.dumps(report, indent=2, sort_keys=True))
     else:
         _print_report(report, results, verbose, width)
     if not report["ok"]:
         raise typer.Exit(2)
+
+
+def preview_svg(laminate: Laminate, results: Any) -> str:
+    from export.preview import preview_canvas
+
+    return preview_canvas(laminate, tuple(results)).svg()
 
 
 def _print_report(report: dict[str, Any], results: Any, verbose: bool, width: int | None) -> None:

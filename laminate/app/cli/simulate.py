@@ -201,15 +201,10 @@ def simulate(
     single = (len(joints) == 1 and task in (TaskChoice.step, TaskChoice.sine)
               and (controller is None or controller.value in SINGLE_JOINT_CONTROLLERS))
     name = controller.value if controller is not None else ("hierarchical" if single else "model-based")
-    not_for_task = [flag for flag, given, tasks in (
-        ("--amplitude", amplitude is not None, {"sine"}), ("--step-angle", step_angle is not None, {"step"}),
-        ("--radius", radius is not None, {"circle"}), ("--centre", centre is not None, {"circle"}),
-        ("--points", bool(points), {"points"}),
-        ("--via", bool(via), {"via"}), ("--freq", freq is not None, {"sine", "circle"})) if given and task.value not in tasks]
-    if not_for_task:
-        raise fail(f"{', '.join(not_for_task)}: not for --task {task.value}")
-    if voltage is not None and name != "open-loop":
-        raise fail(f"--voltage: not for --task {task.value} with --controller {name} (open loop only)")
+    given_for = {"--amplitude": amplitude is not None, "--step-angle": step_angle is not None, "--radius": radius is not None,
+                 "--centre": centre is not None, "--points": bool(points), "--via": bool(via), "--freq": freq is not None,
+                 "--voltage": voltage is not None}
+    _check_task_options(task, name, {flag for flag, given in given_for.items() if given})
     # beside the build folder, not in it: a rebuild replaces out/<design>/
     target = output if output is not None else Path("out") / f"{design.name}_simulation"
     if single:
@@ -231,6 +226,22 @@ def simulate(
         typer.echo(json.dumps(payload, indent=2))
         return
     _print_summary(design.name, payload, target, width)
+
+
+# Which tasks each task option is for.
+TASK_OPTIONS = {"--amplitude": {"sine"}, "--step-angle": {"step"}, "--radius": {"circle"}, "--centre": {"circle"},
+                "--points": {"points"}, "--via": {"via"}, "--freq": {"sine", "circle"}}
+
+
+def _check_task_options(task: TaskChoice, controller: str, given: set[str]) -> None:
+    """Refuse an option given for a task it does not belong to, and voltages outside open loop."""
+    from laminate.app.cli.common import fail
+
+    not_for_task = [flag for flag, tasks in TASK_OPTIONS.items() if flag in given and task.value not in tasks]
+    if not_for_task:
+        raise fail(f"{', '.join(not_for_task)}: not for --task {task.value}")
+    if "--voltage" in given and controller != "open-loop":
+        raise fail(f"--voltage: not for --task {task.value} with --controller {controller} (open loop only)")
 
 
 def _check_numbers(duration: float, freq: float | None, stiffness: float | None, amplitude: float | None,

@@ -39,9 +39,9 @@ from laminate.layout.lanes.joint_layout import JointLayout, lanes_band, place_po
 from laminate.layout.lanes.port_groups import FanSearch, Run, side_at_distance
 from laminate.layout.lanes.port_refusals import PortsRefused, no_room
 from laminate.layout.lanes.ports import Fan, Refusal
+from laminate.layout.lanes.shortfalls import LayoutError, Shortfall, too_narrow
 from laminate.layout.linkage.links import FlatLinkage
 from laminate.layout.regions.joint_regions import JointRegion, JointRegions, RouteFrame
-from laminate.whatif.shortfall import too_narrow
 
 # A lane within this of its straight line along the ports' edge still runs along it, mm (a
 # corner of the wall turning by a hair moves its offset curve's vertex by far less).
@@ -366,18 +366,23 @@ def _staircase_short(design: Design, fan: Fan, corridors: list[Corridor], legs: 
 
 
 def _place_pouches(regions: JointRegions, lanes: dict[str, tuple[str, ...]], corridors: list[Corridor]) -> dict[str, JointLayout]:
-    """Each joint's pouch beside the lanes of the corridor crossing it."""
+    """Each joint's pouch beside the lanes of the corridor crossing it. Raises a LayoutError
+    naming every joint whose pouch group does not fit, when any does not."""
     design = regions.design
     crossing = {}
     for corridor in corridors:
         for joint in corridor.joints:
             crossing[joint] = corridor
     layouts = {}
+    short: list[Shortfall] = []
     for name, region in regions.regions.items():
         corridor = crossing[name]
         taken = lanes_band(design, region, corridor.walk, len(lanes[name]))
         layout = place_pouch(regions, name, taken)
         if not isinstance(layout, JointLayout):
-            raise too_narrow(regions, name, layout, lanes[name])
+            short.append(too_narrow(regions, name, layout, lanes[name]))
+            continue
         layouts[name] = layout
+    if short:
+        raise LayoutError(tuple(short), regions)
     return layouts
