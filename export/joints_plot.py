@@ -158,6 +158,11 @@ def write_joints_png(design: Design, path: Path, footer: str | None = None,
     """Write the torque-angle plot of every distinct joint design of ``design`` to ``path`` (PNG);
     ``footer`` is a line of small print under it (the build's stamp); ``sustained_kpa`` each
     joint's pumps' largest sustained pressure, drawn where given."""
+    Path(path).write_bytes(joints_canvas(design, footer, sustained_kpa).png())
+
+
+def joints_canvas(design: Design, footer: str | None = None, sustained_kpa: Mapping[str, float] | None = None) -> Canvas:
+    """The torque-angle plot of :func:`write_joints_png` as a drawing (for its SVG)."""
     groups = joint_groups(design, sustained_kpa)
     titles = []
     for names, analysis in groups:
@@ -177,7 +182,7 @@ def write_joints_png(design: Design, path: Path, footer: str | None = None,
         top += height
     for i, line in enumerate(lines):
         canvas.text(6.0, top + FOOTER_LINE_PX * (i + 1) - 2.0, line, NOTE_PX, "#666666")
-    Path(path).write_bytes(canvas.png())
+    return canvas
 
 
 def write_joints_plot(laminate: Laminate, folder: Path, sustained_kpa: Mapping[str, float] | None = None) -> None:

@@ -95,10 +95,11 @@ def _path_groups(laminate: Laminate) -> dict[tuple[str, str], list[LaserPath]]:
     return groups
 
 
-def preview_canvas(laminate: Laminate, rule_results: tuple | None = None) -> Canvas:
-    """The preview drawing: the sheet's paths to scale (mm axes), the legend on the right."""
+def preview_canvas(laminate: Laminate, rule_results: tuple | None = None, colours: dict[str, str] | None = None) -> Canvas:
+    """The preview drawing: the sheet's paths to scale (mm axes), the legend on the right.
+    ``colours``: layer name -> ``#rrggbb`` (default :func:`layer_colours`, each material's own)."""
     groups = _path_groups(laminate)
-    colours = layer_colours(laminate)
+    colours = colours if colours is not None else layer_colours(laminate)
     strokes = {key: process_stroke(BRIDGE_CUT_COLOUR if key[1] == "bridge_cut" else colours[key[0]], key[1]) for key in groups}
     entries = [LegendEntry(f"{layer} / {process}", stroke) for (layer, process), stroke in strokes.items()]
     failed = any(r.status == "fail" for r in rule_results) if rule_results is not None else True

@@ -273,6 +273,11 @@ def _packed(command: Command) -> bytes:
     return msgpack.packb(command, default=_ext, use_bin_type=True)
 
 
+def packed_commands(commands: list[Command]) -> list[bytes]:
+    """Each command as the bytes meshcat's viewer decodes (``Viewer.handle_command_bytearray``)."""
+    return [_packed(c) for c in commands]
+
+
 def standalone_html(laminate: Laminate, chain: Chain | None = None, motion: np.ndarray | None = None,
                     path_m: np.ndarray | None = None, title: str | None = None,
                     meshes: dict[str, tuple[LinkMesh, ...]] | None = None) -> str:

@@ -26,6 +26,7 @@ from laminate.cli import (  # noqa: F401  (register)
     reproduce,
     run,
     schema,
+    serve,
     simulate,
     view,
 )

@@ -1,7 +1,9 @@
-"""``laminate view``: show a design's robot in a live meshcat viewer, sweeping each joint in turn.
+"""``laminate view``: the design's 3-D model in a live page, a slider per joint, sweeping each
+joint in turn until a slider is moved; the page follows the file on save.
 
-The viewer's server listens on 127.0.0.1 only; open the printed URL in a browser on this machine
-(or forward the port over ssh). Stop with Ctrl-C, or give ``--seconds``.
+It is the studio's page (:mod:`laminate.app.studio`) with the 3-D panel only. The server
+listens on 127.0.0.1 unless ``--host`` says otherwise (with a warning); open the printed URL in a
+browser (or forward the port over ssh). Stop with Ctrl-C, or give ``--seconds``.
 """
 
 from __future__ import annotations
@@ -12,10 +14,8 @@ import typer
 
 from laminate.cli.app import app
 
-# Live animation frame rate, frames/s: smooth in a browser, light on the server.
-LIVE_FPS = 30.0
-# One joint's sweep, 0 -> upper -> lower -> 0, s (as in the standalone viewer).
-LIVE_SWEEP_SECONDS = 3.0
+DEFAULT_PORT = 7000
+"""meshcat's own first port, which ``laminate view`` used before it had ``--port``."""
 
 
 @app.command()
@@ -24,38 +24,18 @@ def view(
     seconds: float | None = typer.Option(
         None, "--seconds", min=0.0, help="stop after this many seconds (default: run until Ctrl-C)"
     ),
+    host: str = typer.Option("127.0.0.1", "--host", help="address to listen on (another than 127.0.0.1 prints a warning)"),
+    port: int = typer.Option(DEFAULT_PORT, "--port", min=0, max=65535, help="port to listen on (0: any free port)"),
     open_browser: bool = typer.Option(False, "--open", help="open the viewer in the default browser"),
 ) -> None:
-    """Serve a live 3-D view of the design on 127.0.0.1, animating each joint through its range."""
-    import time
-    import webbrowser
+    """Serve a live 3-D view of the design with a slider per joint, sweeping each joint through its range."""
+    from laminate.app.studio.state import Studio
+    from laminate.cli.common import design_errors, fail
+    from laminate.cli.serve import start_studio
 
-    from laminate.cli.common import console, design_errors
-    from laminate.geometry import build_laminate
-    from laminate.spec import load_design
-
+    studio = Studio(design_file, mode="view")
     with design_errors():
-        design = load_design(design_file)
-        laminate = build_laminate(design)
-        from kinematics.robot.chain import build_chain
-
-        chain = build_chain(laminate)
-    from kinematics.view.viewer import LiveViewer, sweep_at
-
-    with LiveViewer(laminate, chain) as viewer:
-        typer.echo(f"viewer: {viewer.url}", nl=True)
-        console.print(
-            f"[bold]{design.name}[/]: sweeping {chain.nq} joint(s) in turn; "
-            + ("Ctrl-C to stop" if seconds is None else f"stopping after {seconds:g} s"),
-            highlight=False,
-        )
-        if open_browser:
-            webbrowser.open(viewer.url, new=2)
-        start = time.monotonic()
-        try:
-            while seconds is None or time.monotonic() - start < seconds:
-                viewer.show(sweep_at(chain, (time.monotonic() - start) / LIVE_SWEEP_SECONDS))
-                time.sleep(1.0 / LIVE_FPS)
-        except KeyboardInterrupt:
-            console.print("stopped")
-
+        studio.refresh()
+    if studio.failure is not None:  # the command refuses a bad design, as before; the page follows later saves
+        raise fail("\n".join(p["text"] for p in studio.failure["problems"]))
+    start_studio(studio, host, port, open_browser, seconds, "viewer")

@@ -1,0 +1,1 @@
+"""The app: command line, build pipeline, round-trip editor and the studio."""
