@@ -32,12 +32,15 @@ def folder_builder(output: Path | None, force: bool) -> Callable[[BuildContext],
         from laminate.pipeline import write_outputs
 
         target = output if output is not None else Path("out") / context.laminate.design.name
+        refused = False
         with console.capture() as refusal:
             try:
                 with output_folder(target, "build", force) as tmp:
                     write_outputs(context, tmp)
             except typer.Exit:
-                raise BuildRefused(refusal.get().strip().removeprefix("error: ")) from None
+                refused = True
+        if refused:
+            raise BuildRefused(" ".join(refusal.get().split()).removeprefix("error: "))
         return str(target)
 
     return build_into

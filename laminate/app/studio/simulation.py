@@ -55,7 +55,8 @@ def run_simulation(laminate: Laminate, options: dict[str, Any]) -> tuple[dict[st
     job = ChainJob(**parse_options(options))
     with tempfile.TemporaryDirectory(prefix="laminate-studio-") as folder:
         payload, run = run_chain_job(laminate, job, Path(folder), write_html=False)
-        files = {f"sim-{name}": ("image/png", (Path(folder) / name).read_bytes()) for name in PLOTS if (Path(folder) / name).exists()}
+        written = [Path(folder) / name for name in PLOTS]
+        files = {f"sim-{path.name}": ("image/png", path.read_bytes()) for path in written if path.exists()}
     result = {
         "task": job.task, "controller": job.controller, "duration_s": job.duration_s, "gravity": job.gravity,
         "metrics": payload["metrics"], "placement": payload.get("placement"),

@@ -119,10 +119,9 @@ def scene_bytes(context: BuildContext) -> bytes:
 def build_view(design_file: Path) -> View:
     """Load, lay out and draw ``design_file``. Raises :class:`~laminate.errors.DesignError`."""
     from export.preview import preview_canvas
+    from laminate.app.studio.posing import pose_data
     from laminate.joint_report import joints_report
     from laminate.pumps import sustained_pressures_kpa
-
-    from laminate.app.studio.posing import pose_data
 
     timings: dict[str, float] = {}
     design = _timed(timings, "load", lambda: load_design(design_file))
