@@ -53,7 +53,8 @@ def test_the_page_gets_every_layer_rule_joint_and_link_of_a_generated_design(tmp
     assert [j["name"] for j in state["joints"]] == [link["joint"]["name"] for link in data["linkage"]["chain"]["links"]]
     paths = scene_paths(view.context.chain)
     assert [p["path"] for p in state["pose"]] == [paths[j.child] for j in view.context.chain.joints]
-    assert set(view.files) == {"joints.svg", "workspace.svg"} and all(body.startswith(b"<?xml") for _, body in view.files.values())
+    assert view.file("joints.svg")[1].startswith(b"<?xml") and view.file("workspace.png")[1].startswith(b"\x89PNG")
+    assert view.file("preview.svg") is None and view.file("../arm.yaml") is None
     assert json.loads(json.dumps(state)) == state  # what the page is sent is plain JSON
 
 
@@ -175,7 +176,9 @@ def test_no_request_path_reaches_another_file(tmp_path):
             status, body = _get(url, request)
             assert status == 404, (request, status)
             assert SECRET.encode() not in body and b"manipulator_3dof" not in body, request
-        for ok in ("/", "/assets/studio.js", "/assets/meshcat.js", "/files/workspace.svg", "/api/state", "/api/scene"):
+        assert _get(url, "/files/scene")[0] == 404  # the scene is /api/scene
+        for ok in ("/", "/assets/studio.js", "/assets/meshcat.js", "/files/workspace.png", "/files/joints.svg", "/api/state",
+                   "/api/scene"):
             assert _get(url, ok)[0] == 200, ok
 
 

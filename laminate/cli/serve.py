@@ -85,6 +85,11 @@ def serve(
 
     with design_errors():
         read_design_text(design_file)  # a missing or unreadable file is an error now; a bad design shows in the page
+    import gc
+
     studio = Studio(design_file, folder_builder(output, force=False))
     studio.refresh()
+    # What the imports and the first build made lives as long as the server: out of the cycle
+    # collector's reach, each later collection walks only what a rebuild makes.
+    gc.freeze()
     start_studio(studio, host, port, open_browser, seconds, "studio")

@@ -25,6 +25,7 @@ from starlette.requests import Request
 from starlette.responses import JSONResponse, Response, StreamingResponse
 from starlette.routing import Route
 
+from laminate.app.studio.snapshot import SCENE
 from laminate.app.studio.state import BuildRefused, Studio
 
 ASSETS = {"studio.js": "text/javascript", "studio.css": "text/css"}
@@ -73,8 +74,9 @@ def studio_app(studio: Studio) -> Starlette:
             return Response("not found", status_code=404)
         return Response(found[1], media_type=found[0], headers=NO_STORE)
 
-    def output(request: Request) -> Response:
-        found = studio.files().get(request.path_params["name"])
+    async def output(request: Request) -> Response:
+        name = request.path_params["name"]
+        found = await asyncio.to_thread(studio.file, name) if name != SCENE else None
         if found is None:
             return Response("not found", status_code=404)
         return Response(found[1], media_type=found[0], headers=NO_STORE)
@@ -82,10 +84,11 @@ def studio_app(studio: Studio) -> Starlette:
     def state(request: Request) -> Response:
         return JSONResponse(studio.state(), headers=NO_STORE)
 
-    def scene(request: Request) -> Response:
-        if studio.view is None:
+    async def scene(request: Request) -> Response:
+        found = await asyncio.to_thread(studio.file, SCENE)
+        if found is None:
             return Response("no design loaded", status_code=404)
-        return Response(studio.view.scene, media_type="application/octet-stream", headers=NO_STORE)
+        return Response(found[1], media_type=found[0], headers=NO_STORE)
 
     def sweep(request: Request) -> Response:
         from kinematics.view.viewer import FPS, frames_per_sweep, sweep_configurations

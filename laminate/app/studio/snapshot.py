@@ -6,14 +6,16 @@ Everything comes from the build's own code: the pipeline's :class:`~laminate.pip
 layer and process a group), ``check``'s joints report, the torque plot
 (:func:`export.joints_plot.joints_canvas`), the workspace (:func:`kinematics.view.workspace_plot.workspace_canvas`)
 and the viewer's scene (:func:`kinematics.view.viewer.scene_commands`). Only what the page shows is
-made: no DXF, no fabrication sheet, no robot files (the Build button writes those).
+made: no DXF, no fabrication sheet, no robot files (the Build button writes those); and what it
+shows beside the drawing and the tables (the pictures, the 3-D scene) is made when the page asks,
+after it has shown the rest.
 """
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -22,7 +24,11 @@ from laminate.pipeline import BuildContext
 from laminate.rules import RuleResult
 from laminate.spec import load_design
 
-SVG = "image/svg+xml"
+SVG, PNG = "image/svg+xml", "image/png"
+PICTURES = ("joints.svg", "workspace.png")
+"""The pictures the page loads by name: the torque curves and the workspace (a PNG: its SVG of
+thousands of dots is ten times the bytes)."""
+SCENE = "scene"
 BOTTOM_SHADE = 0.55
 """Bottom-face layers are drawn in their material's colour darkened to this fraction, so a top
 and a bottom layer of one material (the two pouch films) are told apart."""
@@ -30,17 +36,27 @@ and a bottom layer of one material (the two pouch films) are told apart."""
 T = TypeVar("T")
 
 
-@dataclass(frozen=True)
 class View:
-    """What the page shows of one design that loaded and laid out."""
+    """What the page shows of one design that loaded and laid out: the panels' JSON, made with
+    the view, and the pictures and the 3-D scene, each made when the page first asks for it (after
+    it has shown the rest), then kept. Safe to ask from several threads at once."""
 
-    state: dict[str, Any]
-    """the panels' JSON"""
-    scene: bytes
-    """meshcat's messages, each preceded by its length (4 bytes, big-endian)"""
-    files: dict[str, tuple[str, bytes]]
-    """name -> (media type, bytes) of the pictures the page loads"""
-    context: BuildContext = field(repr=False)
+    def __init__(self, state: dict[str, Any], context: BuildContext) -> None:
+        self.state = state
+        self.context = context
+        self.made_s: dict[str, float] = {}
+        """seconds each picture and the scene took to make"""
+        self._made: dict[str, tuple[str, bytes]] = {}
+        self._lock = threading.Lock()
+
+    def file(self, name: str) -> tuple[str, bytes] | None:
+        """(media type, bytes) of ``name`` (one of :data:`PICTURES`, or ``scene``), None for any other."""
+        if name not in PICTURES and name != SCENE:
+            return None
+        with self._lock:
+            if name not in self._made:
+                self._made[name] = _timed(self.made_s, name, lambda: _make(self.context, name))
+            return self._made[name]
 
 
 def _timed(timings: dict[str, float], name: str, make: Callable[[], T]) -> T:
@@ -98,14 +114,18 @@ def _rules(results: tuple[RuleResult, ...]) -> tuple[list[dict[str, Any]], list[
     return rules, markers
 
 
-def _pictures(context: BuildContext, sustained: dict[str, float], timings: dict[str, float]) -> dict[str, tuple[str, bytes]]:
+def _make(context: BuildContext, name: str) -> tuple[str, bytes]:
+    """One of the view's pictures, or its scene."""
     from export.joints_plot import joints_canvas
     from kinematics.view.workspace_plot import workspace_canvas
+    from laminate.pumps import sustained_pressures_kpa
 
-    design = context.laminate.design
-    torque = _timed(timings, "torque_curves", lambda: joints_canvas(design, None, sustained).svg())
-    workspace = _timed(timings, "workspace", lambda: workspace_canvas(context.laminate, context.chain).svg())
-    return {"joints.svg": (SVG, torque.encode()), "workspace.svg": (SVG, workspace.encode())}
+    if name == SCENE:
+        return "application/octet-stream", scene_bytes(context)
+    if name == "joints.svg":
+        design = context.laminate.design
+        return SVG, joints_canvas(design, None, sustained_pressures_kpa(design)).svg().encode()
+    return PNG, workspace_canvas(context.laminate, context.chain).png()
 
 
 def scene_bytes(context: BuildContext) -> bytes:
@@ -134,14 +154,12 @@ def build_view(design_file: Path) -> View:
     colours = face_colours(laminate, faces)
     svg = _timed(timings, "preview", lambda: preview_canvas(laminate, results, colours).svg())
     rules, markers = _rules(results)
-    files = _pictures(context, sustained, timings)
-    scene = _timed(timings, "scene", lambda: scene_bytes(context))
     state = {
         "design": design.name, "file": str(design_file), "content_sha256": design.content_hash,
         "preview": {"svg": svg, "layers": _layers(laminate, faces, colours), "markers": markers},
         "rules": rules, "ok": not markers and all(r["status"] != "fail" for r in rules),
         "joints": joints, "sustained_pressure_kpa": sustained,
         "pose": _timed(timings, "pose", lambda: pose_data(context.chain)),
-        "files": sorted(files), "timings_s": timings,
+        "files": list(PICTURES), "timings_s": timings,
     }
-    return View(state, scene, files, context)
+    return View(state, context)

@@ -73,15 +73,19 @@ class Studio:
         self.updated_at = time.time()
         return True
 
-    def files(self) -> dict[str, tuple[str, bytes]]:
-        """The design's outputs the page may load, by name."""
-        return {**(self.view.files if self.view else {}), **self.simulation_files}
+    def file(self, name: str) -> tuple[str, bytes] | None:
+        """(media type, bytes) of one of the design's outputs the page may load, None for any other
+        name; made on first request (call it from a worker thread)."""
+        if name in self.simulation_files:
+            return self.simulation_files[name]
+        return self.view.file(name) if self.view is not None else None
 
     def state(self) -> dict[str, Any]:
         """The page's JSON: the last good view's panels, the failure (or null) and the version."""
-        good = self.view.state if self.view is not None else None
+        view = self.view
         return {"version": self.version, "mode": self.mode, "file": str(self.design_file), "updated_at": self.updated_at,
-                "view": good, "failure": self.failure, "can_build": self.builder is not None}
+                "view": view.state if view else None, "made_s": dict(view.made_s) if view else {},
+                "failure": self.failure, "can_build": self.builder is not None}
 
     # --- updates -------------------------------------------------------------------------------
 

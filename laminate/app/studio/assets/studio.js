@@ -99,7 +99,7 @@ function stop() {
 // --- the laminate and its rules ----------------------------------------------------------------
 
 function zoomTo(box) {
-  const svg = $("preview").querySelector("svg"), pad = Math.max(30, Math.max(box.width, box.height));
+  const svg = $("preview").querySelector("svg"), pad = Math.max(120, 2 * Math.max(box.width, box.height));
   svg.setAttribute("viewBox", `${box.x - pad} ${box.y - pad} ${box.width + 2 * pad} ${box.height + 2 * pad}`);
 }
 
@@ -225,7 +225,7 @@ function drawFailure(failure) {
   $("failing").innerHTML = failure.svg ? failure.svg.replace(/^<\?xml[^>]*>\s*/, "") : "";
 }
 
-async function drawView(view, version) {
+function drawView(view, version) {
   $("title").textContent = `${view.design} — laminate studio`;
   document.title = `${view.design} - laminate studio`;
   if (document.body.classList.contains("mode-studio")) {
@@ -233,15 +233,20 @@ async function drawView(view, version) {
     drawRules(view.rules);
     drawJoints(view.joints);
     $("torques").src = `/files/joints.svg?v=${version}`;
-    $("workspace").src = `/files/workspace.svg?v=${version}`;
+    $("workspace").src = `/files/workspace.png?v=${version}`;
   }
   stop();
-  await loadScene();
   studio.joints = view.pose;
   drawSliders(view.pose);
-  pose(new Array(view.pose.length).fill(0));
+  studio.q = new Array(view.pose.length).fill(0);
   studio.frames = null;
   $("play").disabled = true;
+}
+
+async function drawModel(entry) {  // after the rest of the page is shown: the scene is made on request
+  await loadScene();
+  pose(studio.q);
+  entry.scene_landed_ms = performance.timeOrigin + performance.now();
 }
 
 async function update(version) {
@@ -249,19 +254,24 @@ async function update(version) {
   const state = await (await fetch("/api/state")).json();
   if (state.version <= studio.version) return;
   document.body.className = "mode-" + state.mode;
-  if (state.view && state.view.content_sha256 + state.version !== studio.sha && (!state.failure || studio.sha === null)) {
-    const first = studio.sha === null;
-    await drawView(state.view, state.version);
+  const redraw = state.view && state.view.content_sha256 + state.version !== studio.sha && (!state.failure || studio.sha === null);
+  const first = studio.sha === null;
+  if (redraw) {
+    drawView(state.view, state.version);
     studio.sha = state.view.content_sha256 + state.version;
-    if (first && state.mode === "view") sweep();
   }
   drawFailure(state.failure);
   $("build").disabled = !state.can_build;
   studio.state = state;
+  const landed = performance.timeOrigin + performance.now();
+  const entry = {version: state.version, landed_ms: landed, built_at_ms: state.updated_at * 1000, failed: !!state.failure};
+  studio.updates.push(entry);
+  if (redraw) {
+    await drawModel(entry);
+    if (first && state.mode === "view") sweep();
+  }
   studio.version = state.version;
   document.body.dataset.version = String(state.version);
-  const landed = performance.timeOrigin + performance.now();
-  studio.updates.push({version: state.version, landed_ms: landed, built_at_ms: state.updated_at * 1000, failed: !!state.failure});
   $("status").textContent = `update ${state.version} shown ${new Date(landed).toLocaleTimeString()}` +
     (state.failure ? " (design fails: last good view kept)" : "");
 }
