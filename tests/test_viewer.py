@@ -195,7 +195,7 @@ def _laminate_pixels(image: Image.Image) -> int:
 def test_viewer_html_renders_the_laminate_in_chromium(built, tmp_path):
     browser = _chromium()
     if browser is None:
-        pytest.skip("Chromium not found: install it with `apt-get install chromium` to run the browser test")
+        pytest.fail("Chromium not found: install it with `apt-get install chromium`; the browser test never skips")
     _, _, html = built
     page = tmp_path / "viewer.html"
     page.write_text(html, encoding="utf-8")
@@ -263,7 +263,7 @@ def _descendants(pid: int) -> set[int]:
 
 def _start_view(*args: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "laminate", "view", str(DESIGN), *args],
+        [sys.executable, "-m", "laminate", "view", str(DESIGN), "--port", "0", *args],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
 
@@ -282,42 +282,51 @@ def _wait_for_url(proc: subprocess.Popen) -> str:
 
 
 def test_live_viewer_listens_on_loopback_only_and_stops_its_server():
+    """The meshcat server of ``simulate --view``: a child process listening on 127.0.0.1 only."""
+    from kinematics.view.viewer import LiveViewer
+
+    laminate = build_laminate(load_design(DESIGN))
+    with LiveViewer(laminate) as viewer:
+        assert viewer.url.startswith("http://127.0.0.1:")
+        tree = _descendants(viewer.server_pid)
+        sockets = _listening(tree)
+        assert len(sockets) >= 2, sockets  # ZeroMQ and the web server
+        assert all(host == "127.0.0.1" for host, _ in sockets), sockets
+        assert int(viewer.url.split(":")[2].split("/")[0]) in {port for _, port in sockets}
+        with urllib.request.urlopen(viewer.url, timeout=10) as response:
+            assert b"MeshCat" in response.read()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(os.path.exists(f"/proc/{pid}") for pid in tree):
+        time.sleep(0.1)
+    assert not [pid for pid in tree if os.path.exists(f"/proc/{pid}")]
+
+
+def test_view_listens_on_loopback_only_and_stops_after_its_seconds():
     proc = _start_view("--seconds", "4")
     try:
         url = _wait_for_url(proc)
         assert url.startswith("http://127.0.0.1:")
-        tree = _descendants(proc.pid)
-        assert len(tree) >= 2  # the command and its server process
-        sockets = _listening(tree)
-        assert len(sockets) >= 2, sockets  # ZeroMQ and the web server
-        assert all(host == "127.0.0.1" for host, _ in sockets), sockets
-        assert int(url.split(":")[2].split("/")[0]) in {port for _, port in sockets}
+        sockets = _listening({proc.pid})
+        assert sockets == [("127.0.0.1", int(url.split(":")[2].strip("/")))], sockets
         with urllib.request.urlopen(url, timeout=10) as response:
+            assert b"laminate studio" in response.read()
+        with urllib.request.urlopen(url + "assets/meshcat.js", timeout=10) as response:
             assert b"MeshCat" in response.read()
         assert proc.wait(timeout=30) == 0, _stderr(proc)
-        time.sleep(0.2)
-        assert not any(os.path.exists(f"/proc/{pid}") and _listening({pid}) for pid in tree)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
 
 
-def test_live_viewer_cleans_up_on_ctrl_c():
+def test_view_stops_on_ctrl_c():
     proc = _start_view()
     try:
         _wait_for_url(proc)
-        tree = _descendants(proc.pid) - {proc.pid}
-        assert tree
+        assert _listening({proc.pid})
         time.sleep(0.5)
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=30) == 0, _stderr(proc)
-        deadline = time.monotonic() + 10
-        while time.monotonic() < deadline and any(os.path.exists(f"/proc/{pid}") for pid in tree):
-            time.sleep(0.1)
-        alive = [pid for pid in tree if os.path.exists(f"/proc/{pid}")]
-        # a zombie would still be listed; the server must be gone and reaped
-        assert not alive, alive
     finally:
         if proc.poll() is None:
             proc.kill()

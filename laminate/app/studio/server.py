@@ -15,7 +15,9 @@ import asyncio
 import contextlib
 import ipaddress
 import json
+import signal
 import socket
+import threading
 from collections.abc import AsyncIterator, Callable
 from importlib import resources
 from typing import Any
@@ -193,8 +195,21 @@ def run(studio: Studio, sock: socket.socket, seconds: float | None = None) -> No
 
     config = uvicorn.Config(studio_app(studio), log_level="warning", timeout_graceful_shutdown=1, lifespan="on")
     server = uvicorn.Server(config)
-    if seconds is not None:
-        import threading
 
-        threading.Timer(seconds, lambda: setattr(server, "should_exit", True)).start()
-    server.run(sockets=[sock])
+    def stop(*_: object) -> None:
+        server.should_exit = True
+
+    # Ctrl-C or SIGTERM stops the server and the command ends normally (uvicorn's own handlers
+    # raise the signal again once it has stopped, ending the command with 130)
+    server.capture_signals = contextlib.nullcontext  # type: ignore[method-assign, assignment]
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    timer = threading.Timer(seconds, stop) if seconds is not None else None
+    if timer is not None:
+        timer.start()
+    try:
+        server.run(sockets=[sock])
+    finally:
+        if timer is not None:
+            timer.cancel()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
