@@ -109,11 +109,13 @@ def main() -> None:
             rows.append((label, latencies, scenes, target, medians))
         browser.close()
     print(f"save -> page updated (drawing, design rules, joints), {edits} edits each, s; then the 3-D model too")
-    print(f"{'design':<16} {'median':>7} {'p90':>7} {'min':>7} {'max':>7} {'target':>7} {'':<4}  {'3-D median':>10} {'3-D p90':>8}")
+    print(f"{'design':<16} {'median':>7} {'p90':>7} {'min':>7} {'max':>7} {'target':>7} {'':<4}  "
+          f"{'3-D median':>10} {'3-D p90':>8}")
     for label, latencies, scenes, target, _ in rows:
         median = statistics.median(latencies)
         print(f"{label:<16} {median:7.3f} {_p90(latencies):7.3f} {min(latencies):7.3f} {max(latencies):7.3f} "
-              f"{target:7.2f} {'ok' if median <= target else 'OVER':<4}  {statistics.median(scenes):10.3f} {_p90(scenes):8.3f}")
+              f"{target:7.2f} {'ok' if median <= target else 'OVER':<4}  "
+              f"{statistics.median(scenes):10.3f} {_p90(scenes):8.3f}")
     print("\nserver stages, median s (the pictures and the scene are made when the page asks for them)")
     for label, _, _, _, stage in rows:
         print(f"{label:<16} " + " ".join(f"{k} {v:.3f}" for k, v in stage.items()) + f"  total {sum(stage.values()):.3f}")

@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from studio_support import REPO, served
 
 from kinematics.robot.kinematics import link_placements
 from kinematics.view.viewer import relative_placements, scene_paths
@@ -24,6 +23,7 @@ from laminate.app.studio.state import Studio
 from laminate.errors import DesignError
 from laminate.random_designs import random_design_data
 from laminate.rules import RULES
+from studio_support import REPO, served
 
 DESIGN = REPO / "designs" / "manipulator_3dof.yaml"
 SECRET = "not-for-the-browser-7f3a"
@@ -53,7 +53,9 @@ def test_the_page_gets_every_layer_rule_joint_and_link_of_a_generated_design(tmp
     assert [j["name"] for j in state["joints"]] == [link["joint"]["name"] for link in data["linkage"]["chain"]["links"]]
     paths = scene_paths(view.context.chain)
     assert [p["path"] for p in state["pose"]] == [paths[j.child] for j in view.context.chain.joints]
-    assert view.file("joints.svg")[1].startswith(b"<?xml") and view.file("workspace.png")[1].startswith(b"\x89PNG")
+    torques, workspace = view.file("joints.svg"), view.file("workspace.png")
+    assert torques is not None and torques[1].startswith(b"<?xml")
+    assert workspace is not None and workspace[1].startswith(b"\x89PNG")
     assert view.file("preview.svg") is None and view.file("../arm.yaml") is None
     assert json.loads(json.dumps(state)) == state  # what the page is sent is plain JSON
 
@@ -136,7 +138,7 @@ def test_the_page_s_pose_formula_is_forward_kinematics(seed):
 def _get(url: str, path: str) -> tuple[int, bytes]:
     """GET ``path`` exactly as written (no normalising of ``..`` or escapes)."""
     parts = urllib.parse.urlsplit(url)
-    connection = http.client.HTTPConnection(parts.hostname, parts.port, timeout=30)
+    connection = http.client.HTTPConnection(parts.hostname or "", parts.port, timeout=30)
     try:
         connection.putrequest("GET", path, skip_accept_encoding=True)
         connection.endheaders()
@@ -148,7 +150,7 @@ def _get(url: str, path: str) -> tuple[int, bytes]:
 
 def _post(url: str, path: str, body: bytes, kind: str = "application/json") -> tuple[int, dict]:
     parts = urllib.parse.urlsplit(url)
-    connection = http.client.HTTPConnection(parts.hostname, parts.port, timeout=300)
+    connection = http.client.HTTPConnection(parts.hostname or "", parts.port, timeout=300)
     try:
         connection.request("POST", path, body, {"content-type": kind})
         response = connection.getresponse()

@@ -12,7 +12,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from playwright.sync_api import sync_playwright
-from studio_support import REPO, artifact, chromium_path, served
 
 from kinematics.robot.chain import build_chain
 from kinematics.robot.kinematics import link_placements
@@ -20,6 +19,7 @@ from kinematics.view.viewer import relative_placements
 from laminate.geometry import build_laminate
 from laminate.rules import RULES
 from laminate.spec import load_design
+from studio_support import REPO, artifact, chromium_path, served
 
 DESIGN = REPO / "designs" / "manipulator_3dof.yaml"
 UPDATE_TIMEOUT_MS = 60_000
@@ -168,7 +168,7 @@ def test_a_simulation_runs_and_plays(browser, design):
 
 
 def test_view_serves_the_3d_panel_with_sliders_and_sweeps(browser, design):
-    with served("view", design, "--seconds", "120") as (url, proc):
+    with served("view", design, "--seconds", "120") as (url, _):
         assert url.startswith("http://127.0.0.1:")
         page, errors = _open(browser, url)
         assert page.evaluate("document.body.className") == "mode-view"
@@ -176,6 +176,7 @@ def test_view_serves_the_3d_panel_with_sliders_and_sweeps(browser, design):
         assert not page.locator("#laminate-panel").is_visible()
         page.wait_for_function("studio.playedFrames > 10", timeout=UPDATE_TIMEOUT_MS)  # the sweep
         page.locator("#slider-0").fill("-20")
-        assert page.evaluate("studio.playing") is None and page.evaluate("studio.q[0]") == pytest.approx(np.radians(-20), abs=2e-3)
+        assert page.evaluate("studio.playing") is None
+        assert page.evaluate("studio.q[0]") == pytest.approx(np.radians(-20), abs=2e-3)
         page.screenshot(path=artifact("view.png"))
         assert errors == []
