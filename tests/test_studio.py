@@ -228,3 +228,14 @@ def test_the_studio_ships_its_assets():
     assets = read_assets()
     assert {"index.html", "studio.js", "studio.css", "meshcat.js"} <= set(assets)
     assert b"MeshCat" in assets["meshcat.js"][1] and b"/assets/studio.js" in assets["index.html"][1]
+
+
+def test_the_build_button_writes_nothing_while_a_rule_fails(tmp_path):
+    from laminate.app.studio.state import BuildRefused
+    from laminate.cli.serve import folder_builder
+
+    path = _copy(tmp_path, DESIGN.read_text().replace("gap_mm: 1.0", "gap_mm: 0.2", 1))
+    out = tmp_path / "out"
+    with pytest.raises(BuildRefused, match=r"1 design rule\(s\) fail \(min_cut_feature\); nothing written"):
+        folder_builder(out, force=False)(build_view(path).context)
+    assert not out.exists()

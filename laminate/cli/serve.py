@@ -31,6 +31,9 @@ def folder_builder(output: Path | None, force: bool) -> Callable[[BuildContext],
         from laminate.cli.output import output_folder
         from laminate.pipeline import write_outputs
 
+        failed = [r.rule for r in context.rule_results if r.status == "fail"]
+        if failed:  # as `laminate build` without --allow-drc-errors
+            raise BuildRefused(f"{len(failed)} design rule(s) fail ({', '.join(failed)}); nothing written")
         target = output if output is not None else Path("out") / context.laminate.design.name
         refused = False
         with console.capture() as refusal:
