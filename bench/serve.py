@@ -66,10 +66,12 @@ def _measure(page: Page, design: Path, text: str, edits: int) -> tuple[list[floa
     model too), and the server's stage times of each."""
     latencies, scenes, stages = [], [], []
     for k in range(1, edits + 1):
-        version = page.evaluate("studio.version")
+        sha = page.evaluate("studio.state.view.content_sha256")
         saved = time.time()
         design.write_text(_edit(text, k), encoding="utf-8")
-        page.wait_for_function(f"studio.version > {version}", timeout=TIMEOUT_MS)
+        # the edit shown, not a half-written file's error (a save can reach the server in two events)
+        page.wait_for_function(f"studio.version === studio.state.version && !studio.state.failure && "
+                               f"studio.state.view.content_sha256 !== {sha!r}", timeout=TIMEOUT_MS)
         entry = page.evaluate("studio.updates[studio.updates.length - 1]")
         latencies.append(entry["landed_ms"] / 1000.0 - saved)
         scenes.append(entry["scene_landed_ms"] / 1000.0 - saved)

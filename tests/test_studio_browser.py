@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -28,7 +29,7 @@ BROWSER_ARGS = ["--no-sandbox", "--disable-gpu-sandbox", "--no-first-run", "--di
 
 
 @pytest.fixture(scope="module")
-def browser() -> Iterator[object]:
+def browser() -> Iterator[Any]:
     path = chromium_path()
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=path, args=BROWSER_ARGS)
@@ -44,22 +45,36 @@ def design(tmp_path) -> Path:
     return path
 
 
-def _open(browser, url: str):
-    page = browser.new_page(viewport={"width": 1400, "height": 1000})
-    errors: list[str] = []
-    page.on("pageerror", lambda err: errors.append(str(err)))
-    page.goto(url)
-    page.wait_for_function("window.studio && window.studio.version >= 1", timeout=UPDATE_TIMEOUT_MS)
-    return page, errors
+@pytest.fixture
+def opened(browser) -> Iterator[Any]:
+    """Open a URL in a new page: (the page, the script errors it raises); closed after the test."""
+    pages = []
+
+    def open_page(url: str):
+        page = browser.new_page(viewport={"width": 1400, "height": 1000})
+        pages.append(page)
+        errors: list[str] = []
+        page.on("pageerror", lambda err: errors.append(str(err)))
+        page.goto(url, wait_until="domcontentloaded", timeout=UPDATE_TIMEOUT_MS)
+        page.wait_for_function("window.studio && window.studio.version >= 1", timeout=UPDATE_TIMEOUT_MS)
+        return page, errors
+
+    yield open_page
+    for page in pages:
+        page.close()
 
 
-def _wait_version(page, version: int) -> None:
-    page.wait_for_function(f"window.studio.version >= {version}", timeout=UPDATE_TIMEOUT_MS)
+def _wait(page, condition: str) -> None:
+    """Until ``condition`` (JavaScript) holds on the page, after the update it is waiting for is
+    fully shown. A save can reach the server in two events (the file emptied, then written): the
+    page may show the half-written file's error first, then the file."""
+    page.wait_for_function(f"window.studio.version === window.studio.state.version && ({condition})",
+                           timeout=UPDATE_TIMEOUT_MS)
 
 
-def test_the_page_loads_and_a_layer_toggles(browser, design):
+def test_the_page_loads_and_a_layer_toggles(opened, design):
     with served("serve", design) as (url, _):
-        page, errors = _open(browser, url)
+        page, errors = opened(url)
         assert page.locator("#rules tbody tr").count() == len(RULES)
         assert page.locator("#joints tbody tr").count() == 3
         assert "pumps' sustained pressure" in page.locator("#joints thead").inner_text()
@@ -78,13 +93,13 @@ def test_the_page_loads_and_a_layer_toggles(browser, design):
         assert errors == []
 
 
-def test_an_edit_that_breaks_a_rule_shows_its_markers_and_the_fix_removes_them(browser, design):
+def test_an_edit_that_breaks_a_rule_shows_its_markers_and_the_fix_removes_them(opened, design):
     text = design.read_text()
     with served("serve", design) as (url, _):
-        page, errors = _open(browser, url)
+        page, errors = opened(url)
         assert page.locator("#preview g#DRC polygon").count() == 0
         design.write_text(text.replace("gap_mm: 1.0", "gap_mm: 0.2", 1), encoding="utf-8")
-        _wait_version(page, 2)
+        _wait(page, "document.querySelectorAll('#preview g#DRC polygon').length > 0")
         markers = page.locator("#preview g#DRC polygon")
         assert markers.count() == 3
         assert page.locator("#rules tr[data-rule=min_cut_feature] td").nth(1).inner_text() == "fail"
@@ -96,19 +111,18 @@ def test_an_edit_that_breaks_a_rule_shows_its_markers_and_the_fix_removes_them(b
         assert page.locator("#preview svg").get_attribute("viewBox") != view_box  # zoomed to the marker
         page.screenshot(path=artifact("rule_broken.png"), full_page=True)
         design.write_text(text, encoding="utf-8")
-        _wait_version(page, 3)
-        assert page.locator("#preview g#DRC polygon").count() == 0
+        _wait(page, "!studio.state.failure && document.querySelectorAll('#preview g#DRC polygon').length === 0")
         assert page.locator("#rules tr.fail").count() == 0
         assert errors == []
 
 
-def test_a_layout_failure_keeps_the_last_view_under_a_banner(browser, design):
+def test_a_layout_failure_keeps_the_last_view_under_a_banner(opened, design):
     text = design.read_text()
     with served("serve", design) as (url, _):
-        page, errors = _open(browser, url)
+        page, errors = opened(url)
         preview = page.locator("#preview").inner_html()
         design.write_text(text.replace("width_mm: 34}", "width_mm: 12}"), encoding="utf-8")
-        _wait_version(page, 2)
+        _wait(page, "studio.state.failure && studio.state.failure.stage === 'layout'")
         banner = page.locator("#banner")
         assert banner.is_visible()
         assert f"{design}:9: linkage:" in banner.inner_text() and "widen the link" in banner.inner_text()
@@ -116,7 +130,7 @@ def test_a_layout_failure_keeps_the_last_view_under_a_banner(browser, design):
         assert page.locator("#preview").inner_html() == preview  # the last good view is kept
         page.screenshot(path=artifact("layout_failure.png"), full_page=True)
         design.write_text(text, encoding="utf-8")
-        _wait_version(page, 3)
+        _wait(page, "!studio.state.failure")
         assert not banner.is_visible()
         assert errors == []
 
@@ -129,10 +143,10 @@ def _link_matrix(page, k: int) -> np.ndarray:
     return np.array(values).reshape(4, 4).T
 
 
-def test_a_slider_poses_the_model_where_pinocchio_puts_it(browser, design):
+def test_a_slider_poses_the_model_where_pinocchio_puts_it(opened, design):
     chain = build_chain(build_laminate(load_design(design)))
     with served("serve", design) as (url, _):
-        page, errors = _open(browser, url)
+        page, errors = opened(url)
         rest = _link_matrix(page, 1)
         page.locator("#slider-1").fill("30")
         q = np.array(page.evaluate("studio.q"))
@@ -146,9 +160,9 @@ def test_a_slider_poses_the_model_where_pinocchio_puts_it(browser, design):
         assert errors == []
 
 
-def test_a_simulation_runs_and_plays(browser, design):
+def test_a_simulation_runs_and_plays(opened, design):
     with served("serve", design) as (url, _):
-        page, errors = _open(browser, url)
+        page, errors = opened(url)
         form = page.locator("#simulate")
         form.locator("select[name=task]").select_option("step")
         form.locator("input[name=duration_s]").fill("1")
@@ -167,10 +181,10 @@ def test_a_simulation_runs_and_plays(browser, design):
         assert errors == []
 
 
-def test_view_serves_the_3d_panel_with_sliders_and_sweeps(browser, design):
+def test_view_serves_the_3d_panel_with_sliders_and_sweeps(opened, design):
     with served("view", design, "--seconds", "120") as (url, _):
         assert url.startswith("http://127.0.0.1:")
-        page, errors = _open(browser, url)
+        page, errors = opened(url)
         assert page.evaluate("document.body.className") == "mode-view"
         assert page.locator("#sliders input[type=range]").count() == 3
         assert not page.locator("#laminate-panel").is_visible()
