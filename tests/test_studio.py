@@ -52,7 +52,9 @@ def test_the_page_gets_every_layer_rule_joint_and_link_of_a_generated_design(tmp
     assert [r["rule"] for r in state["rules"]] == list(RULES)
     assert [j["name"] for j in state["joints"]] == [link["joint"]["name"] for link in data["linkage"]["chain"]["links"]]
     paths = scene_paths(view.context.chain)
-    assert [p["path"] for p in state["pose"]] == [paths[j.child] for j in view.context.chain.joints]
+    pose = view.file("pose")
+    assert pose is not None
+    assert [p["path"] for p in json.loads(pose[1])] == [paths[j.child] for j in view.context.chain.joints]
     torques, workspace = view.file("joints.svg"), view.file("workspace.png")
     assert torques is not None and torques[1].startswith(b"<?xml")
     assert workspace is not None and workspace[1].startswith(b"\x89PNG")
@@ -178,9 +180,9 @@ def test_no_request_path_reaches_another_file(tmp_path):
             status, body = _get(url, request)
             assert status == 404, (request, status)
             assert SECRET.encode() not in body and b"manipulator_3dof" not in body, request
-        assert _get(url, "/files/scene")[0] == 404  # the scene is /api/scene
+        assert _get(url, "/files/scene")[0] == _get(url, "/files/pose")[0] == 404  # /api/scene, /api/pose
         for ok in ("/", "/assets/studio.js", "/assets/meshcat.js", "/files/workspace.png", "/files/joints.svg", "/api/state",
-                   "/api/scene"):
+                   "/api/scene", "/api/pose"):
             assert _get(url, ok)[0] == 200, ok
 
 

@@ -27,7 +27,7 @@ from starlette.requests import Request
 from starlette.responses import JSONResponse, Response, StreamingResponse
 from starlette.routing import Route
 
-from laminate.app.studio.snapshot import SCENE
+from laminate.app.studio.snapshot import POSE, SCENE
 from laminate.app.studio.state import BuildRefused, Studio
 
 ASSETS = {"studio.js": "text/javascript", "studio.css": "text/css"}
@@ -78,7 +78,7 @@ def studio_app(studio: Studio) -> Starlette:
 
     async def output(request: Request) -> Response:
         name = request.path_params["name"]
-        found = await asyncio.to_thread(studio.file, name) if name != SCENE else None
+        found = await asyncio.to_thread(studio.file, name) if name not in (SCENE, POSE) else None
         if found is None:
             return Response("not found", status_code=404)
         return Response(found[1], media_type=found[0], headers=NO_STORE)
@@ -86,8 +86,8 @@ def studio_app(studio: Studio) -> Starlette:
     def state(request: Request) -> Response:
         return JSONResponse(studio.state(), headers=NO_STORE)
 
-    async def scene(request: Request) -> Response:
-        found = await asyncio.to_thread(studio.file, SCENE)
+    async def scene(request: Request) -> Response:  # /api/scene and /api/pose
+        found = await asyncio.to_thread(studio.file, request.url.path.rsplit("/", 1)[1])
         if found is None:
             return Response("no design loaded", status_code=404)
         return Response(found[1], media_type=found[0], headers=NO_STORE)
@@ -106,7 +106,8 @@ def studio_app(studio: Studio) -> Starlette:
 
     routes = [
         Route("/", page), Route("/assets/{name}", asset), Route("/files/{name}", output),
-        Route("/api/state", state), Route("/api/scene", scene), Route("/api/sweep", sweep), Route("/api/events", events),
+        Route("/api/state", state), Route("/api/scene", scene), Route("/api/pose", scene), Route("/api/sweep", sweep),
+        Route("/api/events", events),
         Route("/api/simulate", _action(studio, _simulate), methods=["POST"]),
         Route("/api/build", _action(studio, _build), methods=["POST"]),
     ]

@@ -7,12 +7,13 @@ layer and process a group), ``check``'s joints report, the torque plot
 (:func:`export.joints_plot.joints_canvas`), the workspace (:func:`kinematics.view.workspace_plot.workspace_canvas`)
 and the viewer's scene (:func:`kinematics.view.viewer.scene_commands`). Only what the page shows is
 made: no DXF, no fabrication sheet, no robot files (the Build button writes those); and what it
-shows beside the drawing and the tables (the pictures, the 3-D scene) is made when the page asks,
+shows beside the drawing and the tables (the pictures, the 3-D scene and its posing) is made when the page asks,
 after it has shown the rest.
 """
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 from collections.abc import Callable
@@ -28,7 +29,9 @@ SVG, PNG = "image/svg+xml", "image/png"
 PICTURES = ("joints.svg", "workspace.png")
 """The pictures the page loads by name: the torque curves and the workspace (a PNG: its SVG of
 thousands of dots is ten times the bytes)."""
-SCENE = "scene"
+SCENE, POSE = "scene", "pose"
+"""The 3-D scene (meshcat's messages) and each joint's frame for posing it (JSON), made together
+with it when the page asks (they need the robot chain, which the drawing and tables do not)."""
 BOTTOM_SHADE = 0.55
 """Bottom-face layers are drawn in their material's colour darkened to this fraction, so a top
 and a bottom layer of one material (the two pouch films) are told apart."""
@@ -51,7 +54,7 @@ class View:
 
     def file(self, name: str) -> tuple[str, bytes] | None:
         """(media type, bytes) of ``name`` (one of :data:`PICTURES`, or ``scene``), None for any other."""
-        if name not in PICTURES and name != SCENE:
+        if name not in PICTURES and name not in (SCENE, POSE):
             return None
         with self._lock:
             if name not in self._made:
@@ -122,6 +125,10 @@ def _make(context: BuildContext, name: str) -> tuple[str, bytes]:
 
     if name == SCENE:
         return "application/octet-stream", scene_bytes(context)
+    if name == POSE:
+        from laminate.app.studio.posing import pose_data
+
+        return "application/json", json.dumps(pose_data(context.chain)).encode()
     if name == "joints.svg":
         design = context.laminate.design
         return SVG, joints_canvas(design, None, sustained_pressures_kpa(design)).svg().encode()
@@ -139,7 +146,6 @@ def scene_bytes(context: BuildContext) -> bytes:
 def build_view(design_file: Path) -> View:
     """Load, lay out and draw ``design_file``. Raises :class:`~laminate.errors.DesignError`."""
     from export.preview import preview_canvas
-    from laminate.app.studio.posing import pose_data
     from laminate.joint_report import joints_report
     from laminate.pumps import sustained_pressures_kpa
 
@@ -159,7 +165,6 @@ def build_view(design_file: Path) -> View:
         "preview": {"svg": svg, "layers": _layers(laminate, faces, colours), "markers": markers},
         "rules": rules, "ok": not markers and all(r["status"] != "fail" for r in rules),
         "joints": joints, "sustained_pressure_kpa": sustained,
-        "pose": _timed(timings, "pose", lambda: pose_data(context.chain)),
         "files": list(PICTURES), "timings_s": timings,
     }
     return View(state, context)

@@ -236,16 +236,16 @@ function drawView(view, version) {
     $("workspace").src = `/files/workspace.png?v=${version}`;
   }
   stop();
-  studio.joints = view.pose;
-  drawSliders(view.pose);
-  studio.q = new Array(view.pose.length).fill(0);
   studio.frames = null;
   $("play").disabled = true;
 }
 
 async function drawModel(entry) {  // after the rest of the page is shown: the scene is made on request
+  const joints = await (await fetch("/api/pose")).json();
   await loadScene();
-  pose(studio.q);
+  studio.joints = joints;
+  drawSliders(joints);
+  pose(new Array(joints.length).fill(0));
   entry.scene_landed_ms = performance.timeOrigin + performance.now();
 }
 
