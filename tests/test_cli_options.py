@@ -22,7 +22,7 @@ assert isinstance(_COMMAND, typer.core.TyperGroup)
 CLICK: typer.core.TyperGroup = _COMMAND
 
 WRITERS = {"build": "folder", "simulate": "folder", "reproduce": "folder", "schema": "file", "run": "folder",
-           "identify": "folder", "experiment": "file"}
+           "identify": "folder", "experiment": "file", "serve": "folder"}
 
 # Every option that takes a quantity, and the unit its metavar or help must name.
 UNITS = {
@@ -33,14 +33,14 @@ UNITS = {
     ("simulate", "--freq"): "Hz", ("simulate", "--amplitude"): "degrees", ("simulate", "--step-angle"): "degrees",
     ("simulate", "--stiffness"): "N m/rad", ("simulate", "--duration"): ", s",
     ("simulate", "--voltage"): "V", ("simulate", "--radius"): "mm", ("simulate", "--points"): "mm",
-    ("simulate", "--via"): "degrees", ("view", "--seconds"): "seconds",
+    ("simulate", "--via"): "degrees", ("view", "--seconds"): "seconds", ("serve", "--seconds"): "seconds",
     ("run", "--freq"): "Hz", ("run", "--amplitude"): "degrees", ("run", "--stiffness"): "N m/rad",
     ("run", "--duration"): ", s", ("run", "--reset-wait"): ", s", ("experiment", "--duration"): ", s",
     ("emulate", "--silent-after"): "seconds",
 }
 DIMENSIONLESS = {("simulate", "--seed"), ("simulate", "--gravity-dir"), ("emulate", "--seed"),
-                 ("simulate", "--plant-substeps"), ("simulate", "--trajectory-every")}
-"""a noise seed; a direction (any length); counts of steps per control period, of periods per row"""
+                 ("simulate", "--plant-substeps"), ("simulate", "--trajectory-every"), ("serve", "--port"), ("view", "--port")}
+"""a noise seed; a direction (any length); counts of steps per control period, of periods per row; TCP ports"""
 
 
 def options(command: str) -> dict[str, typer.core.TyperOption]:

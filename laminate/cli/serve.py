@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import typer
 
 from laminate.cli.app import app
-from laminate.cli.options import output_help
+from laminate.cli.options import FORCE_HELP, output_help
 
 if TYPE_CHECKING:
     from laminate.app.studio.state import Studio
@@ -79,6 +79,7 @@ def serve(
     open_browser: bool = typer.Option(False, "--open", help="open the page in the default browser"),
     output: Path | None = typer.Option(None, "-o", "--output", metavar="DIR",
                                        help="the Build button's " + output_help("build", "out/<design name>")),
+    force: bool = typer.Option(False, "--force", help="the Build button: " + FORCE_HELP),
     seconds: float | None = typer.Option(None, "--seconds", min=0.0, help="stop after this many seconds (default: Ctrl-C)"),
 ) -> None:
     """Serve a live page of the design that updates on every save: layers, design rules, joints, 3-D model, simulation."""
@@ -90,7 +91,7 @@ def serve(
         read_design_text(design_file)  # a missing or unreadable file is an error now; a bad design shows in the page
     import gc
 
-    studio = Studio(design_file, folder_builder(output, force=False))
+    studio = Studio(design_file, folder_builder(output, force))
     studio.refresh()
     # What the imports and the first build made lives as long as the server: out of the cycle
     # collector's reach, each later collection walks only what a rebuild makes.
