@@ -5,13 +5,16 @@ the chain ``bench/build.py`` times), each in a temporary copy: start ``laminate 
 open its page in the system's Chromium (playwright), then save the file N times, each a real edit
 (the base link 0.1 mm longer, then back), and read when the page shows each update (the page
 records it, ``window.studio.updates``). Prints the median and 90th percentile beside the issue's
-targets, and the server's median time per build stage (``timings_s`` of the page's state).
+targets, and the server's median time per build stage (``timings_s`` of the page's state) with
+the CPU time of its rebuild (on a shared machine the wall times grow with the load; the CPU time
+is what a save costs on an idle one).
 
 Run: .venv/bin/python bench/serve.py [N]   (default N = 12)
 """
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import signal
@@ -77,7 +80,7 @@ def _measure(page: Page, design: Path, text: str, edits: int) -> tuple[list[floa
         scenes.append(entry["scene_landed_ms"] / 1000.0 - saved)
         time.sleep(PAUSE_S)
         state = page.evaluate("fetch('/api/state').then((r) => r.json())")
-        stages.append({**state["view"]["timings_s"], **state["made_s"]})
+        stages.append({**state["view"]["timings_s"], **state["made_s"], "build CPU": state["build_cpu_s"]})
     return latencies, scenes, stages
 
 
@@ -87,6 +90,7 @@ def _p90(values: list[float]) -> float:
 
 def main() -> None:
     edits = int(sys.argv[1]) if len(sys.argv) > 1 else EDITS
+    load_before = os.getloadavg()[0]
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if chromium is None:
         raise SystemExit("Chromium not found: apt-get install chromium")
@@ -120,7 +124,9 @@ def main() -> None:
               f"{statistics.median(scenes):10.3f} {_p90(scenes):8.3f}")
     print("\nserver stages, median s (the pictures and the scene are made when the page asks for them)")
     for label, _, _, _, stage in rows:
-        print(f"{label:<16} " + " ".join(f"{k} {v:.3f}" for k, v in stage.items()) + f"  total {sum(stage.values()):.3f}")
+        cpu = stage.pop("build CPU")
+        print(f"{label:<16} " + " ".join(f"{k} {v:.3f}" for k, v in stage.items()) + f"; rebuild CPU {cpu:.3f}")
+    print(f"load average {load_before:.1f} before, {os.getloadavg()[0]:.1f} after (the machine has {os.cpu_count()} CPUs)")
 
 
 if __name__ == "__main__":

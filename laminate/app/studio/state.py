@@ -51,6 +51,8 @@ class Studio:
         self.failure: dict[str, Any] | None = None
         self.simulation_files: dict[str, tuple[str, bytes]] = {}
         self.updated_at = 0.0
+        self.build_cpu_s = 0.0
+        """CPU time of the last rebuild, s (its thread's: what it costs on an idle machine)"""
         self._digest: str | None = None
         self._listeners: set[asyncio.Queue[int]] = set()
         self._build_lock = asyncio.Lock()
@@ -62,6 +64,7 @@ class Studio:
         if digest is not None and digest == self._digest:
             return False
         self._digest = digest
+        cpu = time.thread_time()
         try:
             view = build_view(self.design_file)
         except DesignError as err:
@@ -69,6 +72,7 @@ class Studio:
         else:
             self.view, self.failure = view, None
             self.simulation_files = {}  # of the design as it was
+        self.build_cpu_s = time.thread_time() - cpu
         self.version += 1
         self.updated_at = time.time()
         return True
@@ -84,8 +88,8 @@ class Studio:
         """The page's JSON: the last good view's panels, the failure (or null) and the version."""
         view = self.view
         return {"version": self.version, "mode": self.mode, "file": str(self.design_file), "updated_at": self.updated_at,
-                "view": view.state if view else None, "made_s": dict(view.made_s) if view else {},
-                "failure": self.failure, "can_build": self.builder is not None}
+                "build_cpu_s": self.build_cpu_s, "view": view.state if view else None,
+                "made_s": dict(view.made_s) if view else {}, "failure": self.failure, "can_build": self.builder is not None}
 
     # --- updates -------------------------------------------------------------------------------
 
