@@ -30,12 +30,11 @@ def view(
 ) -> None:
     """Serve a live 3-D view of the design with a slider per joint, sweeping each joint through its range."""
     from laminate.app.studio.state import Studio
-    from laminate.cli.common import design_errors, fail
+    from laminate.cli.common import fail
     from laminate.cli.serve import start_studio
 
     studio = Studio(design_file, mode="view")
-    with design_errors():
-        studio.refresh()
+    studio.refresh()
     if studio.failure is not None:  # the command refuses a bad design, as before; the page follows later saves
         raise fail("\n".join(p["text"] for p in studio.failure["problems"]))
     start_studio(studio, host, port, open_browser, seconds, "viewer")
