@@ -21,7 +21,7 @@ assert isinstance(_COMMAND, typer.core.TyperGroup)
 CLICK: typer.core.TyperGroup = _COMMAND
 
 WRITERS = {"build": "folder", "simulate": "folder", "reproduce": "folder", "schema": "file", "run": "folder",
-           "identify": "folder", "experiment": "file", "synthesize": "folder"}
+           "identify": "folder", "experiment": "file", "synthesize": "folder", "serve": "folder"}
 
 # Every option that takes a quantity, and the unit its metavar or help must name.
 UNITS = {
@@ -33,6 +33,7 @@ UNITS = {
     ("simulate", "--stiffness"): "N m/rad", ("simulate", "--duration"): ", s",
     ("simulate", "--voltage"): "V", ("simulate", "--radius"): "mm", ("simulate", "--points"): "mm",
     ("simulate", "--via"): "degrees", ("simulate", "--centre"): "mm", ("view", "--seconds"): "seconds",
+    ("serve", "--seconds"): "seconds",
     ("run", "--freq"): "Hz", ("run", "--amplitude"): "degrees", ("run", "--stiffness"): "N m/rad",
     ("run", "--duration"): ", s", ("run", "--reset-wait"): ", s", ("experiment", "--duration"): ", s",
     ("emulate", "--silent-after"): "seconds",
@@ -40,9 +41,10 @@ UNITS = {
 }
 DIMENSIONLESS = {("simulate", "--seed"), ("simulate", "--gravity-dir"), ("emulate", "--seed"),
                  ("simulate", "--plant-substeps"), ("simulate", "--trajectory-every"),
-                 ("synthesize", "--trials"), ("synthesize", "--workers"), ("synthesize", "--seed")}
+                 ("synthesize", "--trials"), ("synthesize", "--workers"), ("synthesize", "--seed"),
+                 ("serve", "--port"), ("view", "--port")}
 """a noise seed; a direction (any length); counts of steps per control period, of periods per row; counts of
-trials and of workers, a sampler's seed"""
+trials and of workers, a sampler's seed; TCP ports"""
 
 
 def options(command: str) -> dict[str, typer.core.TyperOption]:

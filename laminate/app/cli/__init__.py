@@ -28,6 +28,7 @@ from laminate.app.cli import (  # noqa: F401  (register)
     reproduce,
     run,
     schema,
+    serve,
     simulate,
     synthesize,
     view,
