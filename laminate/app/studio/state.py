@@ -19,6 +19,7 @@ from laminate.app.pipeline import BuildContext
 from laminate.app.studio.failure import failure_state
 from laminate.app.studio.snapshot import View, build_view
 from laminate.design.errors import DesignError
+from laminate.design.yamlio import MAX_DESIGN_BYTES
 
 Builder = Callable[[BuildContext], str]
 """Writes the build of a context into the output folder and says where (the Build button); raises
@@ -33,7 +34,11 @@ class BuildRefused(Exception):
 
 
 def _digest(path: Path) -> str | None:
+    """The file's sha256; None for what is not a regular file of at most a design's size (a pipe
+    would block the read: loading it says what is wrong) or cannot be read."""
     try:
+        if not path.is_file() or path.stat().st_size > MAX_DESIGN_BYTES:
+            return None
         return hashlib.sha256(path.read_bytes()).hexdigest()
     except OSError:
         return None
