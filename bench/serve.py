@@ -1,6 +1,6 @@
 """Benchmark: ``laminate serve``'s latency from saving the design file to the page showing it.
 
-For the shipped 3-DOF design and a generated 20-joint chain (:func:`laminate.examples.chain_data`,
+For the shipped 3-DOF design and a generated 20-joint chain (``chain_data`` of tests/design_examples.py,
 the chain ``bench/build.py`` times), each in a temporary copy: start ``laminate serve --port 0``,
 open its page in the system's Chromium (playwright), then save the file N times, each a real edit
 (the base link 0.1 mm longer, then back), and read when the page shows each update (the page
@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the design generators (test support)
 
 import yaml
 from playwright.sync_api import Page, sync_playwright
