@@ -1,7 +1,7 @@
 """The ``joints`` section of ``laminate check``: angle limits, lumped parameters, blocked torque.
 
 Torques are shown first at the pressure the pumps can hold (``sustained_kpa``: their DC gain at
-12 V, :func:`laminate.pneumatics.flow.pumps.sustained_pressures_kpa`, 16.5 kPa for Table 2's pumps; what the
+12 V, :func:`laminate.pneumatics.pumps.sustained_pressures_kpa`, 16.5 kPa for Table 2's pumps; what the
 simulators and the feasibility check plan with), the rating (``rated_pressure_kpa``) beside it.
 
 :func:`joints_report` is JSON-ready (plain dicts, floats, strings; ``null`` for a limit that is
