@@ -207,12 +207,24 @@ def test_the_server_never_writes_the_design_and_builds_under_the_folder_rules(tm
     assert sorted(p.name for p in path.parent.iterdir()) == ["arm.yaml"]
 
 
+# An address of RFC 5737's documentation range: not loopback, and no interface of this machine has
+# it, so the test never listens where another machine could reach it.
+NOT_LOOPBACK = "192.0.2.1"
+
+
 def test_another_host_prints_a_warning(tmp_path):
+    """A host other than loopback is warned about before anything listens; one that cannot be bound
+    is refused in one line, exit 2."""
+    import subprocess
+    import sys
+
     path = _copy(tmp_path)
-    with served("serve", path, "--host", "0.0.0.0", "--seconds", "1", cwd=tmp_path) as (url, proc):
-        assert url.startswith("http://0.0.0.0:")
-        assert proc.wait(timeout=30) == 0
-        assert proc.stderr is not None and "warning" in proc.stderr.read()
+    done = subprocess.run([sys.executable, "-m", "laminate", "serve", str(path), "--host", NOT_LOOPBACK, "--port", "0",
+                           "--seconds", "1"], cwd=tmp_path, capture_output=True, text=True, timeout=120, check=False)
+    assert done.returncode == 2, done.stderr
+    assert "warning:" in done.stderr and f"serving on {NOT_LOOPBACK}" in done.stderr
+    assert f"--host {NOT_LOOPBACK}" in done.stderr and "cannot listen there" in done.stderr
+    assert "Traceback" not in done.stderr
 
 
 def test_serve_of_a_missing_design_exits_2(tmp_path):
